@@ -1,0 +1,51 @@
+# Ricci: the two commands a newcomer needs are `make demo` and `make test`.
+BUILD      ?= build
+FUZZ_BUILD ?= build-fuzz
+JOBS       ?= $(shell nproc)
+CMAKE_ARGS ?=
+FUZZ_SECONDS ?= 600
+FUZZERS    := fuzz_obj fuzz_off fuzz_ply fuzz_stl
+DEMO_MESH  := tests/data/cat_head.obj
+
+.PHONY: all deps build test demo bench fuzz fuzz-smoke clean
+
+all: build
+
+deps:
+	@scripts/install-deps.sh
+
+build: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS)
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	$(MAKE) --no-print-directory fuzz-smoke
+
+demo: build
+	$(BUILD)/bin/ricci info $(DEMO_MESH)
+	$(BUILD)/bin/ricci info $(DEMO_MESH) --json
+
+bench: build
+	$(BUILD)/bin/bench_io
+
+# libFuzzer targets, built with clang in their own tree. `make fuzz` runs each for FUZZ_SECONDS
+# (10 minutes); `make test` runs each for 30 s (fuzz-smoke).
+$(FUZZ_BUILD)/.built: deps
+	CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DRICCI_BUILD_FUZZ=ON -DRICCI_BUILD_TESTS=OFF -DRICCI_BUILD_BENCH=OFF $(CMAKE_ARGS)
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(FUZZERS)
+	@touch $@
+
+fuzz: deps
+	@rm -f $(FUZZ_BUILD)/.built
+	$(MAKE) --no-print-directory $(FUZZ_BUILD)/.built
+	@for f in $(FUZZERS); do scripts/run-fuzzer.sh $(FUZZ_BUILD)/bin/$$f $(FUZZ_SECONDS) || exit 1; done
+
+fuzz-smoke:
+	@rm -f $(FUZZ_BUILD)/.built
+	$(MAKE) --no-print-directory $(FUZZ_BUILD)/.built
+	@for f in $(FUZZERS); do scripts/run-fuzzer.sh $(FUZZ_BUILD)/bin/$$f 30 || exit 1; done
+
+clean:
+	rm -rf $(BUILD) $(FUZZ_BUILD)

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs the Debian packages Ricci needs, only those that are missing. Idempotent: a second run
+# installs nothing and takes a second. Uses sudo when not root. Never downloads anything else.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev            # dense and sparse linear algebra (MPL-2.0)
+  libsuitesparse-dev       # CHOLMOD sparse Cholesky (LGPL; supernodal module GPL)
+  libopenblas0-pthread     # fast BLAS for CHOLMOD's supernodal factorization (BSD)
+  libopenblas-dev
+  libcli11-dev             # command-line parsing (BSD-3)
+  nlohmann-json3-dev       # JSON reports (MIT)
+  libfmt-dev               # formatting (MIT)
+  libgtest-dev libgmock-dev googletest  # tests (BSD-3)
+  libbenchmark-dev         # benchmarks (Apache-2.0)
+  libtbb-dev               # parallel assembly (Apache-2.0)
+  libstb-dev               # PNG writing (MIT / public domain)
+  clang libclang-rt-14-dev # libFuzzer targets (make fuzz)
+  python3 python3-dev python3-pybind11 python3-numpy python3-pytest
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} Debian packages present"
+  exit 0
+fi
+
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,16 @@
+add_library(ricci STATIC
+  error.cpp
+  mesh/surface_mesh.cpp
+  mesh/io_common.cpp
+  mesh/io_obj.cpp
+  mesh/io_off.cpp
+  mesh/io_ply.cpp
+  mesh/io_stl.cpp
+  mesh/io_write.cpp
+  mesh/topology_summary.cpp
+  mesh/validate.cpp
+  mesh/repair.cpp
+)
+target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)
+set_target_properties(ricci PROPERTIES POSITION_INDEPENDENT_CODE ON)

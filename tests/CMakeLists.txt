@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Real meshes: tests/data (small, permissively licensed, shipped) and ../shared/meshes (read in
+# place; tests that need them skip with a message when the folder is absent).
+set(RICCI_SHARED_MESHES_DIR "${PROJECT_SOURCE_DIR}/../shared/meshes" CACHE PATH
+    "Folder of the shared real meshes (INDEX.tsv)")
+
+function(ricci_add_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ricci GTest::gtest_main fmt::fmt ricci_warnings)
+  target_compile_definitions(${name} PRIVATE
+    RICCI_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    RICCI_SHARED_MESHES_DIR="${RICCI_SHARED_MESHES_DIR}"
+    RICCI_CLI_PATH="$<TARGET_FILE:ricci_cli>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+ricci_add_test(test_surface_mesh)
+ricci_add_test(test_io)
+ricci_add_test(test_malformed)
+ricci_add_test(test_validate)
+ricci_add_test(test_shared_meshes)
+ricci_add_test(test_cli)
