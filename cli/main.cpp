@@ -1,1 +1,60 @@
-int main() { return 0; }
+// ricci: command-line front end of the Ricci library. Parses, calls the library, writes files and
+// maps outcomes to exit codes: 0 success, 1 tolerance not reached, 2 bad usage or invalid input,
+// 3 I/O failure.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <new>
+#include <vector>
+
+#include "commands.hpp"
+#include "ricci/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"ricci: computational conformal geometry on triangle meshes (discrete Ricci flow)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "ricci 0.1.0");
+  std::vector<std::pair<CLI::App*, ricci::cli::Action>> commands;
+  auto add = [&](ricci::cli::Action (*make)(CLI::App&), const char* name, const char* help) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    commands.emplace_back(sub, make(*sub));
+  };
+  add(ricci::cli::add_info, "info", "Print the topology and defects of a mesh");
+  add(ricci::cli::add_repair, "repair",
+      "Fix the defects with an unambiguous fix and write the result");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+
+  try {
+    for (auto& [sub, action] : commands)
+      if (sub->parsed()) return action();
+    return 2;
+  } catch (const ricci::IOError& e) {
+    fmt::print(stderr, "ricci: error: {}\n", e.what());
+    return 3;
+  } catch (const ricci::InvalidInput& e) {
+    fmt::print(stderr, "ricci: error: {}\n", e.what());
+    return 2;
+  } catch (const ricci::Error& e) {
+    fmt::print(stderr, "ricci: error: {}\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "ricci: error: out of memory\n");
+    return 3;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "ricci: internal error (please report): {}\n", e.what());
+    return 1;
+  }
+}

@@ -1,5 +1,6 @@
 add_library(ricci STATIC
   error.cpp
+  mesh/edge_table.cpp
   mesh/surface_mesh.cpp
   mesh/io_common.cpp
   mesh/io_obj.cpp

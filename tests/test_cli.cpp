@@ -1,1 +1,135 @@
+// The `ricci` command as a user meets it: the JSON contract of `info`, exit codes, messages, the
+// malformed-file corpus under a 1 GB address-space limit and a timeout, and `repair`.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "ricci/mesh/io.hpp"
+#include "ricci/mesh/validate.hpp"
+#include "test_paths.hpp"
+
+namespace ricci {
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Runs `ricci ARGS` with at most 1 GB of address space and 60 s, capturing both streams.
+Run ricci(const std::string& args) {
+  const auto tmp = std::filesystem::temp_directory_path() /
+                   ("ricci_cli_" + std::to_string(::getpid()) + "_" +
+                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const std::string err_path = tmp.string() + ".err";
+  const std::string cmd =
+      "ulimit -v 1048576; timeout 60 " + test::cli_path().string() + " " + args + " 2>" + err_path;
+  Run r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;)
+    r.out.append(buf.data(), n);
+  const int status = ::pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.err = slurp(err_path);
+  std::filesystem::remove(err_path);
+  return r;
+}
+
+std::string quoted(const std::filesystem::path& p) {
+  return "'" + p.string() + "'";
+}
+
+TEST(Cli, InfoJsonHasTheContractKeys) {
+  const Run r = ricci("info " + quoted(test::data_dir() / "cat_head.obj") + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["vertices"], 131);
+  EXPECT_EQ(j["faces"], 248);
+  EXPECT_EQ(j["edges"], 378);
+  EXPECT_EQ(j["components"], 1);
+  EXPECT_EQ(j["boundaries"], 1);
+  EXPECT_EQ(j["genus"], 0);
+  EXPECT_EQ(j["euler"], 1);
+  EXPECT_EQ(j["nonmanifold_edges"], 0);
+  EXPECT_EQ(j["nonmanifold_vertices"], 0);
+  EXPECT_EQ(j["degenerate_faces"], 0);
+  EXPECT_EQ(j["duplicate_vertices"], 0);
+  EXPECT_EQ(j["manifold"], true);
+}
+
+TEST(Cli, InfoTextNamesTopologyAndDefects) {
+  const Run torus = ricci("info " + quoted(test::data_dir() / "torus.obj"));
+  ASSERT_EQ(torus.code, 0) << torus.err;
+  EXPECT_NE(torus.out.find("torus (genus 1)"), std::string::npos) << torus.out;
+  EXPECT_NE(torus.out.find("defects: none"), std::string::npos) << torus.out;
+  const Run vierbein = ricci("info " + quoted(test::data_dir() / "triple_vierbein.obj"));
+  ASSERT_EQ(vierbein.code, 0) << vierbein.err;
+  EXPECT_NE(vierbein.out.find("20 non-manifold edges"), std::string::npos) << vierbein.out;
+  EXPECT_NE(vierbein.out.find("ricci repair"), std::string::npos) << vierbein.out;
+  const Run moebius = ricci("info " + quoted(test::data_dir() / "moebius.obj") + " --json");
+  ASSERT_EQ(moebius.code, 0);
+  EXPECT_EQ(nlohmann::json::parse(moebius.out)["orientable"], false);
+}
+
+TEST(Cli, ExitCodes) {
+  const Run missing = ricci("info /nonexistent/mesh.obj");
+  EXPECT_EQ(missing.code, 3);
+  EXPECT_NE(missing.err.find("/nonexistent/mesh.obj"), std::string::npos) << missing.err;
+  EXPECT_EQ(ricci("").code, 2);
+  EXPECT_EQ(ricci("info").code, 2);
+  EXPECT_EQ(ricci("info " + quoted(test::data_dir() / "cat_head.obj") + " --bogus").code, 2);
+  EXPECT_EQ(ricci("frobnicate x").code, 2);
+  EXPECT_EQ(ricci("--help").code, 0);
+  EXPECT_EQ(ricci("info " + quoted(test::data_dir() / "LICENSES.md")).code, 3);
+}
+
+TEST(Cli, EveryMalformedFileIsRejectedWithAMessage) {
+  const auto dir = test::data_dir() / "malformed";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    SCOPED_TRACE(entry.path().filename().string());
+    ++files;
+    const Run r = ricci("info " + quoted(entry.path()));
+    EXPECT_TRUE(r.code == 2 || r.code == 3) << "exit " << r.code << "\n" << r.err;
+    EXPECT_NE(r.err.find(entry.path().filename().string()), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_GE(files, 30);
+}
+
+TEST(Cli, RepairWritesAManifoldAndSaysWhatChanged) {
+  const auto out = std::filesystem::temp_directory_path() /
+                   ("ricci_repair_" + std::to_string(::getpid()) + ".ply");
+  const Run r =
+      ricci("repair " + quoted(test::data_dir() / "hourglass_ico.obj") + " " + quoted(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("split 1 non-manifold vertices"), std::string::npos) << r.out;
+  const ValidationReport v = validate_mesh(read_mesh(out).mesh);
+  EXPECT_TRUE(v.is_manifold());
+  EXPECT_EQ(v.components, 2);
+  std::filesystem::remove(out);
+
+  // An unwritable target: exit 3, and nothing left behind.
+  const auto bad = std::filesystem::temp_directory_path() / "ricci_no_such_dir" / "x.ply";
+  EXPECT_EQ(ricci("repair " + quoted(test::data_dir() / "cat_head.obj") + " " + quoted(bad)).code,
+            3);
+  EXPECT_FALSE(std::filesystem::exists(bad));
+  const auto unknown = std::filesystem::temp_directory_path() / "ricci_out.xyz";
+  EXPECT_EQ(
+      ricci("repair " + quoted(test::data_dir() / "cat_head.obj") + " " + quoted(unknown)).code, 3);
+  EXPECT_FALSE(std::filesystem::exists(unknown));
+}
+
+}  // namespace
+}  // namespace ricci

@@ -8,8 +8,12 @@
 
 namespace ricci::test {
 
-inline std::filesystem::path data_dir() { return RICCI_TEST_DATA_DIR; }
-inline std::filesystem::path cli_path() { return RICCI_CLI_PATH; }
+inline std::filesystem::path data_dir() {
+  return RICCI_TEST_DATA_DIR;
+}
+inline std::filesystem::path cli_path() {
+  return RICCI_CLI_PATH;
+}
 
 // ../shared/meshes, or $RICCI_SHARED_MESHES when set. Empty when absent.
 inline std::filesystem::path shared_meshes_dir() {
@@ -21,6 +25,6 @@ inline std::filesystem::path shared_meshes_dir() {
 }  // namespace ricci::test
 
 // Skips the current test, visibly, when ../shared/meshes is not there.
-#define RICCI_REQUIRE_SHARED_MESHES(dir_var)                                              \
-  const std::filesystem::path dir_var = ::ricci::test::shared_meshes_dir();                \
+#define RICCI_REQUIRE_SHARED_MESHES(dir_var)                                \
+  const std::filesystem::path dir_var = ::ricci::test::shared_meshes_dir(); \
   if (dir_var.empty()) GTEST_SKIP() << "../shared/meshes not found: skipping real-mesh test"

@@ -1,1 +1,187 @@
+#include "ricci/mesh/surface_mesh.hpp"
+
 #include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <set>
+
+#include "fixtures.hpp"
+#include "ricci/error.hpp"
+
+namespace ricci {
+namespace {
+
+// The halfedge invariants every query relies on.
+void expect_consistent(const SurfaceMesh& m, const std::vector<Triangle>& faces) {
+  for (Halfedge h : m.halfedges()) {
+    ASSERT_EQ(m.prev(m.next(h)), h);
+    ASSERT_EQ(SurfaceMesh::twin(SurfaceMesh::twin(h)), h);
+    ASSERT_EQ(m.tip(h), m.tail(m.next(h)));
+    ASSERT_NE(m.tail(h), m.tip(h));
+    ASSERT_FALSE(m.is_boundary(h) && m.is_boundary(SurfaceMesh::twin(h)));
+    if (!m.is_boundary(h)) {
+      ASSERT_EQ(m.next(m.next(m.next(h))), h);
+      ASSERT_EQ(m.face(m.next(h)), m.face(h));
+      ASSERT_EQ(m.halfedge(m.corner(h)), h);
+    }
+  }
+  for (Face f : m.faces()) {
+    const auto vs = m.face_vertices(f);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(vs[k].idx, faces[f.idx][k]);
+      EXPECT_EQ(m.vertex(Corner(3 * f.idx + k)).idx, faces[f.idx][k]);
+    }
+  }
+  for (Vertex v : m.vertices()) {
+    int count = 0;
+    m.for_each_outgoing(v, [&](Halfedge h) {
+      EXPECT_EQ(m.tail(h), v);
+      ++count;
+    });
+    EXPECT_EQ(count, m.degree(v));
+  }
+}
+
+TEST(SurfaceMesh, TetrahedronIsAClosedSphere) {
+  const TriangleMesh t = test::tetrahedron();
+  const SurfaceMesh m(t);
+  expect_consistent(m, t.triangles);
+  EXPECT_EQ(m.num_vertices(), 4);
+  EXPECT_EQ(m.num_edges(), 6);
+  EXPECT_EQ(m.num_faces(), 4);
+  EXPECT_EQ(m.num_boundary_loops(), 0);
+  EXPECT_EQ(m.euler_characteristic(), 2);
+  const auto topo = m.component_topology();
+  ASSERT_EQ(topo.size(), 1u);
+  EXPECT_EQ(topo[0].genus, 0);
+  for (Vertex v : m.vertices()) EXPECT_EQ(m.degree(v), 3);
+}
+
+TEST(SurfaceMesh, GridBoundaryLoopRunsCounterClockwise) {
+  const TriangleMesh g = test::grid(4, 3);
+  const SurfaceMesh m(g);
+  expect_consistent(m, g.triangles);
+  const auto loops = m.boundary_loops();
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_EQ(loops[0].vertices.size(), 14u);  // 2 * (4 + 3)
+  // Surface on the left: the shoelace area of the loop is the grid's area, positive.
+  double area2 = 0;
+  const auto& vs = loops[0].vertices;
+  for (std::size_t i = 0; i < vs.size(); ++i) {
+    const Vec3& a = g.positions[vs[i].idx];
+    const Vec3& b = g.positions[vs[(i + 1) % vs.size()].idx];
+    area2 += a.x() * b.y() - a.y() * b.x();
+    EXPECT_EQ(m.tail(loops[0].halfedges[i]), vs[i]);
+    EXPECT_EQ(m.tip(loops[0].halfedges[i]), vs[(i + 1) % vs.size()]);
+    EXPECT_TRUE(m.is_boundary(SurfaceMesh::twin(loops[0].halfedges[i])));
+  }
+  EXPECT_NEAR(area2 / 2, 1.0, 1e-15);
+  EXPECT_EQ(m.component_topology()[0].genus, 0);
+  EXPECT_EQ(m.euler_characteristic(), 1);
+}
+
+TEST(SurfaceMesh, OrbitIsCounterClockwiseAndEndsAtBoundary) {
+  const TriangleMesh g = test::grid(3, 3);
+  const SurfaceMesh m(g);
+  for (Vertex v : m.vertices()) {
+    std::vector<Halfedge> out;
+    m.for_each_outgoing(v, [&](Halfedge h) { out.push_back(h); });
+    if (m.is_boundary(v)) {
+      EXPECT_TRUE(m.is_boundary(out.back()));
+      for (std::size_t i = 0; i + 1 < out.size(); ++i) EXPECT_FALSE(m.is_boundary(out[i]));
+    }
+    // Consecutive outgoing edges turn left (positive cross product) around v.
+    const Vec3& p = g.positions[v.idx];
+    for (std::size_t i = 0; i + 1 < out.size(); ++i) {
+      const Vec3 a = g.positions[m.tip(out[i]).idx] - p, b = g.positions[m.tip(out[i + 1]).idx] - p;
+      EXPECT_GT(a.x() * b.y() - a.y() * b.x(), 0) << "vertex " << v.idx;
+    }
+  }
+}
+
+TEST(SurfaceMesh, TorusHasGenusOne) {
+  const TriangleMesh t = test::torus(8, 5);
+  const SurfaceMesh m(t);
+  expect_consistent(m, t.triangles);
+  EXPECT_EQ(m.euler_characteristic(), 0);
+  EXPECT_EQ(m.num_boundary_loops(), 0);
+  EXPECT_EQ(m.component_topology()[0].genus, 1);
+}
+
+TEST(SurfaceMesh, ComponentsAndUnreferencedVertices) {
+  TriangleMesh two = test::tetrahedron();
+  const TriangleMesh g = test::grid(2, 2);
+  const int offset = two.num_vertices() + 1;  // vertex 4 stays unreferenced
+  two.positions.emplace_back(9, 9, 9);
+  for (const Vec3& p : g.positions) two.positions.push_back(p);
+  for (Triangle t : g.triangles)
+    two.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  const SurfaceMesh m(two);
+  expect_consistent(m, two.triangles);
+  int count = 0;
+  const VertexData<int> comp = m.vertex_components(&count);
+  EXPECT_EQ(count, 2);
+  EXPECT_EQ(comp[Vertex(0)], 0);
+  EXPECT_EQ(comp[Vertex(4)], -1);
+  EXPECT_TRUE(m.is_isolated(Vertex(4)));
+  EXPECT_EQ(comp[Vertex(offset)], 1);
+  const auto topo = m.component_topology();
+  EXPECT_EQ(topo[0].euler, 2);
+  EXPECT_EQ(topo[1].euler, 1);
+  EXPECT_EQ(topo[1].boundaries, 1);
+  EXPECT_EQ(m.euler_characteristic(), 3);
+}
+
+TEST(SurfaceMesh, RefusesNonManifoldEdgeNamingIt) {
+  // Three triangles on edge (0,1).
+  const std::vector<Triangle> faces = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+  try {
+    SurfaceMesh m(5, faces);
+    FAIL() << "accepted a non-manifold edge";
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("non-manifold edges"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(0,1)"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SurfaceMesh, RefusesInconsistentOrientation) {
+  const std::vector<Triangle> faces = {{0, 1, 2}, {0, 1, 3}};
+  EXPECT_THROW(SurfaceMesh(4, faces), TopologyError);
+}
+
+TEST(SurfaceMesh, RefusesBowtieAndDoubleCone) {
+  // Two triangles sharing only vertex 0: a pinched boundary vertex.
+  const std::vector<Triangle> bowtie = {{0, 1, 2}, {0, 3, 4}};
+  try {
+    SurfaceMesh m(5, bowtie);
+    FAIL() << "accepted a bowtie";
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("vertices 0"), std::string::npos) << e.what();
+  }
+  // Two closed tetrahedra glued at vertex 0: interior non-manifold vertex, no boundary.
+  std::vector<Triangle> cones = test::tetrahedron().triangles;
+  for (Triangle t : test::tetrahedron().triangles) {
+    for (int& v : t) v = v == 0 ? 0 : v + 3;
+    cones.push_back(t);
+  }
+  EXPECT_THROW(SurfaceMesh(7, cones), TopologyError);
+}
+
+TEST(SurfaceMesh, RefusesBadIndices) {
+  const std::vector<Triangle> out_of_range = {{0, 1, 5}};
+  EXPECT_THROW(SurfaceMesh(3, out_of_range), TopologyError);
+  const std::vector<Triangle> repeated = {{0, 1, 1}};
+  EXPECT_THROW(SurfaceMesh(3, repeated), TopologyError);
+}
+
+TEST(MeshData, TypedPerElementStorage) {
+  const SurfaceMesh m(test::tetrahedron());
+  EdgeData<double> length(static_cast<std::size_t>(m.num_edges()), 0.0);
+  for (Edge e : m.edges()) length[e] = e.idx;
+  EXPECT_EQ(length.size(), 6u);
+  EXPECT_EQ(length[Edge(5)], 5.0);
+  EXPECT_EQ(length.raw().size(), 6u);
+}
+
+}  // namespace
+}  // namespace ricci

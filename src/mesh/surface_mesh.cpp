@@ -1,1 +1,214 @@
-// placeholder
+#include "ricci/mesh/surface_mesh.hpp"
+
+#include <fmt/format.h>
+
+#include <string>
+
+#include "edge_table.hpp"
+#include "ricci/error.hpp"
+
+namespace ricci {
+namespace {
+
+std::string format_pairs(const std::vector<std::array<int, 2>>& pairs, std::size_t max_shown = 10) {
+  std::string out;
+  for (std::size_t i = 0; i < std::min(pairs.size(), max_shown); ++i)
+    out += fmt::format("{}({},{})", i ? ", " : "", pairs[i][0], pairs[i][1]);
+  if (pairs.size() > max_shown) out += fmt::format(" (and {} more)", pairs.size() - max_shown);
+  return out;
+}
+
+}  // namespace
+
+SurfaceMesh::SurfaceMesh(int num_vertices, std::span<const Triangle> faces) {
+  const int nf = static_cast<int>(faces.size());
+  std::vector<int> bad_faces;
+  for (int f = 0; f < nf; ++f)
+    if (!detail::face_is_proper(faces[f], num_vertices)) bad_faces.push_back(f);
+  if (!bad_faces.empty())
+    throw TopologyError(fmt::format(
+        "SurfaceMesh: {} faces have an index outside [0, {}) or repeat a vertex: faces {}",
+        bad_faces.size(), num_vertices, format_indices(bad_faces)));
+
+  const detail::EdgeTable table = detail::build_edge_table(num_vertices, faces);
+  const int ne = table.num_edges();
+  std::vector<std::array<int, 2>> nonmanifold_edges, misoriented_edges;
+  for (int e = 0; e < ne; ++e) {
+    const auto sides = table.sides_of(e);
+    if (sides.size() > 2) {
+      nonmanifold_edges.push_back(table.edges[e]);
+    } else if (sides.size() == 2 &&
+               detail::side_tail(faces, sides[0]) == detail::side_tail(faces, sides[1])) {
+      misoriented_edges.push_back(table.edges[e]);
+    }
+  }
+  if (!nonmanifold_edges.empty() || !misoriented_edges.empty()) {
+    std::string msg = "SurfaceMesh: not an oriented manifold:";
+    if (!nonmanifold_edges.empty())
+      msg += fmt::format(" {} non-manifold edges (more than two faces), as vertex pairs: {};",
+                         nonmanifold_edges.size(), format_pairs(nonmanifold_edges));
+    if (!misoriented_edges.empty())
+      msg += fmt::format(
+          " {} edges where two faces disagree on orientation, as vertex pairs: {} (ricci repair "
+          "reorients consistently where the surface is orientable);",
+          misoriented_edges.size(), format_pairs(misoriented_edges));
+    msg.pop_back();
+    throw TopologyError(msg);
+  }
+
+  const int nh = 2 * ne;
+  next_.assign(nh, -1);
+  prev_.assign(nh, -1);
+  tail_.assign(nh, -1);
+  face_.assign(nh, -1);
+  corner_slot_.assign(nh, 0);
+  face_halfedge_.assign(nf, -1);
+  vertex_halfedge_.assign(num_vertices, -1);
+
+  std::vector<int> side_halfedge(3 * static_cast<std::size_t>(nf));
+  for (int e = 0; e < ne; ++e) {
+    const auto sides = table.sides_of(e);
+    for (std::size_t i = 0; i < sides.size(); ++i) {
+      const int h = 2 * e + static_cast<int>(i), s = sides[i];
+      side_halfedge[s] = h;
+      tail_[h] = detail::side_tail(faces, s);
+      face_[h] = s / 3;
+      corner_slot_[h] = static_cast<std::int8_t>(s % 3);
+    }
+    if (sides.size() == 1) tail_[2 * e + 1] = faces[sides[0] / 3][(sides[0] % 3 + 1) % 3];
+  }
+  for (int f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int h = side_halfedge[3 * f + k], hn = side_halfedge[3 * f + (k + 1) % 3];
+      next_[h] = hn;
+      prev_[hn] = h;
+      if (vertex_halfedge_[tail_[h]] < 0) vertex_halfedge_[tail_[h]] = h;
+    }
+    face_halfedge_[f] = side_halfedge[3 * f];
+  }
+
+  // Boundary halfedges: each boundary vertex must have exactly one outgoing boundary halfedge,
+  // else two boundary fans meet there (a pinched, non-manifold vertex).
+  std::vector<int> pinched;
+  std::vector<int> boundary_out(num_vertices, -1);
+  for (int h = 0; h < nh; ++h) {
+    if (face_[h] >= 0) continue;
+    int& slot = boundary_out[tail_[h]];
+    if (slot >= 0) pinched.push_back(tail_[h]);
+    slot = h;
+  }
+  if (pinched.empty()) {
+    for (int h = 0; h < nh; ++h) {
+      if (face_[h] >= 0) continue;
+      const int hn = boundary_out[tail_[h ^ 1]];
+      next_[h] = hn;
+      prev_[hn] = h;
+      vertex_halfedge_[tail_[h]] = h;
+    }
+  }
+
+  // Every face around a vertex must be reached by its orbit, else the faces form several fans.
+  std::vector<int> fans_missed;
+  if (pinched.empty()) {
+    std::vector<int> corners_at(num_vertices, 0);
+    for (const Triangle& t : faces)
+      for (int v : t) ++corners_at[v];
+    for (int v = 0; v < num_vertices; ++v) {
+      int seen = 0;
+      for_each_outgoing(Vertex(v), [&](Halfedge h) { seen += face_[h.idx] >= 0; });
+      if (seen != corners_at[v]) fans_missed.push_back(v);
+    }
+  }
+  if (!pinched.empty() || !fans_missed.empty()) {
+    std::sort(pinched.begin(), pinched.end());
+    pinched.erase(std::unique(pinched.begin(), pinched.end()), pinched.end());
+    const std::vector<int>& bad = pinched.empty() ? fans_missed : pinched;
+    throw TopologyError(fmt::format(
+        "SurfaceMesh: {} non-manifold vertices (the faces around them form more than one fan): "
+        "vertices {} (ricci repair splits them)",
+        bad.size(), format_indices(bad)));
+  }
+}
+
+int SurfaceMesh::degree(Vertex v) const {
+  int d = 0;
+  for_each_outgoing(v, [&](Halfedge) { ++d; });
+  return d;
+}
+
+std::array<Vertex, 3> SurfaceMesh::face_vertices(Face f) const {
+  const int h0 = face_halfedge_[f.idx], h1 = next_[h0], h2 = next_[h1];
+  return {Vertex(tail_[h0]), Vertex(tail_[h1]), Vertex(tail_[h2])};
+}
+
+Halfedge SurfaceMesh::halfedge(Corner c) const {
+  int h = face_halfedge_[c.idx / 3];
+  for (int k = c.idx % 3; k > 0; --k) h = next_[h];
+  return Halfedge(h);
+}
+
+std::vector<BoundaryLoop> SurfaceMesh::boundary_loops() const {
+  std::vector<BoundaryLoop> loops;
+  std::vector<char> visited(next_.size(), 0);
+  for (int h = 0; h < num_halfedges(); ++h) {
+    if (face_[h] >= 0 || visited[h]) continue;
+    // Walking the boundary cycle backwards and taking twins gives the interior halfedges along
+    // the boundary with the surface on their left.
+    BoundaryLoop loop;
+    int b = h;
+    do {
+      visited[b] = 1;
+      const int inner = b ^ 1;
+      loop.halfedges.push_back(Halfedge(inner));
+      loop.vertices.push_back(Vertex(tail_[inner]));
+      b = prev_[b];
+    } while (b != h);
+    loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+int SurfaceMesh::num_boundary_loops() const {
+  return static_cast<int>(boundary_loops().size());
+}
+
+VertexData<int> SurfaceMesh::vertex_components(int* num_components) const {
+  detail::UnionFind uf(num_vertices());
+  for (int h = 0; h < num_halfedges(); h += 2) uf.unite(tail_[h], tail_[h + 1]);
+  VertexData<int> id(static_cast<std::size_t>(num_vertices()), -1);
+  std::vector<int> root_id(static_cast<std::size_t>(num_vertices()), -1);
+  int count = 0;
+  // Number components by their smallest face, so ids do not depend on vertex numbering.
+  for (int f = 0; f < num_faces(); ++f) {
+    const int r = uf.find(tail_[face_halfedge_[f]]);
+    if (root_id[r] < 0) root_id[r] = count++;
+  }
+  for (int v = 0; v < num_vertices(); ++v)
+    if (vertex_halfedge_[v] >= 0) id[Vertex(v)] = root_id[uf.find(v)];
+  if (num_components) *num_components = count;
+  return id;
+}
+
+std::vector<ComponentTopology> SurfaceMesh::component_topology() const {
+  int count = 0;
+  const VertexData<int> comp = vertex_components(&count);
+  std::vector<ComponentTopology> topo(static_cast<std::size_t>(count));
+  for (int v = 0; v < num_vertices(); ++v)
+    if (comp[Vertex(v)] >= 0) ++topo[comp[Vertex(v)]].vertices;
+  for (int h = 0; h < num_halfedges(); h += 2) ++topo[comp[Vertex(tail_[h])]].edges;
+  for (int f = 0; f < num_faces(); ++f) ++topo[comp[Vertex(tail_[face_halfedge_[f]])]].faces;
+  for (const BoundaryLoop& loop : boundary_loops()) ++topo[comp[loop.vertices.front()]].boundaries;
+  for (ComponentTopology& t : topo) {
+    t.euler = t.vertices - t.edges + t.faces;
+    t.genus = (2 - t.euler - t.boundaries) / 2;
+  }
+  return topo;
+}
+
+int SurfaceMesh::euler_characteristic() const {
+  int referenced = 0;
+  for (int v = 0; v < num_vertices(); ++v) referenced += vertex_halfedge_[v] >= 0;
+  return referenced - num_edges() + num_faces();
+}
+
+}  // namespace ricci

@@ -1,0 +1,48 @@
+// Validation of a face-vertex mesh: every defect that stops or misleads the algorithms, with the
+// offending elements, so that messages can name them and `ricci repair` can fix what has an
+// unambiguous fix. Works on any input, however broken (it builds no halfedge structure).
+#pragma once
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ricci/mesh/triangle_mesh.hpp"
+
+namespace ricci {
+
+struct ValidationReport {
+  // Defects that stop algorithms needing an oriented manifold (require_manifold throws on them):
+  std::vector<int> invalid_faces;                     // an index outside [0, vertices)
+  std::vector<int> repeated_vertex_faces;             // a face that uses one vertex twice
+  std::vector<std::array<int, 2>> nonmanifold_edges;  // vertex pairs shared by more than 2 faces
+  std::vector<int> nonmanifold_vertices;              // faces around them form several fans
+  std::vector<std::array<int, 2>> misoriented_edges;  // two faces traverse the edge the same way
+  std::vector<int> degenerate_faces;                  // zero area up to rounding (see below)
+  // Reported, but algorithms work through them:
+  std::vector<int> duplicate_faces;     // same vertex set as an earlier face
+  std::vector<int> duplicate_vertices;  // same position, bit for bit, as an earlier vertex
+  std::vector<int> unreferenced_vertices;
+  int components = 0;      // connected through shared vertices; unreferenced vertices excluded
+  bool orientable = true;  // every component can be oriented consistently
+
+  // True when SurfaceMesh can be built and every face has positive area.
+  bool is_manifold() const;
+  // One line per defect found, naming counts and up to 10 elements; empty when none.
+  std::vector<std::string> describe() const;
+};
+
+// A face counts as degenerate when |(b - a) x (c - a)| <= 16 eps l_max^2 (eps = machine epsilon,
+// l_max its longest edge): zero area up to the rounding of the cross product, i.e. its smallest
+// angle is below about 4e-15 rad. Slivers above that are valid input; the flow handles them.
+// O(F log F) time, O(V + F) memory.
+ValidationReport validate_mesh(const TriangleMesh& mesh);
+
+// Throws TopologyError, prefixed by `algorithm`, naming each defect that makes the mesh unusable
+// for algorithms that need an oriented manifold with non-degenerate faces, with up to 10 element
+// indices each, and pointing to `ricci repair` for the fixable ones. Does nothing when
+// report.is_manifold().
+void require_manifold(const ValidationReport& report, std::string_view algorithm);
+
+}  // namespace ricci

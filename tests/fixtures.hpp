@@ -1,0 +1,52 @@
+// Small synthetic meshes with known topology and geometry, for tests.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+#include "ricci/mesh/triangle_mesh.hpp"
+
+namespace ricci::test {
+
+// Planar (n+1) x (m+1) grid on [0, w] x [0, h], two ccw triangles per cell: a disk.
+inline TriangleMesh grid(int n, int m, double w = 1.0, double h = 1.0) {
+  TriangleMesh mesh;
+  for (int j = 0; j <= m; ++j)
+    for (int i = 0; i <= n; ++i) mesh.positions.emplace_back(w * i / n, h * j / m, 0.0);
+  auto id = [n](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < n; ++i) {
+      mesh.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      mesh.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return mesh;
+}
+
+// Torus of revolution with radii R > r, n x m quads split into triangles, outward normals.
+inline TriangleMesh torus(int n, int m, double R = 2.0, double r = 1.0) {
+  TriangleMesh mesh;
+  const double two_pi = 2 * std::numbers::pi;
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double u = two_pi * i / n, v = two_pi * j / m;
+      mesh.positions.emplace_back((R + r * std::cos(v)) * std::cos(u),
+                                  (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
+    }
+  auto id = [n, m](int i, int j) { return ((j + m) % m) * n + (i + n) % n; };
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < n; ++i) {
+      mesh.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      mesh.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return mesh;
+}
+
+// Regular tetrahedron, outward orientation: a sphere with 4 vertices.
+inline TriangleMesh tetrahedron() {
+  TriangleMesh mesh;
+  mesh.positions = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+  mesh.triangles = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+  return mesh;
+}
+
+}  // namespace ricci::test
