@@ -7,7 +7,7 @@ FUZZ_SECONDS ?= 600
 FUZZERS    := fuzz_obj fuzz_off fuzz_ply fuzz_stl
 DEMO_MESH  := tests/data/cat_head.obj
 
-.PHONY: all deps build test demo bench fuzz fuzz-smoke clean
+.PHONY: all deps build test demo bench fuzz fuzz-build fuzz-smoke clean
 
 all: build
 
@@ -31,20 +31,15 @@ bench: build
 
 # libFuzzer targets, built with clang in their own tree. `make fuzz` runs each for FUZZ_SECONDS
 # (10 minutes); `make test` runs each for 30 s (fuzz-smoke).
-$(FUZZ_BUILD)/.built: deps
+fuzz-build: deps
 	CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DRICCI_BUILD_FUZZ=ON -DRICCI_BUILD_TESTS=OFF -DRICCI_BUILD_BENCH=OFF $(CMAKE_ARGS)
 	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(FUZZERS)
-	@touch $@
 
-fuzz: deps
-	@rm -f $(FUZZ_BUILD)/.built
-	$(MAKE) --no-print-directory $(FUZZ_BUILD)/.built
+fuzz: fuzz-build
 	@for f in $(FUZZERS); do scripts/run-fuzzer.sh $(FUZZ_BUILD)/bin/$$f $(FUZZ_SECONDS) || exit 1; done
 
-fuzz-smoke:
-	@rm -f $(FUZZ_BUILD)/.built
-	$(MAKE) --no-print-directory $(FUZZ_BUILD)/.built
+fuzz-smoke: fuzz-build
 	@for f in $(FUZZERS); do scripts/run-fuzzer.sh $(FUZZ_BUILD)/bin/$$f 30 || exit 1; done
 
 clean:

@@ -11,7 +11,12 @@ add_library(ricci STATIC
   mesh/topology_summary.cpp
   mesh/validate.cpp
   mesh/repair.cpp
+  linalg/sparse_cholesky.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)
 set_target_properties(ricci PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(RICCI_WITH_CHOLMOD)
+  target_link_libraries(ricci PRIVATE CHOLMOD::CHOLMOD)
+  target_compile_definitions(ricci PRIVATE RICCI_WITH_CHOLMOD=1)
+endif()

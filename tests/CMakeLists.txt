@@ -22,3 +22,8 @@ ricci_add_test(test_malformed)
 ricci_add_test(test_validate)
 ricci_add_test(test_shared_meshes)
 ricci_add_test(test_cli)
+# GCC 12 reports a bogus -Wrestrict inside std::string concatenation (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(test_cli PRIVATE -Wno-restrict)
+endif()
+ricci_add_test(test_linalg)

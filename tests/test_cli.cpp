@@ -15,7 +15,7 @@
 namespace ricci {
 namespace {
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out, err;
 };
@@ -26,14 +26,14 @@ std::string slurp(const std::filesystem::path& p) {
 }
 
 // Runs `ricci ARGS` with at most 1 GB of address space and 60 s, capturing both streams.
-Run ricci(const std::string& args) {
+CliRun ricci(const std::string& args) {
   const auto tmp = std::filesystem::temp_directory_path() /
                    ("ricci_cli_" + std::to_string(::getpid()) + "_" +
                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
   const std::string err_path = tmp.string() + ".err";
   const std::string cmd =
       "ulimit -v 1048576; timeout 60 " + test::cli_path().string() + " " + args + " 2>" + err_path;
-  Run r;
+  CliRun r;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (!pipe) return r;
   std::array<char, 4096> buf;
@@ -51,7 +51,7 @@ std::string quoted(const std::filesystem::path& p) {
 }
 
 TEST(Cli, InfoJsonHasTheContractKeys) {
-  const Run r = ricci("info " + quoted(test::data_dir() / "cat_head.obj") + " --json");
+  const CliRun r = ricci("info " + quoted(test::data_dir() / "cat_head.obj") + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["vertices"], 131);
@@ -69,21 +69,21 @@ TEST(Cli, InfoJsonHasTheContractKeys) {
 }
 
 TEST(Cli, InfoTextNamesTopologyAndDefects) {
-  const Run torus = ricci("info " + quoted(test::data_dir() / "torus.obj"));
+  const CliRun torus = ricci("info " + quoted(test::data_dir() / "torus.obj"));
   ASSERT_EQ(torus.code, 0) << torus.err;
   EXPECT_NE(torus.out.find("torus (genus 1)"), std::string::npos) << torus.out;
   EXPECT_NE(torus.out.find("defects: none"), std::string::npos) << torus.out;
-  const Run vierbein = ricci("info " + quoted(test::data_dir() / "triple_vierbein.obj"));
+  const CliRun vierbein = ricci("info " + quoted(test::data_dir() / "triple_vierbein.obj"));
   ASSERT_EQ(vierbein.code, 0) << vierbein.err;
   EXPECT_NE(vierbein.out.find("20 non-manifold edges"), std::string::npos) << vierbein.out;
   EXPECT_NE(vierbein.out.find("ricci repair"), std::string::npos) << vierbein.out;
-  const Run moebius = ricci("info " + quoted(test::data_dir() / "moebius.obj") + " --json");
+  const CliRun moebius = ricci("info " + quoted(test::data_dir() / "moebius.obj") + " --json");
   ASSERT_EQ(moebius.code, 0);
   EXPECT_EQ(nlohmann::json::parse(moebius.out)["orientable"], false);
 }
 
 TEST(Cli, ExitCodes) {
-  const Run missing = ricci("info /nonexistent/mesh.obj");
+  const CliRun missing = ricci("info /nonexistent/mesh.obj");
   EXPECT_EQ(missing.code, 3);
   EXPECT_NE(missing.err.find("/nonexistent/mesh.obj"), std::string::npos) << missing.err;
   EXPECT_EQ(ricci("").code, 2);
@@ -100,7 +100,7 @@ TEST(Cli, EveryMalformedFileIsRejectedWithAMessage) {
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     SCOPED_TRACE(entry.path().filename().string());
     ++files;
-    const Run r = ricci("info " + quoted(entry.path()));
+    const CliRun r = ricci("info " + quoted(entry.path()));
     EXPECT_TRUE(r.code == 2 || r.code == 3) << "exit " << r.code << "\n" << r.err;
     EXPECT_NE(r.err.find(entry.path().filename().string()), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
@@ -111,7 +111,7 @@ TEST(Cli, EveryMalformedFileIsRejectedWithAMessage) {
 TEST(Cli, RepairWritesAManifoldAndSaysWhatChanged) {
   const auto out = std::filesystem::temp_directory_path() /
                    ("ricci_repair_" + std::to_string(::getpid()) + ".ply");
-  const Run r =
+  const CliRun r =
       ricci("repair " + quoted(test::data_dir() / "hourglass_ico.obj") + " " + quoted(out));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("split 1 non-manifold vertices"), std::string::npos) << r.out;

@@ -1,0 +1,30 @@
+# libFuzzer targets for the mesh readers (RICCI_BUILD_FUZZ=ON, CXX=clang++). The readers and what
+# they need are compiled again here with the sanitizers, instead of linking the normal `ricci`
+# target, so the fuzz build instruments exactly the code under test and nothing else.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "RICCI_BUILD_FUZZ needs clang (configure with CXX=clang++)")
+endif()
+
+set(RICCI_FUZZ_SANITIZERS address,undefined)
+
+add_library(ricci_io_fuzz STATIC
+  ${PROJECT_SOURCE_DIR}/src/error.cpp
+  ${PROJECT_SOURCE_DIR}/src/mesh/io_common.cpp
+  ${PROJECT_SOURCE_DIR}/src/mesh/io_obj.cpp
+  ${PROJECT_SOURCE_DIR}/src/mesh/io_off.cpp
+  ${PROJECT_SOURCE_DIR}/src/mesh/io_ply.cpp
+  ${PROJECT_SOURCE_DIR}/src/mesh/io_stl.cpp
+)
+target_include_directories(ricci_io_fuzz PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(ricci_io_fuzz PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)
+# Undefined behaviour aborts (no recovery), so the fuzzer reports it as a crash.
+target_compile_options(ricci_io_fuzz PUBLIC
+  -fsanitize=fuzzer-no-link,${RICCI_FUZZ_SANITIZERS} -fno-sanitize-recover=all
+  -fno-omit-frame-pointer -g)
+
+foreach(format obj off ply stl)
+  add_executable(fuzz_${format} fuzz_${format}.cpp)
+  target_link_libraries(fuzz_${format} PRIVATE ricci_io_fuzz fmt::fmt ricci_warnings)
+  target_compile_options(fuzz_${format} PRIVATE -fsanitize=fuzzer,${RICCI_FUZZ_SANITIZERS})
+  target_link_options(fuzz_${format} PRIVATE -fsanitize=fuzzer,${RICCI_FUZZ_SANITIZERS})
+endforeach()

@@ -1,0 +1,213 @@
+// SparseCholesky against known answers: residuals, agreement with Eigen's SimplicialLDLT, reuse of
+// one analysis across values and automatic re-analysis across patterns, failure on indefinite
+// matrices, and a grid of 102400 unknowns for CHOLMOD's supernodal path.
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseCholesky>
+#include <chrono>
+#include <random>
+#include <vector>
+
+#include "ricci/error.hpp"
+#include "ricci/linalg/sparse_cholesky.hpp"
+
+namespace ricci {
+namespace {
+
+using Eigen::SparseMatrix;
+using Eigen::VectorXd;
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+// 5-point Laplacian of a w x h grid (vertex x + w*y), plus shift * I.
+SparseMatrix<double> grid_laplacian(int w, int h, double shift) {
+  Triplets t;
+  const auto id = [w](int x, int y) { return x + w * y; };
+  const auto edge = [&t](int a, int b) {
+    t.emplace_back(a, b, -1.0);
+    t.emplace_back(b, a, -1.0);
+    t.emplace_back(a, a, 1.0);
+    t.emplace_back(b, b, 1.0);
+  };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      t.emplace_back(id(x, y), id(x, y), shift);
+      if (x + 1 < w) edge(id(x, y), id(x + 1, y));
+      if (y + 1 < h) edge(id(x, y), id(x, y + 1));
+    }
+  SparseMatrix<double> A(w * h, w * h);
+  A.setFromTriplets(t.begin(), t.end());
+  return A;
+}
+
+// B^T B + I with B a random sparse m x n matrix.
+SparseMatrix<double> random_spd(int m, int n, double density, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), coin(0.0, 1.0);
+  Triplets t;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j)
+      if (coin(rng) < density) t.emplace_back(i, j, u(rng));
+  SparseMatrix<double> B(m, n), I(n, n);
+  B.setFromTriplets(t.begin(), t.end());
+  I.setIdentity();
+  return SparseMatrix<double>(B.transpose() * B) + I;
+}
+
+VectorXd random_vector(Eigen::Index n, std::mt19937& rng) {
+  std::normal_distribution<double> g;
+  VectorXd v(n);
+  for (double& x : v) x = g(rng);
+  return v;
+}
+
+double residual(const SparseMatrix<double>& A, const VectorXd& x, const VectorXd& b) {
+  return (A * x - b).norm() / b.norm();
+}
+
+// Factorizes A (expected SPD) and checks x = A^-1 b by its residual and against SimplicialLDLT.
+void expect_solves(SparseCholesky& chol, const SparseMatrix<double>& A, std::mt19937& rng) {
+  ASSERT_TRUE(chol.factorize(A));
+  EXPECT_TRUE(chol.factorized());
+  const VectorXd b = random_vector(A.rows(), rng);
+  const VectorXd x = chol.solve(b);
+  EXPECT_LT(residual(A, x, b), 1e-12);
+  const Eigen::SimplicialLDLT<SparseMatrix<double>> ldlt(A);
+  ASSERT_EQ(ldlt.info(), Eigen::Success);
+  const VectorXd reference = ldlt.solve(b);
+  EXPECT_LT((x - reference).norm() / reference.norm(), 1e-10);
+}
+
+TEST(SparseCholesky, Backend) {
+  const std::string backend = SparseCholesky::backend();
+  EXPECT_TRUE(backend == "cholmod-supernodal" || backend == "eigen-simplicial") << backend;
+}
+
+TEST(SparseCholesky, SolvesGridLaplacianAndRandomSpd) {
+  std::mt19937 rng(1);
+  SparseCholesky chol;
+  EXPECT_FALSE(chol.analyzed());
+  chol.analyze(grid_laplacian(30, 20, 1e-3));
+  EXPECT_TRUE(chol.analyzed());
+  EXPECT_FALSE(chol.factorized());
+  expect_solves(chol, grid_laplacian(30, 20, 1e-3), rng);
+
+  SparseCholesky other;  // factorize() analyzes by itself
+  expect_solves(other, random_spd(300, 200, 0.03, rng), rng);
+}
+
+TEST(SparseCholesky, SolveIsRepeatable) {
+  std::mt19937 rng(2);
+  const SparseMatrix<double> A = grid_laplacian(12, 9, 0.1);
+  SparseCholesky chol;
+  ASSERT_TRUE(chol.factorize(A));
+  for (int i = 0; i < 3; ++i) {
+    const VectorXd b = random_vector(A.rows(), rng);
+    EXPECT_LT(residual(A, chol.solve(b), b), 1e-12);
+  }
+}
+
+TEST(SparseCholesky, ReadsOnlyTheLowerTriangleOfAnyStorage) {
+  std::mt19937 rng(3);
+  const SparseMatrix<double> A = grid_laplacian(15, 15, 1e-2);
+  const VectorXd b = random_vector(A.rows(), rng);
+  SparseCholesky full, lower, uncompressed;
+  ASSERT_TRUE(full.factorize(A));
+  ASSERT_TRUE(lower.factorize(SparseMatrix<double>(A.triangularView<Eigen::Lower>())));
+  SparseMatrix<double> U = A;
+  U.coeffRef(0, 1) = 1e6;  // an upper entry disagreeing with its mirror, which is the one read
+  U.uncompress();
+  ASSERT_FALSE(U.isCompressed());
+  ASSERT_TRUE(uncompressed.factorize(U));
+  const VectorXd x = full.solve(b);
+  EXPECT_LT(residual(A, x, b), 1e-12);
+  EXPECT_LT((lower.solve(b) - x).norm(), 1e-12 * x.norm());
+  EXPECT_LT((uncompressed.solve(b) - x).norm(), 1e-12 * x.norm());
+}
+
+TEST(SparseCholesky, ReusesTheAnalysisAndReanalyzesANewPattern) {
+  std::mt19937 rng(4);
+  const SparseMatrix<double> L = grid_laplacian(25, 18, 0.0);
+  SparseMatrix<double> I(L.rows(), L.cols());
+  I.setIdentity();
+  SparseMatrix<double> D = I;
+  for (Eigen::Index i = 0; i < D.rows(); ++i) D.coeffRef(i, i) = 0.5 + static_cast<double>(i % 7);
+
+  SparseCholesky chol;
+  chol.analyze(L + 1e-3 * I);
+  expect_solves(chol, 2.5 * L + 1e-2 * I, rng);
+  expect_solves(chol, L + D, rng);
+  expect_solves(chol, 0.1 * L + 3.0 * I, rng);
+
+  expect_solves(chol, grid_laplacian(40, 31, 1e-3), rng);  // new size
+  // Same size and nonzero count as 25 x 18, another pattern: must be detected too.
+  expect_solves(chol, grid_laplacian(18, 25, 1e-3), rng);
+}
+
+TEST(SparseCholesky, IndefiniteMatrixFails) {
+  std::mt19937 rng(5);
+  SparseMatrix<double> D(2, 2);
+  D.insert(0, 0) = 1.0;
+  D.insert(1, 1) = -1.0;
+  const SparseMatrix<double> shifted_down = grid_laplacian(60, 50, -0.5);  // eigenvalues < 0 too
+
+  for (const SparseMatrix<double>& A : {D, shifted_down}) {
+    SparseCholesky chol;
+    EXPECT_FALSE(chol.factorize(A));
+    EXPECT_TRUE(chol.analyzed());
+    EXPECT_FALSE(chol.factorized());
+    EXPECT_THROW(chol.solve(VectorXd::Ones(A.rows())), SolverError);
+  }
+
+  // A failure after a success discards the old factorization; the next success restores it.
+  SparseCholesky chol;
+  const SparseMatrix<double> good = grid_laplacian(60, 50, 0.5);
+  ASSERT_TRUE(chol.factorize(good));
+  EXPECT_FALSE(chol.factorize(shifted_down));
+  EXPECT_THROW(chol.solve(VectorXd::Ones(good.rows())), SolverError);
+  expect_solves(chol, good, rng);
+}
+
+TEST(SparseCholesky, RejectsMisuse) {
+  SparseCholesky chol;
+  EXPECT_THROW(chol.solve(VectorXd::Ones(4)), SolverError);
+  const SparseMatrix<double> A = grid_laplacian(2, 2, 1.0);
+  chol.analyze(A);
+  EXPECT_THROW(chol.solve(VectorXd::Ones(4)), SolverError);
+  ASSERT_TRUE(chol.factorize(A));
+  EXPECT_THROW(chol.solve(VectorXd::Ones(5)), InvalidInput);
+  EXPECT_THROW(chol.analyze(SparseMatrix<double>(3, 4)), InvalidInput);
+  EXPECT_THROW(chol.factorize(SparseMatrix<double>(4, 3)), InvalidInput);
+}
+
+TEST(SparseCholesky, MovesKeepTheFactorization) {
+  std::mt19937 rng(6);
+  const SparseMatrix<double> A = grid_laplacian(10, 10, 0.1);
+  const VectorXd b = random_vector(A.rows(), rng);
+  SparseCholesky a;
+  ASSERT_TRUE(a.factorize(A));
+  SparseCholesky b2(std::move(a));
+  EXPECT_LT(residual(A, b2.solve(b), b), 1e-12);
+  SparseCholesky c;
+  c = std::move(b2);
+  EXPECT_LT(residual(A, c.solve(b), b), 1e-12);
+  EXPECT_FALSE(b2.factorized());  // NOLINT(bugprone-use-after-move): moved-from is reusable
+  EXPECT_THROW(b2.solve(b), SolverError);
+  EXPECT_TRUE(b2.factorize(A));
+  EXPECT_LT(residual(A, b2.solve(b), b), 1e-12);
+}
+
+TEST(SparseCholesky, LargeGrid) {
+  std::mt19937 rng(7);
+  const SparseMatrix<double> A = grid_laplacian(320, 320, 1e-3);  // 102400 unknowns
+  SparseCholesky chol;
+  chol.analyze(A);
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(chol.factorize(A));
+  const std::chrono::duration<double, std::milli> elapsed =
+      std::chrono::steady_clock::now() - start;
+  RecordProperty("factorize_ms", static_cast<int>(elapsed.count()));
+  const VectorXd b = random_vector(A.rows(), rng);
+  EXPECT_LT(residual(A, chol.solve(b), b), 1e-12);
+}
+
+}  // namespace
+}  // namespace ricci
