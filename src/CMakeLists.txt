@@ -12,6 +12,10 @@ add_library(ricci STATIC
   mesh/validate.cpp
   mesh/repair.cpp
   linalg/sparse_cholesky.cpp
+  geometry/triangle.cpp
+  geometry/edge_lengths.cpp
+  flow/conformal_structure.cpp
+  flow/metric_state.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)

@@ -1,0 +1,45 @@
+// The metric of a conformal structure at conformal factors u: edge lengths with their
+// derivatives, corner angles, vertex curvatures, total area; and the Hessian H = dK/du of the
+// Ricci energy, assembled face by face by the chain rule
+//   dK_i/du_m = - sum over faces f at i of sum_k (d theta_i^f / d l_k) (d l_k / d u_m)
+// from the derivative cosine law (triangle.hpp) and the length derivatives
+// (conformal_structure.hpp). H is symmetric (it is the Hessian of the Ricci energy; Zhang et al.
+// 2014, Theorem 3) and, in E2 and H2, positive semidefinite where the metric is valid. In E2 with
+// the Yamabe scheme it is the cotangent Laplacian with weights (cot a + cot b) / 2.
+//
+// Curvature: K_i = 2 pi - sum of angles at interior vertices, pi - sum at boundary vertices, 0 at
+// vertices without faces. Gauss-Bonnet: sum K_i + e * area = 2 pi chi (e = curvature_sign).
+#pragma once
+
+#include <Eigen/SparseCore>
+#include <vector>
+
+#include "ricci/flow/conformal_structure.hpp"
+
+namespace ricci {
+
+struct EdgeMetric {
+  double l = 0;
+  double dl_dtail = 0, dl_dtip = 0;  // with respect to u at the tail / tip of halfedge 2e
+};
+
+struct MetricState {
+  EdgeData<EdgeMetric> edge;
+  CornerData<double> angle;  // angle at corner 3f + k
+  VertexData<double> curvature;
+  double area = 0;                 // total area in the background geometry
+  std::vector<int> invalid_edges;  // no real length (see edge_length)
+  std::vector<int> invalid_faces;  // lengths violate the triangle inequality (or S2 perimeter)
+  bool valid() const { return invalid_edges.empty() && invalid_faces.empty(); }
+};
+
+// O(F). Never throws for an invalid metric: it is reported in invalid_edges / invalid_faces, and
+// angles there follow Luo's extension (triangle_angles).
+MetricState evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                            const VertexData<double>& u);
+
+// H = dK/du, V x V, for a valid state. O(F).
+Eigen::SparseMatrix<double> curvature_hessian(const SurfaceMesh& mesh, const MetricState& state,
+                                              Geometry geometry);
+
+}  // namespace ricci

@@ -1,0 +1,128 @@
+// Triangle geometry in E2, H2, S2: angles against closed forms and the cosine laws, areas against
+// angle sums (Gauss-Bonnet for one triangle), the derivative cosine law against finite
+// differences, accuracy on needles and caps.
+#include "ricci/geometry/triangle.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+namespace ricci {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+constexpr Geometry kAll[] = {Geometry::euclidean, Geometry::hyperbolic, Geometry::spherical};
+
+// cos t_k by the cosine law of each geometry, for comparison with the half-angle formula.
+double cosine_law(Geometry g, const Lengths3& l, int k) {
+  const double a = l[(k + 1) % 3], b = l[(k + 2) % 3], c = l[k];
+  switch (g) {
+    case Geometry::euclidean:
+      return (a * a + b * b - c * c) / (2 * a * b);
+    case Geometry::hyperbolic:
+      return (std::cosh(a) * std::cosh(b) - std::cosh(c)) / (std::sinh(a) * std::sinh(b));
+    case Geometry::spherical:
+      return (std::cos(c) - std::cos(a) * std::cos(b)) / (std::sin(a) * std::sin(b));
+  }
+  return 0;
+}
+
+TEST(Triangle, EquilateralClosedForms) {
+  // E2: pi/3. S2 with side pi/2: the octant, right angles, area pi/2. H2 side a: cos t =
+  // cosh a / (1 + cosh a).
+  const Angles3 e = triangle_angles(Geometry::euclidean, {1, 1, 1});
+  for (double t : e) EXPECT_NEAR(t, pi / 3, 1e-15);
+  EXPECT_NEAR(triangle_area(Geometry::euclidean, {2, 2, 2}), std::sqrt(3.0), 1e-15);
+  const Angles3 s = triangle_angles(Geometry::spherical, {pi / 2, pi / 2, pi / 2});
+  for (double t : s) EXPECT_NEAR(t, pi / 2, 1e-15);
+  EXPECT_NEAR(triangle_area(Geometry::spherical, {pi / 2, pi / 2, pi / 2}), pi / 2, 1e-14);
+  const double a = 1.3;
+  const Angles3 h = triangle_angles(Geometry::hyperbolic, {a, a, a});
+  for (double t : h) EXPECT_NEAR(std::cos(t), std::cosh(a) / (1 + std::cosh(a)), 1e-14);
+}
+
+TEST(Triangle, AnglesMatchCosineLawsAndAreasMatchAngleSums) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(0.05, 1.0);
+  for (Geometry g : kAll) {
+    for (int trial = 0; trial < 2000; ++trial) {
+      Lengths3 l = {U(rng), U(rng), U(rng)};
+      if (!is_valid_triangle(g, l)) continue;
+      const Angles3 t = triangle_angles(g, l);
+      double sum = 0;
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(std::cos(t[k]), cosine_law(g, l, k), 1e-11) << to_string(g);
+        sum += t[k];
+      }
+      // Angle excess / defect equals the area, computed independently (Heron / L'Huilier).
+      const double area = triangle_area(g, l);
+      const double excess = g == Geometry::euclidean    ? sum - pi
+                            : g == Geometry::hyperbolic ? pi - sum - area
+                                                        : sum - pi - area;
+      EXPECT_NEAR(excess, 0, 1e-13) << to_string(g);
+    }
+  }
+}
+
+TEST(Triangle, NeedlesAndCapsKeepRelativeAccuracy) {
+  // Needle: sides 1, 1, 1e-8: the small angle is 1e-8 to relative precision.
+  const Angles3 n = triangle_angles(Geometry::euclidean, {1e-8, 1, 1});
+  EXPECT_NEAR(n[0] / 1e-8, 1.0, 1e-12);
+  // Cap: sides 1, 1, 2 - 1e-10: the angle opposite the long side is close to pi; the small ones
+  // are 2 * sqrt(1e-10) ~ 2e-5 to high relative accuracy (Heron with cancellation would lose it).
+  const double long_side = 2 - 1e-10;
+  const double d = 2 - long_side;  // exact (Sterbenz): the d the rounded side really has
+  const Angles3 c = triangle_angles(Geometry::euclidean, {long_side, 1, 1});
+  const double exact = 2 * std::asin(std::sqrt(d) / 2);  // 1 - cos t = d / 2
+  EXPECT_NEAR(c[1] / exact, 1.0, 1e-12);
+  EXPECT_NEAR(c[2] / exact, 1.0, 1e-12);
+  EXPECT_NEAR(c[0] + c[1] + c[2], pi, 1e-15);
+}
+
+TEST(Triangle, InvalidTrianglesUseLuoExtension) {
+  for (Geometry g : kAll) {
+    EXPECT_FALSE(is_valid_triangle(g, {0.1, 0.1, 0.3}));
+    const Angles3 t = triangle_angles(g, {0.1, 0.1, 0.3});
+    EXPECT_EQ(t[2], pi);
+    EXPECT_EQ(t[0], 0);
+    EXPECT_EQ(triangle_area(g, {0.1, 0.1, 0.3}), 0);
+    EXPECT_FALSE(is_valid_triangle(g, {0.0, 0.1, 0.1}));
+  }
+  EXPECT_FALSE(is_valid_triangle(Geometry::spherical, {2.2, 2.2, 2.2}));  // perimeter > 2 pi
+  EXPECT_TRUE(is_valid_triangle(Geometry::hyperbolic, {2.2, 2.2, 2.2}));
+}
+
+TEST(Triangle, DerivativeCosineLawMatchesFiniteDifferences) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0.1, 1.0);
+  for (Geometry g : kAll) {
+    int tested = 0;
+    while (tested < 200) {
+      Lengths3 l = {U(rng), U(rng), U(rng)};
+      if (!is_valid_triangle(g, l)) continue;
+      ++tested;
+      const Eigen::Matrix3d J = angle_length_jacobian(g, l, triangle_angles(g, l));
+      const double h = 1e-6;
+      for (int j = 0; j < 3; ++j) {
+        Lengths3 lp = l, lm = l;
+        lp[j] += h;
+        lm[j] -= h;
+        if (!is_valid_triangle(g, lp) || !is_valid_triangle(g, lm)) continue;
+        const Angles3 tp = triangle_angles(g, lp), tm = triangle_angles(g, lm);
+        for (int i = 0; i < 3; ++i) {
+          const double fd = (tp[i] - tm[i]) / (2 * h);
+          EXPECT_NEAR(J(i, j), fd, 1e-6 * std::max(1.0, std::abs(fd))) << to_string(g);
+        }
+      }
+      // Angle sum is constant in E2: the columns of J sum to zero.
+      if (g == Geometry::euclidean) {
+        for (int j = 0; j < 3; ++j) EXPECT_NEAR(J.col(j).sum(), 0, 1e-9);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ricci
