@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add(ricci::cli::add_info, "info", "Print the topology and defects of a mesh");
   add(ricci::cli::add_repair, "repair",
       "Fix the defects with an unambiguous fix and write the result");
+  add(ricci::cli::add_flow, "flow", "Discrete Ricci flow to prescribed curvature (Newton)");
 
   try {
     app.parse(argc, argv);

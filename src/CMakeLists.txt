@@ -16,6 +16,9 @@ add_library(ricci STATIC
   geometry/edge_lengths.cpp
   flow/conformal_structure.cpp
   flow/metric_state.cpp
+  flow/targets.cpp
+  flow/delaunay_flips.cpp
+  flow/ricci_flow.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)

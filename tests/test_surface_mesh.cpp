@@ -185,3 +185,59 @@ TEST(MeshData, TypedPerElementStorage) {
 
 }  // namespace
 }  // namespace ricci
+
+namespace ricci {
+namespace {
+
+TEST(SurfaceMesh, FlipRewiresTwoFacesAndKeepsInvariants) {
+  // Unit square split along (0,2); flipping makes it split along (1,3).
+  const std::vector<Triangle> faces = {{0, 1, 2}, {0, 2, 3}};
+  SurfaceMesh m(4, faces);
+  Edge diagonal;
+  for (Edge e : m.edges())
+    if (!m.is_boundary(e)) diagonal = e;
+  ASSERT_TRUE(diagonal.valid());
+  ASSERT_TRUE(m.flip(diagonal));
+  const Halfedge h = SurfaceMesh::halfedge(diagonal);
+  std::set<int> ends = {m.tail(h).idx, m.tip(h).idx};
+  EXPECT_EQ(ends, (std::set<int>{1, 3}));
+  for (Halfedge x : m.halfedges()) {
+    EXPECT_EQ(m.prev(m.next(x)), x);
+    EXPECT_EQ(m.tip(x), m.tail(m.next(x)));
+    if (!m.is_boundary(x)) {
+      EXPECT_EQ(m.halfedge(m.corner(x)), x);
+    }
+  }
+  for (Vertex v : m.vertices()) EXPECT_EQ(m.degree(v), v.idx % 2 == 1 ? 3 : 2);
+  EXPECT_EQ(m.num_boundary_loops(), 1);
+  // Flipping back restores the original diagonal; boundary edges refuse.
+  ASSERT_TRUE(m.flip(diagonal));
+  ends = {m.tail(h).idx, m.tip(h).idx};
+  EXPECT_EQ(ends, (std::set<int>{0, 2}));
+  for (Edge e : m.edges()) {
+    if (m.is_boundary(e)) {
+      EXPECT_FALSE(m.flip(e));
+    }
+  }
+}
+
+TEST(SurfaceMesh, ManyRandomFlipsOnATorusKeepEulerCharacteristic) {
+  SurfaceMesh m(test::torus(7, 6));
+  unsigned state = 12345;
+  for (int k = 0; k < 500; ++k) {
+    state = state * 1103515245u + 12345u;
+    m.flip(Edge(static_cast<int>(state % static_cast<unsigned>(m.num_edges()))));
+  }
+  int corners = 0;
+  for (Vertex v : m.vertices()) corners += m.degree(v);
+  EXPECT_EQ(corners, 2 * m.num_edges());
+  for (Halfedge x : m.halfedges()) {
+    ASSERT_EQ(m.prev(m.next(x)), x);
+    ASSERT_EQ(m.next(m.next(m.next(x))), x);
+    ASSERT_EQ(m.tip(x), m.tail(m.next(x)));
+  }
+  EXPECT_EQ(m.euler_characteristic(), 0);
+}
+
+}  // namespace
+}  // namespace ricci

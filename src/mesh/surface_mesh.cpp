@@ -130,6 +130,29 @@ SurfaceMesh::SurfaceMesh(int num_vertices, std::span<const Triangle> faces) {
   }
 }
 
+bool SurfaceMesh::flip(Edge e) {
+  const int h = 2 * e.idx, t = h + 1;
+  const int f = face_[h], g = face_[t];
+  if (f < 0 || g < 0 || f == g) return false;
+  const int a1 = next_[h], a2 = next_[a1];  // j -> k, k -> i
+  const int b1 = next_[t], b2 = next_[b1];  // i -> l, l -> j
+  const int i = tail_[h], j = tail_[t];
+  if (vertex_halfedge_[i] == h) vertex_halfedge_[i] = b1;
+  if (vertex_halfedge_[j] == t) vertex_halfedge_[j] = a1;
+  tail_[h] = tail_[b2];  // l
+  tail_[t] = tail_[a2];  // k
+  auto link = [this](int x, int y, int z, int face) {
+    next_[x] = y, next_[y] = z, next_[z] = x;
+    prev_[y] = x, prev_[z] = y, prev_[x] = z;
+    face_[x] = face_[y] = face_[z] = face;
+    corner_slot_[x] = 0, corner_slot_[y] = 1, corner_slot_[z] = 2;
+    face_halfedge_[face] = x;
+  };
+  link(h, a2, b1, f);  // (l, k, i)
+  link(t, b2, a1, g);  // (k, l, j)
+  return true;
+}
+
 int SurfaceMesh::degree(Vertex v) const {
   int d = 0;
   for_each_outgoing(v, [&](Halfedge) { ++d; });

@@ -181,6 +181,14 @@ class SurfaceMesh {
     } while (h != start);
   }
 
+  // Intrinsic edge flip: the edge between faces (i, j, k) and (j, i, l) becomes (k, l); the two
+  // faces become (l, k, i) and (k, l, j), keeping their indices. Returns false, changing nothing,
+  // for a boundary edge or an edge with the same face on both sides. Flips can create loops and
+  // multiple edges between two vertices (intrinsic triangulations allow both), so the
+  // construction's preconditions need not hold afterwards; corner k of a face is then simply its
+  // k-th halfedge from halfedge(f). O(1).
+  bool flip(Edge e);
+
   // Whole-mesh queries; each is O(V + F) and computed on call.
   std::vector<BoundaryLoop> boundary_loops() const;  // ordered by their smallest halfedge index
   int num_boundary_loops() const;

@@ -1,0 +1,53 @@
+#include "output.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "ricci/error.hpp"
+
+namespace ricci::cli {
+
+void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
+  const std::filesystem::path tmp = path.string() + fmt::format(".tmp{}", ::getpid());
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw IOError(fmt::format("{}: cannot write: {}", path.string(), std::strerror(errno)));
+  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
+  const bool closed = std::fclose(f) == 0;
+  std::error_code ec;
+  if (!ok || !closed) {
+    std::filesystem::remove(tmp, ec);
+    throw IOError(fmt::format("{}: write failed (disk full?)", path.string()));
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw IOError(fmt::format("{}: cannot rename into place: {}", path.string(), ec.message()));
+  }
+}
+
+bool show_progress(bool force_on, bool quiet) {
+  if (quiet) return false;
+  return force_on || ::isatty(STDERR_FILENO);
+}
+
+nlohmann::json topology_json(const SurfaceMesh& mesh) {
+  int components = 0;
+  mesh.vertex_components(&components);
+  int genus = 0;
+  for (const ComponentTopology& c : mesh.component_topology()) genus += c.genus;
+  int vertices = 0;
+  for (Vertex v : mesh.vertices()) vertices += !mesh.is_isolated(v);
+  return {{"vertices", vertices},
+          {"faces", mesh.num_faces()},
+          {"edges", mesh.num_edges()},
+          {"components", components},
+          {"boundaries", mesh.num_boundary_loops()},
+          {"genus", genus},
+          {"euler", mesh.euler_characteristic()}};
+}
+
+}  // namespace ricci::cli

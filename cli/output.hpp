@@ -1,0 +1,23 @@
+// Small helpers the subcommands share: atomic text output, progress on stderr, the topology
+// block of reports.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "ricci/mesh/surface_mesh.hpp"
+
+namespace ricci::cli {
+
+// Writes `content` to a temporary file beside `path` and renames it into place; throws IOError
+// naming the path (and leaves nothing behind) on failure.
+void write_file_atomic(const std::filesystem::path& path, const std::string& content);
+
+// True when progress lines should go to stderr: forced on or off, else when stderr is a terminal.
+bool show_progress(bool force_on, bool quiet);
+
+// {vertices, faces, edges, components, boundaries, genus, euler} of a manifold mesh.
+nlohmann::json topology_json(const SurfaceMesh& mesh);
+
+}  // namespace ricci::cli

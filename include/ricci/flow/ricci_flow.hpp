@@ -1,0 +1,89 @@
+// Discrete surface Ricci flow by Newton's method: the metric of a discrete conformal structure
+// whose vertex curvatures reach prescribed targets (Gu, Luo, Yau, Zeng; Zhang et al. 2014;
+// DESIGN.md section 3).
+//
+// Each step solves H du = Kbar - K on the free vertices (H = dK/du, metric_state.hpp) and
+// takes the longest step t in (1, 1/2, 1/4, ...) at which the metric stays valid (after Delaunay
+// flips, where the scheme has them) and the residual's 2-norm decreases. In E2 with no fixed u,
+// the global scale is the null space of H: one vertex's u is held (the gauge), and at the end u
+// is shifted so the total area equals the input's. E2 and H2 Hessians are positive definite on
+// the free vertices (sparse Cholesky, symbolic analysis reused until flips change the pattern);
+// the S2 Hessian is indefinite and near-singular along the Mobius directions, so S2 steps solve
+// (H + mu I) du = Kbar - K by LDL^T with a tiny mu (Levenberg), which leaves those directions
+// alone.
+//
+// S2's energy is not convex, so the start matters: by default a closed surface first flows in E2
+// to the uniform target (2 pi chi / |V|) with Ptolemy flips, and that metric, scaled to the target
+// area, starts the spherical flow on the flipped triangulation (see FlowOptions::spherical_start).
+//
+// Stops when max_i |Kbar_i - K_i| < tolerance (default 1e-10), or with a status saying why not.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ricci/flow/conformal_structure.hpp"
+#include "ricci/flow/targets.hpp"
+
+namespace ricci {
+
+enum class FlowStatus {
+  converged,
+  max_iterations,      // tolerance not reached within max_iterations steps
+  line_search_failed,  // no step length kept the metric valid and reduced the residual
+  solver_failed,       // the Hessian could not be factorized (not positive definite)
+};
+const char* to_string(FlowStatus s);
+
+struct FlowProgress {
+  int iteration = 0;
+  double max_error = 0;  // max |Kbar - K| before the step
+  double step = 0;       // accepted step length
+  int flips = 0;         // flips so far
+};
+
+struct FlowOptions {
+  double tolerance = 1e-10;    // on max_i |Kbar_i - K_i|
+  int max_iterations = 100;    // Newton steps
+  bool delaunay_flips = true;  // intrinsic flips where the scheme supports them
+  int max_line_search = 40;    // halvings of the step
+  StructureOptions structure;  // radii and mixed eps
+  // S2 on a closed surface with no fixed u: start from the E2 uniformization (vertex scaling with
+  // flips) scaled to the target area, on its Delaunay triangulation, instead of the input metric.
+  bool spherical_start = true;
+  std::function<void(const FlowProgress&)> progress;  // called once per step; may be empty
+};
+
+struct FlowResult {
+  FlowStatus status = FlowStatus::max_iterations;
+  std::string message;        // for a non-converged status: what stopped it, with element indices
+  SurfaceMesh triangulation;  // final (possibly flipped) connectivity
+  ConformalStructure structure;  // eta on the final triangulation
+  VertexData<double> u;
+  EdgeData<double> lengths;        // final edge lengths on `triangulation`
+  VertexData<double> curvature;    // final K
+  double area = 0;                 // total area in the background geometry
+  double max_curvature_error = 0;  // max |Kbar - K| over the free vertices
+  int newton_iterations = 0;
+  int flips = 0;
+  int changed_edges = 0;  // tangential / Thurston: input lengths the scheme could not keep
+  std::vector<double> residual_history;  // max error before each step, then the final one
+  double seconds = 0;
+};
+
+// A start for H2 and S2 flows from a Euclidean metric: the Euclidean lengths scaled so that the
+// total area equals the area Gauss-Bonnet gives a metric with these targets
+// (sum Kbar - 2 pi chi in H2, 2 pi chi - sum Kbar in S2). Unchanged in E2, when some u is fixed,
+// or when that area is not positive (check_targets then refuses the targets).
+EdgeData<double> initial_lengths(const SurfaceMesh& mesh, const EdgeData<double>& euclidean,
+                                 Geometry geometry, const CurvatureTargets& targets);
+
+// Flows the metric `lengths` of `mesh` (an oriented manifold; lengths in the background
+// geometry) to `targets`. Throws InvalidInput for inconsistent targets (check_targets) or an
+// invalid initial metric, naming the faces; a flow that does not converge is a status.
+FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Geometry geometry,
+                      Scheme scheme, const CurvatureTargets& targets,
+                      const FlowOptions& options = {});
+
+}  // namespace ricci

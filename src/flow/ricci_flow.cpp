@@ -1,0 +1,273 @@
+#include "ricci/flow/ricci_flow.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "ricci/error.hpp"
+#include "ricci/flow/delaunay_flips.hpp"
+#include "ricci/flow/metric_state.hpp"
+#include "ricci/linalg/sparse_cholesky.hpp"
+
+namespace ricci {
+namespace {
+
+// Residual Kbar - K on the free vertices, in the order of `free`.
+Eigen::VectorXd residual(const MetricState& s, const CurvatureTargets& t,
+                         const std::vector<int>& free) {
+  Eigen::VectorXd r(static_cast<Eigen::Index>(free.size()));
+  for (std::size_t k = 0; k < free.size(); ++k)
+    r[static_cast<Eigen::Index>(k)] = t.curvature.raw()[free[k]] - s.curvature.raw()[free[k]];
+  return r;
+}
+
+// H restricted to the rows and columns with row_of[v] >= 0.
+Eigen::SparseMatrix<double> restrict_matrix(const Eigen::SparseMatrix<double>& H,
+                                            const std::vector<int>& row_of, int n) {
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(static_cast<std::size_t>(H.nonZeros()));
+  for (int c = 0; c < H.outerSize(); ++c) {
+    if (row_of[c] < 0) continue;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(H, c); it; ++it)
+      if (row_of[it.row()] >= 0) triplets.emplace_back(row_of[it.row()], row_of[c], it.value());
+  }
+  Eigen::SparseMatrix<double> R(n, n);
+  R.setFromTriplets(triplets.begin(), triplets.end());
+  return R;
+}
+
+std::string describe_invalid(const MetricState& s) {
+  if (!s.invalid_edges.empty())
+    return fmt::format("{} edges have no real length: edges {}", s.invalid_edges.size(),
+                       format_indices(s.invalid_edges));
+  return fmt::format("{} faces violate the triangle inequality: faces {}", s.invalid_faces.size(),
+                     format_indices(s.invalid_faces));
+}
+
+}  // namespace
+
+EdgeData<double> initial_lengths(const SurfaceMesh& mesh, const EdgeData<double>& euclidean,
+                                 Geometry geometry, const CurvatureTargets& targets) {
+  if (geometry == Geometry::euclidean) return euclidean;
+  double target_sum = 0;
+  for (Vertex v : mesh.vertices()) {
+    if (targets.fixed[v] && !mesh.is_isolated(v)) return euclidean;
+    target_sum += targets.curvature[v];
+  }
+  const double gb = 2 * std::numbers::pi * mesh.euler_characteristic();
+  const double target_area = geometry == Geometry::hyperbolic ? target_sum - gb : gb - target_sum;
+  double area = 0;
+  for (Face f : mesh.faces()) {
+    const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
+    area += triangle_area(Geometry::euclidean,
+                          {euclidean[SurfaceMesh::edge(h0)], euclidean[SurfaceMesh::edge(h1)],
+                           euclidean[SurfaceMesh::edge(h2)]});
+  }
+  if (!(target_area > 0) || !(area > 0)) return euclidean;
+  EdgeData<double> out = euclidean;
+  for (double& l : out.raw()) l *= std::sqrt(target_area / area);
+  return out;
+}
+
+const char* to_string(FlowStatus s) {
+  switch (s) {
+    case FlowStatus::converged:
+      return "converged";
+    case FlowStatus::max_iterations:
+      return "max_iterations";
+    case FlowStatus::line_search_failed:
+      return "line_search_failed";
+    case FlowStatus::solver_failed:
+      return "solver_failed";
+  }
+  return "?";
+}
+
+namespace {
+
+FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Geometry geometry,
+                       Scheme scheme, const CurvatureTargets& targets, const FlowOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  StructureInit init = make_conformal_structure(mesh, lengths, geometry, scheme, options.structure);
+
+  FlowResult r;
+  r.triangulation = mesh;
+  r.structure = std::move(init.structure);
+  r.u = init.u;
+  r.changed_edges = init.changed_edges;
+  bool any_fixed = false;
+  for (Vertex v : mesh.vertices()) {
+    if (targets.fixed[v] && !mesh.is_isolated(v)) {
+      r.u[v] += targets.fixed_u[v];
+      any_fixed = true;
+    }
+  }
+  const bool flips = options.delaunay_flips && supports_delaunay_flips(r.structure);
+  const int max_flips = 100 * mesh.num_edges() + 1000;
+  if (flips) r.flips += make_delaunay(r.triangulation, r.structure, r.u, max_flips).flips;
+  MetricState state = evaluate_metric(r.triangulation, r.structure, r.u);
+  if (!state.valid())
+    throw InvalidInput("ricci_flow: the initial metric is not valid: " + describe_invalid(state));
+  const double initial_area = state.area;
+
+  // Free vertices carry a target; in E2 without fixed vertices the first one is the gauge.
+  std::vector<int> free, row_of(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  for (Vertex v : mesh.vertices())
+    if (!mesh.is_isolated(v) && !targets.fixed[v]) free.push_back(v.idx);
+  const bool gauge = geometry == Geometry::euclidean && !any_fixed && !free.empty();
+  int unknowns = 0;
+  for (std::size_t k = gauge ? 1 : 0; k < free.size(); ++k) row_of[free[k]] = unknowns++;
+
+  SparseCholesky cholesky;
+  Eigen::VectorXd res = residual(state, targets, free);
+  for (int iter = 0;; ++iter) {
+    const double err = free.empty() ? 0.0 : res.lpNorm<Eigen::Infinity>();
+    r.residual_history.push_back(err);
+    if (err < options.tolerance) {
+      r.status = FlowStatus::converged;
+      break;
+    }
+    if (iter >= options.max_iterations) {
+      r.status = FlowStatus::max_iterations;
+      r.message = fmt::format("max |Kbar - K| = {:.3g} after {} Newton steps (tolerance {:.3g})",
+                              err, iter, options.tolerance);
+      break;
+    }
+    const Eigen::SparseMatrix<double> H =
+        restrict_matrix(curvature_hessian(r.triangulation, state, geometry), row_of, unknowns);
+    Eigen::VectorXd rhs(unknowns);
+    for (std::size_t k = 0; k < free.size(); ++k)
+      if (row_of[free[k]] >= 0) rhs[row_of[free[k]]] = res[static_cast<Eigen::Index>(k)];
+    Eigen::VectorXd step;
+    if (geometry == Geometry::spherical) {
+      double diag = 0;
+      for (int k = 0; k < unknowns; ++k) diag = std::max(diag, std::abs(H.coeff(k, k)));
+      Eigen::SparseMatrix<double> I(unknowns, unknowns);
+      I.setIdentity();
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H + (1e-10 * diag) * I);
+      if (ldlt.info() != Eigen::Success) {
+        r.status = FlowStatus::solver_failed;
+        r.message = "the spherical Hessian could not be factorized";
+        break;
+      }
+      step = ldlt.solve(rhs);
+    } else {
+      if (!cholesky.factorize(H)) {
+        r.status = FlowStatus::solver_failed;
+        r.message = "the Hessian is not positive definite (numerically)";
+        break;
+      }
+      step = cholesky.solve(rhs);
+    }
+
+    // Backtracking on the residual norm, keeping the metric valid.
+    const double norm0 = res.norm();
+    double t = 1;
+    bool accepted = false;
+    std::string last_failure;
+    for (int ls = 0; ls <= options.max_line_search; ++ls, t /= 2) {
+      VertexData<double> u_trial = r.u;
+      for (int v = 0; v < mesh.num_vertices(); ++v)
+        if (row_of[v] >= 0) u_trial.raw()[v] += t * step[row_of[v]];
+      SurfaceMesh tri_trial;
+      ConformalStructure cs_trial;
+      int trial_flips = 0;
+      if (flips) {
+        tri_trial = r.triangulation;
+        cs_trial = r.structure;
+        trial_flips = make_delaunay(tri_trial, cs_trial, u_trial, max_flips).flips;
+      }
+      const SurfaceMesh& tri = flips ? tri_trial : r.triangulation;
+      const ConformalStructure& cs = flips ? cs_trial : r.structure;
+      MetricState trial = evaluate_metric(tri, cs, u_trial);
+      if (!trial.valid()) {
+        last_failure = describe_invalid(trial);
+        continue;
+      }
+      Eigen::VectorXd res_trial = residual(trial, targets, free);
+      if (!(res_trial.norm() < (1 - 1e-4 * t) * norm0)) {
+        last_failure = fmt::format("the residual did not decrease (|r| {:.3g} -> {:.3g})", norm0,
+                                   res_trial.norm());
+        continue;
+      }
+      r.u = std::move(u_trial);
+      if (flips) {
+        r.triangulation = std::move(tri_trial);
+        r.structure = std::move(cs_trial);
+        r.flips += trial_flips;
+      }
+      state = std::move(trial);
+      res = std::move(res_trial);
+      accepted = true;
+      break;
+    }
+    ++r.newton_iterations;
+    if (options.progress) options.progress({iter + 1, err, accepted ? t : 0.0, r.flips});
+    if (!accepted) {
+      r.status = FlowStatus::line_search_failed;
+      r.message = fmt::format(
+          "Newton step {}: no step length down to 2^-{} was acceptable; at the smallest: {}{}",
+          iter + 1, options.max_line_search, last_failure,
+          flips                    ? ""
+          : options.delaunay_flips ? " (this scheme has no Delaunay flips to repair it)"
+                                   : " (Delaunay flips were switched off)");
+      break;
+    }
+  }
+
+  if (gauge && state.area > 0) {
+    // Scale only: every E2 length formula is homogeneous of degree 1 in e^u.
+    const double shift = 0.5 * std::log(initial_area / state.area);
+    for (double& x : r.u.raw()) x += shift;
+    state = evaluate_metric(r.triangulation, r.structure, r.u);
+  }
+  r.curvature = state.curvature;
+  r.area = state.area;
+  r.lengths = EdgeData<double>(static_cast<std::size_t>(r.triangulation.num_edges()), 0.0);
+  for (Edge e : r.triangulation.edges()) r.lengths[e] = state.edge[e].l;
+  r.max_curvature_error = 0;
+  for (int v : free)
+    r.max_curvature_error = std::max(
+        r.max_curvature_error, std::abs(targets.curvature.raw()[v] - state.curvature.raw()[v]));
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+bool is_closed(const SurfaceMesh& mesh) {
+  for (Vertex v : mesh.vertices())
+    if (mesh.is_boundary(v)) return false;
+  return true;
+}
+
+}  // namespace
+
+FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Geometry geometry,
+                      Scheme scheme, const CurvatureTargets& targets, const FlowOptions& options) {
+  check_targets(mesh, targets, geometry);
+  const bool any_fixed = std::any_of(targets.fixed.raw().begin(), targets.fixed.raw().end(),
+                                     [](char f) { return f != 0; });
+  if (geometry != Geometry::spherical || !options.spherical_start || any_fixed || !is_closed(mesh))
+    return newton_flow(mesh, lengths, geometry, scheme, targets, options);
+
+  // S2 start: the E2 uniformization (vertex scaling with flips, Kbar = 2 pi chi / |V|) scaled to
+  // the target area is a spherical metric whose curvatures are already close to uniform, on a
+  // Delaunay triangulation; the spherical Newton steps then only polish it.
+  FlowOptions pre_options = options;
+  pre_options.progress = {};
+  const FlowResult pre = newton_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe,
+                                     uniform_targets(mesh), pre_options);
+  if (pre.status != FlowStatus::converged)
+    return newton_flow(mesh, lengths, geometry, scheme, targets, options);
+  const EdgeData<double> start = initial_lengths(pre.triangulation, pre.lengths, geometry, targets);
+  FlowResult r = newton_flow(pre.triangulation, start, geometry, scheme, targets, options);
+  r.flips += pre.flips;
+  r.newton_iterations += pre.newton_iterations;
+  r.seconds += pre.seconds;
+  return r;
+}
+
+}  // namespace ricci

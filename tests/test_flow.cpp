@@ -1,0 +1,197 @@
+// Newton's method for the discrete Ricci flow: targets reached to 1e-10, Gauss-Bonnet with the
+// area term, hyperbolic and spherical areas from Gauss-Bonnet, invariance under rigid motion and
+// scale, refusal of impossible targets, and flips rescuing meshes with slivers.
+#include "ricci/flow/ricci_flow.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <numbers>
+
+#include "fixtures.hpp"
+#include "ricci/error.hpp"
+#include "ricci/flow/metric_state.hpp"
+#include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/mesh/io.hpp"
+#include "test_paths.hpp"
+
+namespace ricci {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+struct Loaded {
+  TriangleMesh raw;
+  SurfaceMesh mesh;
+  EdgeData<double> lengths;
+};
+
+Loaded load(const std::filesystem::path& path) {
+  Loaded l{read_mesh(path).mesh, {}, {}};
+  l.mesh = SurfaceMesh(l.raw);
+  l.lengths = edge_lengths(l.mesh, l.raw.positions);
+  return l;
+}
+
+double max_error(const FlowResult& r, const CurvatureTargets& t, const SurfaceMesh& m) {
+  double e = 0;
+  for (Vertex v : m.vertices())
+    if (!t.fixed[v] && !m.is_isolated(v))
+      e = std::max(e, std::abs(t.curvature[v] - r.curvature[v]));
+  return e;
+}
+
+// sum K + e * area = 2 pi chi, with K recomputed from the result's own lengths.
+void expect_gauss_bonnet(const FlowResult& r, Geometry g) {
+  double sum = 0;
+  for (double k : r.curvature.raw()) sum += k;
+  EXPECT_NEAR(sum + curvature_sign(g) * r.area, 2 * pi * r.triangulation.euler_characteristic(),
+              1e-9 * (1 + r.area));
+}
+
+class AllSchemesEuclidean : public ::testing::TestWithParam<Scheme> {};
+
+TEST_P(AllSchemesEuclidean, ReachesFlatFixedBoundaryAndUniformTargets) {
+  const Scheme scheme = GetParam();
+  {
+    const Loaded disk = load(test::data_dir() / "cat_head.obj");
+    const CurvatureTargets t = flat_targets(disk.mesh, true);
+    const FlowResult r = ricci_flow(disk.mesh, disk.lengths, Geometry::euclidean, scheme, t);
+    ASSERT_EQ(r.status, FlowStatus::converged) << r.message;
+    EXPECT_LT(max_error(r, t, disk.mesh), 1e-10);
+    EXPECT_LE(r.newton_iterations, 30);
+    expect_gauss_bonnet(r, Geometry::euclidean);
+  }
+  {
+    const Loaded sphere = load(test::data_dir() / "spot_lowres.obj");
+    const CurvatureTargets t = uniform_targets(sphere.mesh);
+    const FlowResult r = ricci_flow(sphere.mesh, sphere.lengths, Geometry::euclidean, scheme, t);
+    ASSERT_EQ(r.status, FlowStatus::converged) << r.message;
+    EXPECT_LT(max_error(r, t, sphere.mesh), 1e-10);
+    EXPECT_LE(r.newton_iterations, 30);
+    for (Vertex v : sphere.mesh.vertices()) EXPECT_NEAR(r.curvature[v], 4 * pi / 829, 1e-10);
+    expect_gauss_bonnet(r, Geometry::euclidean);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Flow, AllSchemesEuclidean,
+                         ::testing::Values(Scheme::tangential, Scheme::thurston, Scheme::inversive,
+                                           Scheme::yamabe, Scheme::virtual_radius, Scheme::mixed),
+                         [](const auto& p) { return std::string(to_string(p.param)); });
+
+TEST(Flow, FixedBoundaryKeepsBoundaryLengths) {
+  const Loaded disk = load(test::data_dir() / "hemisphere.obj");
+  const FlowResult r = ricci_flow(disk.mesh, disk.lengths, Geometry::euclidean, Scheme::yamabe,
+                                  flat_targets(disk.mesh, true));
+  ASSERT_EQ(r.status, FlowStatus::converged) << r.message;
+  // Boundary edges are never flipped, so they keep their indices and lengths.
+  for (Edge e : r.triangulation.edges()) {
+    if (r.triangulation.is_boundary(e)) {
+      EXPECT_NEAR(r.lengths[e], disk.lengths[e], 1e-12);
+    }
+  }
+}
+
+TEST(Flow, HyperbolicAreaIsMinusTwoPiChi) {
+  const Loaded g2 = load(test::data_dir() / "double-torus.obj");
+  const CurvatureTargets t = flat_targets(g2.mesh, false);
+  const EdgeData<double> start = initial_lengths(g2.mesh, g2.lengths, Geometry::hyperbolic, t);
+  const FlowResult r = ricci_flow(g2.mesh, start, Geometry::hyperbolic, Scheme::yamabe, t);
+  ASSERT_EQ(r.status, FlowStatus::converged) << r.message;
+  EXPECT_LT(r.max_curvature_error, 1e-10);
+  EXPECT_NEAR(r.area / (-2 * pi * g2.mesh.euler_characteristic()), 1.0, 1e-9);
+  expect_gauss_bonnet(r, Geometry::hyperbolic);
+}
+
+TEST(Flow, SphericalMetricIsTheRoundUnitSphere) {
+  const Loaded g0 = load(test::data_dir() / "spot_lowres.obj");
+  const CurvatureTargets t = flat_targets(g0.mesh, false);
+  const EdgeData<double> start = initial_lengths(g0.mesh, g0.lengths, Geometry::spherical, t);
+  const FlowResult r = ricci_flow(g0.mesh, start, Geometry::spherical, Scheme::yamabe, t);
+  ASSERT_EQ(r.status, FlowStatus::converged) << r.message;
+  EXPECT_LT(r.max_curvature_error, 1e-10);
+  EXPECT_NEAR(r.area, 4 * pi, 1e-9 * 4 * pi);
+  expect_gauss_bonnet(r, Geometry::spherical);
+}
+
+TEST(Flow, InvariantUnderRigidMotionAndScale) {
+  Loaded a = load(test::data_dir() / "spot_lowres.obj");
+  TriangleMesh moved = a.raw;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
+  const double scale = 3.5;
+  for (Vec3& p : moved.positions) p = scale * (R * p) + Vec3(10, -4, 2);
+  const EdgeData<double> lb = edge_lengths(a.mesh, moved.positions);
+  const CurvatureTargets t = uniform_targets(a.mesh);
+  const FlowResult ra = ricci_flow(a.mesh, a.lengths, Geometry::euclidean, Scheme::yamabe, t);
+  const FlowResult rb = ricci_flow(a.mesh, lb, Geometry::euclidean, Scheme::yamabe, t);
+  ASSERT_EQ(ra.status, FlowStatus::converged);
+  ASSERT_EQ(rb.status, FlowStatus::converged);
+  ASSERT_EQ(ra.flips, rb.flips);
+  for (Edge e : ra.triangulation.edges())
+    EXPECT_NEAR(rb.lengths[e] / (scale * ra.lengths[e]), 1.0, 1e-9);
+}
+
+TEST(Flow, RefusesImpossibleTargets) {
+  const SurfaceMesh sphere(test::tetrahedron());
+  CurvatureTargets t = uniform_targets(sphere);
+  t.curvature[Vertex(0)] += 0.1;  // sum is now 4 pi + 0.1
+  try {
+    check_targets(sphere, t, Geometry::euclidean);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("Gauss-Bonnet"), std::string::npos) << e.what();
+  }
+  t = uniform_targets(sphere);
+  t.curvature[Vertex(2)] = 2 * pi;
+  try {
+    check_targets(sphere, t, Geometry::euclidean);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("vertices 2"), std::string::npos) << e.what();
+  }
+  // No hyperbolic metric on a sphere with curvature 0, no spherical one on a torus.
+  EXPECT_THROW(check_targets(sphere, flat_targets(sphere, false), Geometry::hyperbolic),
+               InvalidInput);
+  const SurfaceMesh torus(test::torus(6, 5));
+  EXPECT_THROW(check_targets(torus, flat_targets(torus, false), Geometry::spherical), InvalidInput);
+  EXPECT_NO_THROW(check_targets(torus, flat_targets(torus, false), Geometry::euclidean));
+}
+
+TEST(Flow, ReportsProgressAndResidualHistory) {
+  const Loaded disk = load(test::data_dir() / "cat_head.obj");
+  FlowOptions opt;
+  std::vector<double> seen;
+  opt.progress = [&](const FlowProgress& p) { seen.push_back(p.max_error); };
+  const FlowResult r = ricci_flow(disk.mesh, disk.lengths, Geometry::euclidean, Scheme::yamabe,
+                                  flat_targets(disk.mesh, true), opt);
+  ASSERT_EQ(r.status, FlowStatus::converged);
+  ASSERT_EQ(seen.size(), static_cast<std::size_t>(r.newton_iterations));
+  ASSERT_EQ(r.residual_history.size(), seen.size() + 1);
+  for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], r.residual_history[i]);
+  // Newton converges quadratically at the end.
+  const auto& h = r.residual_history;
+  EXPECT_LT(h[h.size() - 2], h[h.size() - 3] * h[h.size() - 3] * 1e3);
+}
+
+TEST(FlowShared, SliversNeedFlips) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  const Loaded camel = load(dir / "camelhead.off");
+  const CurvatureTargets t = flat_targets(camel.mesh, false);
+  FlowOptions no_flips;
+  no_flips.delaunay_flips = false;
+  no_flips.max_iterations = 30;
+  const FlowResult without =
+      ricci_flow(camel.mesh, camel.lengths, Geometry::euclidean, Scheme::yamabe, t, no_flips);
+  EXPECT_NE(without.status, FlowStatus::converged);
+  if (without.status == FlowStatus::line_search_failed) {
+    EXPECT_NE(without.message.find("triangle inequality"), std::string::npos) << without.message;
+  }
+  const FlowResult with =
+      ricci_flow(camel.mesh, camel.lengths, Geometry::euclidean, Scheme::yamabe, t);
+  ASSERT_EQ(with.status, FlowStatus::converged) << with.message;
+  EXPECT_GT(with.flips, 0);
+  EXPECT_LT(with.max_curvature_error, 1e-10);
+}
+
+}  // namespace
+}  // namespace ricci
