@@ -10,6 +10,7 @@
 
 #include "fixtures.hpp"
 #include "ricci/error.hpp"
+#include "ricci/flow/delaunay_flips.hpp"
 #include "ricci/flow/metric_state.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/mesh/io.hpp"
@@ -188,6 +189,82 @@ TEST(FlowShared, SliversNeedFlips) {
   }
   const FlowResult with =
       ricci_flow(camel.mesh, camel.lengths, Geometry::euclidean, Scheme::yamabe, t);
+  ASSERT_EQ(with.status, FlowStatus::converged) << with.message;
+  EXPECT_GT(with.flips, 0);
+  EXPECT_LT(with.max_curvature_error, 1e-10);
+}
+
+}  // namespace
+}  // namespace ricci
+
+namespace ricci {
+namespace {
+
+TEST(Flips, PowerDelaunayFlipsAreIsometric) {
+  // An inversive-distance structure on a mesh with obtuse triangles has negative edge weights;
+  // flipping them must not change any curvature or the area.
+  const Loaded m = load(test::data_dir() / "spot_lowres.obj");
+  StructureInit init =
+      make_conformal_structure(m.mesh, m.lengths, Geometry::euclidean, Scheme::inversive);
+  const MetricState before = evaluate_metric(m.mesh, init.structure, init.u);
+  SurfaceMesh tri = m.mesh;
+  const FlipResult f = make_power_delaunay(tri, init.structure, init.u, 100000);
+  EXPECT_GT(f.flips, 0);
+  EXPECT_TRUE(f.complete);
+  const MetricState after = evaluate_metric(tri, init.structure, init.u);
+  ASSERT_TRUE(after.valid());
+  for (Vertex v : m.mesh.vertices()) EXPECT_NEAR(after.curvature[v], before.curvature[v], 1e-10);
+  EXPECT_NEAR(after.area, before.area, 1e-12 * before.area);
+  // Every interior edge now has a non-negative weight: the Hessian's off-diagonal is <= 0.
+  const Eigen::SparseMatrix<double> H = curvature_hessian(tri, after, Geometry::euclidean);
+  for (int c = 0; c < H.outerSize(); ++c) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(H, c); it; ++it) {
+      if (it.row() != it.col()) {
+        EXPECT_LE(it.value(), 1e-10);
+      }
+    }
+  }
+}
+
+TEST(Flips, PtolemyFlipOfACyclicQuadIsTheEuclideanDiagonal) {
+  // Four points on the unit circle: the quad is cyclic, so at u = 0 both diagonals are Delaunay
+  // and Ptolemy's length is the Euclidean one.
+  TriangleMesh quad;
+  const double a[4] = {0.0, 1.2, 2.9, 4.4};
+  for (double t : a) quad.positions.emplace_back(std::cos(t), std::sin(t), 0.0);
+  quad.triangles = {{0, 1, 2}, {0, 2, 3}};
+  const SurfaceMesh mesh(quad);
+  const EdgeData<double> l = edge_lengths(mesh, quad.positions);
+  StructureInit init = make_conformal_structure(mesh, l, Geometry::euclidean, Scheme::yamabe);
+  // Shrink at vertex 1: its angle grows and edge (0, 2) is no longer Delaunay.
+  VertexData<double> u = init.u;
+  u[Vertex(1)] = -0.2;
+  SurfaceMesh tri = mesh;
+  const FlipResult f = make_delaunay(tri, init.structure, u, 10);
+  ASSERT_EQ(f.flips, 1);
+  // The new edge joins 1 and 3; with u_1 = -0.2 its length is e^(-0.1) |p1 - p3| (Ptolemy on the
+  // cyclic quad, then scaling).
+  Edge diagonal;
+  for (Edge e : tri.edges())
+    if (!tri.is_boundary(e)) diagonal = e;
+  const MetricState s = evaluate_metric(tri, init.structure, u);
+  EXPECT_NEAR(s.edge[diagonal].l, std::exp(-0.1) * (quad.positions[1] - quad.positions[3]).norm(),
+              1e-14);
+}
+
+TEST(FlowShared, InversiveDistanceNeedsPowerFlips) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  const Loaded mp = load(dir / "maxplanck_25k.off");
+  const CurvatureTargets t = uniform_targets(mp.mesh);
+  FlowOptions no_flips;
+  no_flips.delaunay_flips = false;
+  no_flips.max_iterations = 30;
+  const FlowResult without =
+      ricci_flow(mp.mesh, mp.lengths, Geometry::euclidean, Scheme::inversive, t, no_flips);
+  EXPECT_NE(without.status, FlowStatus::converged);
+  EXPECT_FALSE(without.message.empty());
+  const FlowResult with =
+      ricci_flow(mp.mesh, mp.lengths, Geometry::euclidean, Scheme::inversive, t);
   ASSERT_EQ(with.status, FlowStatus::converged) << with.message;
   EXPECT_GT(with.flips, 0);
   EXPECT_LT(with.max_curvature_error, 1e-10);

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+
+#include "ricci/flow/metric_state.hpp"
 
 namespace ricci {
 namespace {
@@ -41,7 +44,118 @@ bool should_flip(const SurfaceMesh& mesh, const ConformalStructure& cs, const Ve
   return t1[0] + t2[0] > t1[1] + t1[2] + t2[1] + t2[2] + 1e-12;
 }
 
+// E2 edge weight contribution of one face: w = -B(i, j) with B = -(J D) the face's Hessian block,
+// for the corners i, j at the ends of the face's halfedge h.
+struct QuadGeometry {
+  double l_ki, l_il, angle_i;  // two sides at i and the quad's full angle at i
+  double angle_j;              // the quad's full angle at j
+  double weight;               // w_ij over both faces
+  bool valid = false;
+};
+
+// Lengths of the three edges of the face of h, ordered so that corner 0 is the tail of h,
+// corner 1 its tip, corner 2 the third vertex (l[k] opposite corner k).
+Lengths3 face_lengths(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                      const VertexData<double>& u, Halfedge h, std::array<EdgeLength, 3>& el,
+                      bool& ok) {
+  const Halfedge hs[3] = {h, mesh.next(h), mesh.next(mesh.next(h))};
+  Lengths3 l{};
+  ok = true;
+  for (int k = 0; k < 3; ++k) {
+    const Halfedge x = hs[k];  // opposite corner (k + 2) % 3
+    const Vertex a = mesh.tail(x), b = mesh.tip(x);
+    const Edge e = SurfaceMesh::edge(x);
+    ok = ok && edge_length(cs.geometry, cs.eps[a], cs.eps[b], cs.eta[e], u[a], u[b], el[k]);
+    l[(k + 2) % 3] = el[k].l;
+  }
+  return l;
+}
+
+QuadGeometry quad_geometry(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                           const VertexData<double>& u, Edge e) {
+  QuadGeometry q;
+  const Halfedge h = SurfaceMesh::halfedge(e), t = SurfaceMesh::twin(h);
+  if (mesh.is_boundary(h) || mesh.is_boundary(t) || mesh.face(h) == mesh.face(t)) return q;
+  double weight = 0, angle_i = 0, angle_j = 0;
+  for (const Halfedge x : {h, t}) {
+    std::array<EdgeLength, 3> el;
+    bool ok = false;
+    const Lengths3 l = face_lengths(mesh, cs, u, x, el, ok);
+    if (!ok || !is_valid_triangle(cs.geometry, l)) return q;
+    const Angles3 a = triangle_angles(cs.geometry, l);
+    const Eigen::Matrix3d J = angle_length_jacobian(cs.geometry, l, a);
+    // D(k, m) = d l_k / d u at corner m; edge k lies along halfedge (k + 1) % 3 of this frame.
+    Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const EdgeLength& x_el = el[(k + 1) % 3];
+      D(k, (k + 1) % 3) = x_el.dl_dui;
+      D(k, (k + 2) % 3) = x_el.dl_duj;
+    }
+    weight += (J * D)(0, 1);  // -B(0, 1) = (J D)(0, 1): corners 0, 1 are the edge's ends
+    // Corner 0 is the tail of x: for h that is i, for t it is j.
+    if (x == h) {
+      angle_i += a[0];
+      angle_j += a[1];
+      q.l_ki = l[1];
+    } else {
+      angle_j += a[0];
+      angle_i += a[1];
+      q.l_il = l[0];
+    }
+  }
+  q.angle_i = angle_i;
+  q.angle_j = angle_j;
+  q.weight = weight;
+  q.valid = true;
+  return q;
+}
+
 }  // namespace
+
+bool supports_power_delaunay_flips(const ConformalStructure& cs) {
+  return cs.geometry == Geometry::euclidean && !supports_delaunay_flips(cs);
+}
+
+FlipResult make_power_delaunay(SurfaceMesh& mesh, ConformalStructure& cs,
+                               const VertexData<double>& u, int max_flips) {
+  FlipResult result;
+  if (!supports_power_delaunay_flips(cs)) return result;
+  std::vector<int> queue;
+  std::vector<char> queued(static_cast<std::size_t>(mesh.num_edges()), 1);
+  for (Edge e : mesh.edges()) queue.push_back(e.idx);
+  while (!queue.empty()) {
+    const Edge e(queue.back());
+    queue.pop_back();
+    queued[e.idx] = 0;
+    const QuadGeometry q = quad_geometry(mesh, cs, u, e);
+    if (!q.valid || q.weight >= -1e-12 || q.angle_i >= std::numbers::pi - 1e-9 ||
+        q.angle_j >= std::numbers::pi - 1e-9)
+      continue;
+    if (result.flips >= max_flips) {
+      result.complete = false;
+      break;
+    }
+    const double l_new = std::sqrt(std::max(
+        0.0, q.l_ki * q.l_ki + q.l_il * q.l_il - 2 * q.l_ki * q.l_il * std::cos(q.angle_i)));
+    const Halfedge h = SurfaceMesh::halfedge(e), t = SurfaceMesh::twin(h);
+    const Edge around[4] = {
+        SurfaceMesh::edge(mesh.next(h)), SurfaceMesh::edge(mesh.next(mesh.next(h))),
+        SurfaceMesh::edge(mesh.next(t)), SurfaceMesh::edge(mesh.next(mesh.next(t)))};
+    if (!mesh.flip(e)) continue;
+    const Halfedge hn = SurfaceMesh::halfedge(e);
+    const Vertex k = mesh.tail(hn), l = mesh.tip(hn);
+    cs.eta[e] = (l_new * l_new - cs.eps[k] * std::exp(2 * u[k]) - cs.eps[l] * std::exp(2 * u[l])) /
+                (2 * std::exp(u[k] + u[l]));
+    ++result.flips;
+    for (Edge x : around) {
+      if (!queued[x.idx]) {
+        queued[x.idx] = 1;
+        queue.push_back(x.idx);
+      }
+    }
+  }
+  return result;
+}
 
 bool supports_delaunay_flips(const ConformalStructure& cs) {
   if (cs.geometry == Geometry::spherical) return false;

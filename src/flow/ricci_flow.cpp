@@ -107,11 +107,21 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     }
   }
   const bool flips = options.delaunay_flips && supports_delaunay_flips(r.structure);
+  const bool power_flips = options.delaunay_flips && supports_power_delaunay_flips(r.structure);
   const int max_flips = 100 * mesh.num_edges() + 1000;
   if (flips) r.flips += make_delaunay(r.triangulation, r.structure, r.u, max_flips).flips;
   MetricState state = evaluate_metric(r.triangulation, r.structure, r.u);
   if (!state.valid())
     throw InvalidInput("ricci_flow: the initial metric is not valid: " + describe_invalid(state));
+  // Power-Delaunay flips are isometric: curvature and area stay, only the triangulation moves.
+  auto power_flip = [&] {
+    if (!power_flips) return;
+    const int n = make_power_delaunay(r.triangulation, r.structure, r.u, max_flips).flips;
+    if (n == 0) return;
+    r.flips += n;
+    state = evaluate_metric(r.triangulation, r.structure, r.u);
+  };
+  power_flip();
   const double initial_area = state.area;
 
   // Free vertices carry a target; in E2 without fixed vertices the first one is the gauge.
@@ -203,6 +213,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       state = std::move(trial);
       res = std::move(res_trial);
       accepted = true;
+      power_flip();
       break;
     }
     ++r.newton_iterations;
@@ -212,8 +223,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       r.message = fmt::format(
           "Newton step {}: no step length down to 2^-{} was acceptable; at the smallest: {}{}",
           iter + 1, options.max_line_search, last_failure,
-          flips                    ? ""
-          : options.delaunay_flips ? " (this scheme has no Delaunay flips to repair it)"
+          flips || power_flips     ? ""
+          : options.delaunay_flips ? " (this scheme has no Delaunay flips in this geometry)"
                                    : " (Delaunay flips were switched off)");
       break;
     }
