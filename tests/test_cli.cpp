@@ -133,3 +133,91 @@ TEST(Cli, RepairWritesAManifoldAndSaysWhatChanged) {
 
 }  // namespace
 }  // namespace ricci
+
+namespace ricci {
+namespace {
+
+// Angles re-derived from the written lengths alone, with the plain Euclidean cosine law.
+TEST(CliFlow, MetricOutReproducesTheTargetCurvature) {
+  const auto tmp = std::filesystem::temp_directory_path();
+  const auto metric = tmp / ("ricci_metric_" + std::to_string(::getpid()) + ".txt");
+  const auto report = tmp / ("ricci_flow_" + std::to_string(::getpid()) + ".json");
+  const CliRun r = ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") +
+                         " --target uniform --metric-out " + quoted(metric) + " --report " +
+                         quoted(report) + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["status"], "converged");
+  EXPECT_EQ(j["topology"]["genus"], 0);
+  EXPECT_LE(j["max_curvature_error"].get<double>(), 1e-10);
+  std::ifstream in(metric);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "# geometry euclidean");
+  std::vector<double> angle_sum(829, 0.0);
+  int faces = 0;
+  for (int i, jv, k; in >> i >> jv >> k;) {
+    double lij, ljk, lki;
+    in >> lij >> ljk >> lki;
+    ++faces;
+    // Angle at i is opposite jk, and so on.
+    auto angle = [](double opposite, double a, double b) {
+      return std::acos((a * a + b * b - opposite * opposite) / (2 * a * b));
+    };
+    angle_sum[i] += angle(ljk, lij, lki);
+    angle_sum[jv] += angle(lki, lij, ljk);
+    angle_sum[k] += angle(lij, ljk, lki);
+  }
+  EXPECT_EQ(faces, 1654);
+  const double target = 4 * std::acos(-1.0) / 829;
+  for (double s : angle_sum) EXPECT_NEAR(2 * std::acos(-1.0) - s, target, 1e-9);
+  std::filesystem::remove(metric);
+  std::filesystem::remove(report);
+}
+
+TEST(CliFlow, RefusesBadInputWithExitCode2) {
+  const CliRun nonmanifold = ricci("flow " + quoted(test::data_dir() / "hourglass_ico.obj"));
+  EXPECT_EQ(nonmanifold.code, 2);
+  EXPECT_NE(nonmanifold.err.find("non-manifold vertices"), std::string::npos) << nonmanifold.err;
+  EXPECT_NE(nonmanifold.err.find("ricci repair"), std::string::npos) << nonmanifold.err;
+  // A genus-0 mesh has no hyperbolic metric with zero curvature.
+  const CliRun hyper = ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") +
+                             " --geometry hyperbolic --target flat");
+  EXPECT_EQ(hyper.code, 2);
+  EXPECT_NE(hyper.err.find("Gauss-Bonnet"), std::string::npos) << hyper.err;
+  EXPECT_EQ(ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") + " --scheme bogus").code, 2);
+  EXPECT_EQ(ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") + " --tol -1").code, 2);
+  // A target file whose curvatures violate Gauss-Bonnet.
+  const auto targets = std::filesystem::temp_directory_path() /
+                       ("ricci_targets_" + std::to_string(::getpid()) + ".txt");
+  { std::ofstream(targets) << "0 1.0\n5 2.0\n"; }
+  const CliRun gb = ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") + " --target " +
+                          quoted(targets));
+  EXPECT_EQ(gb.code, 2);
+  EXPECT_NE(gb.err.find("Gauss-Bonnet"), std::string::npos) << gb.err;
+  { std::ofstream(targets) << "0 1.0\n999999 2.0\n"; }
+  const CliRun range = ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") + " --target " +
+                             quoted(targets));
+  EXPECT_EQ(range.code, 3);
+  EXPECT_NE(range.err.find(":2: vertex 999999 out of range"), std::string::npos) << range.err;
+  std::filesystem::remove(targets);
+}
+
+TEST(CliFlow, NotConvergedExitsOneWithReport) {
+  const auto report = std::filesystem::temp_directory_path() /
+                      ("ricci_flow_fail_" + std::to_string(::getpid()) + ".json");
+  const auto metric = std::filesystem::temp_directory_path() /
+                      ("ricci_flow_fail_" + std::to_string(::getpid()) + ".txt");
+  const CliRun r = ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") +
+                         " --max-iter 1 --quiet --report " + quoted(report) + " --metric-out " +
+                         quoted(metric));
+  EXPECT_EQ(r.code, 1);
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["status"], "max_iterations");
+  EXPECT_GT(j["max_curvature_error"].get<double>(), 1e-10);
+  EXPECT_FALSE(std::filesystem::exists(metric));
+  std::filesystem::remove(report);
+}
+
+}  // namespace
+}  // namespace ricci
