@@ -31,7 +31,12 @@ nlohmann::json info_json(const ReadResult& file, const TopologySummary& t,
   j["edges"] = t.edges;
   j["components"] = t.components;
   j["boundaries"] = t.boundaries;
-  j["genus"] = genus_json(t.genus);
+  // Non-orientable: no genus (crosscaps instead). A fractional genus flags a non-manifold input,
+  // as in ../shared/meshes/INDEX.tsv.
+  int crosscaps = 0;
+  for (const ComponentSummary& c : t.per_component) crosscaps += c.crosscaps;
+  j["genus"] = t.orientable ? genus_json(t.genus) : nlohmann::json(nullptr);
+  if (!t.orientable) j["crosscaps"] = crosscaps;
   j["euler"] = t.euler;
   j["nonmanifold_edges"] = r.nonmanifold_edges.size();
   j["nonmanifold_vertices"] = r.nonmanifold_vertices.size();
@@ -48,6 +53,7 @@ nlohmann::json info_json(const ReadResult& file, const TopologySummary& t,
   j["misoriented_edges"] = r.misoriented_edges.size();
   j["orientable"] = t.orientable;
   j["manifold"] = r.is_manifold();
+  j["oriented_manifold"] = r.is_oriented_manifold();
   j["boundary_lengths"] = t.boundary_lengths;
   nlohmann::json comps = nlohmann::json::array();
   for (const ComponentSummary& c : t.per_component) {
@@ -74,27 +80,32 @@ nlohmann::json info_json(const ReadResult& file, const TopologySummary& t,
   return j;
 }
 
+std::string plural(long long n, std::string_view one, std::string_view many) {
+  return fmt::format("{} {}", n, n == 1 ? one : many);
+}
+
 void print_text(const std::string& path, const ReadResult& file, const TopologySummary& t,
                 const ValidationReport& r) {
-  fmt::print("{}: {} file, {} vertices, {} faces, {} edges\n", path, to_string(file.format),
-             t.vertices, t.faces, t.edges);
+  fmt::print("{}: {} file, {}, {}, {}\n", path, to_string(file.format),
+             plural(t.vertices, "vertex", "vertices"), plural(t.faces, "face", "faces"),
+             plural(t.edges, "edge", "edges"));
   for (const std::string& note : file.notes) fmt::print("  note: {}\n", note);
-  fmt::print("topology: {} component{}, {} boundary loop{}, Euler characteristic {}\n",
-             t.components, t.components == 1 ? "" : "s", t.boundaries, t.boundaries == 1 ? "" : "s",
-             t.euler);
+  fmt::print("topology: {}, {}, Euler characteristic {}\n",
+             plural(t.components, "component", "components"),
+             plural(t.boundaries, "boundary loop", "boundary loops"), t.euler);
   const std::size_t shown = std::min<std::size_t>(t.per_component.size(), 10);
   for (std::size_t i = 0; i < shown; ++i) {
     const ComponentSummary& c = t.per_component[i];
     std::string kind;
     if (!c.orientable)
-      kind = fmt::format("non-orientable, {} crosscap{}", c.crosscaps, c.crosscaps == 1 ? "" : "s");
-    else if (c.genus != static_cast<int>(c.genus) || !r.is_manifold())
+      kind = fmt::format("non-orientable, {}", plural(c.crosscaps, "crosscap", "crosscaps"));
+    else if (!r.is_manifold() || c.genus != static_cast<int>(c.genus))
       kind = fmt::format("genus {} by the formula (not a manifold)", c.genus);
     else
-      kind = fmt::format("{} (genus {})", topology_name(static_cast<int>(c.genus), c.boundaries),
-                         c.genus);
-    fmt::print("  component {}: {} vertices, {} faces, {} boundaries, chi {}: {}\n", i, c.vertices,
-               c.faces, c.boundaries, c.euler, kind);
+      kind = topology_name(static_cast<int>(c.genus), c.boundaries);
+    fmt::print("  component {}: {}, {}, {}, chi {}: {}\n", i,
+               plural(c.vertices, "vertex", "vertices"), plural(c.faces, "face", "faces"),
+               plural(c.boundaries, "boundary", "boundaries"), c.euler, kind);
   }
   if (t.per_component.size() > shown)
     fmt::print("  ... and {} more components\n", t.per_component.size() - shown);
@@ -104,10 +115,10 @@ void print_text(const std::string& path, const ReadResult& file, const TopologyS
     return;
   }
   fmt::print("defects{}:\n",
-             r.is_manifold() ? " (harmless: the mesh is an oriented manifold)" : "");
+             r.is_oriented_manifold() ? " (harmless: the mesh is an oriented manifold)" : "");
   for (const std::string& line : defects) fmt::print("  {}\n", line);
-  if (!r.is_manifold())
-    fmt::print("algorithms that need a manifold will refuse this mesh; try `ricci repair`\n");
+  if (!r.is_oriented_manifold())
+    fmt::print("algorithms that need an oriented manifold will refuse this mesh; try `ricci repair`\n");
 }
 
 }  // namespace

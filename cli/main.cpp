@@ -42,6 +42,9 @@ int main(int argc, char** argv) {
     for (auto& [sub, action] : commands)
       if (sub->parsed()) return action();
     return 2;
+  } catch (const ricci::FormatError& e) {
+    fmt::print(stderr, "ricci: error: {}\n", e.what());
+    return 2;
   } catch (const ricci::IOError& e) {
     fmt::print(stderr, "ricci: error: {}\n", e.what());
     return 3;

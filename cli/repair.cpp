@@ -4,6 +4,7 @@
 #include "ricci/error.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/repair.hpp"
+#include "ricci/mesh/topology_summary.hpp"
 
 namespace ricci::cli {
 
@@ -19,6 +20,7 @@ Action add_repair(CLI::App& app) {
                "Keep vertices at identical positions apart (meshes cut open on purpose)");
   app.add_flag("--ascii", a->ascii, "Write PLY as ASCII instead of binary");
   return [a]() {
+    writable_format(a->out);
     const ReadResult file = read_mesh(a->in);
     RepairOptions options;
     options.weld_duplicates = !a->no_weld;
@@ -34,6 +36,15 @@ Action add_repair(CLI::App& app) {
     fmt::print("{}: {} vertices, {} faces -> {}: {} vertices, {} faces\n", a->in,
                file.mesh.num_vertices(), file.mesh.num_faces(), a->out, r.mesh.num_vertices(),
                r.mesh.num_faces());
+    const std::string before = describe_topology(summarize_topology(file.mesh));
+    const std::string after = describe_topology(summarize_topology(r.mesh));
+    if (before == after)
+      fmt::print("  topology: {}\n", after);
+    else
+      fmt::print("  topology changed: {} -> {}{}\n", before, after,
+                 r.welded_vertices > 0 ? " (welding joined vertices at equal positions; --no-weld "
+                                         "keeps them apart)"
+                                       : "");
     if (r.changes.empty()) fmt::print("  nothing to change\n");
     for (const std::string& line : r.changes) fmt::print("  {}\n", line);
     for (const std::string& line : r.remaining)

@@ -66,12 +66,13 @@ TEST(Cli, InfoJsonHasTheContractKeys) {
   EXPECT_EQ(j["degenerate_faces"], 0);
   EXPECT_EQ(j["duplicate_vertices"], 0);
   EXPECT_EQ(j["manifold"], true);
+  EXPECT_EQ(j["oriented_manifold"], true);
 }
 
 TEST(Cli, InfoTextNamesTopologyAndDefects) {
   const CliRun torus = ricci("info " + quoted(test::data_dir() / "torus.obj"));
   ASSERT_EQ(torus.code, 0) << torus.err;
-  EXPECT_NE(torus.out.find("torus (genus 1)"), std::string::npos) << torus.out;
+  EXPECT_NE(torus.out.find("chi 0: torus"), std::string::npos) << torus.out;
   EXPECT_NE(torus.out.find("defects: none"), std::string::npos) << torus.out;
   const CliRun vierbein = ricci("info " + quoted(test::data_dir() / "triple_vierbein.obj"));
   ASSERT_EQ(vierbein.code, 0) << vierbein.err;
@@ -79,7 +80,12 @@ TEST(Cli, InfoTextNamesTopologyAndDefects) {
   EXPECT_NE(vierbein.out.find("ricci repair"), std::string::npos) << vierbein.out;
   const CliRun moebius = ricci("info " + quoted(test::data_dir() / "moebius.obj") + " --json");
   ASSERT_EQ(moebius.code, 0);
-  EXPECT_EQ(nlohmann::json::parse(moebius.out)["orientable"], false);
+  const auto mj = nlohmann::json::parse(moebius.out);
+  EXPECT_EQ(mj["orientable"], false);
+  EXPECT_TRUE(mj["genus"].is_null());
+  EXPECT_EQ(mj["crosscaps"], 1);
+  EXPECT_EQ(mj["manifold"], true);
+  EXPECT_EQ(mj["oriented_manifold"], false);
 }
 
 TEST(Cli, ExitCodes) {
@@ -91,7 +97,9 @@ TEST(Cli, ExitCodes) {
   EXPECT_EQ(ricci("info " + quoted(test::data_dir() / "cat_head.obj") + " --bogus").code, 2);
   EXPECT_EQ(ricci("frobnicate x").code, 2);
   EXPECT_EQ(ricci("--help").code, 0);
-  EXPECT_EQ(ricci("info " + quoted(test::data_dir() / "LICENSES.md")).code, 3);
+  EXPECT_EQ(ricci("info " + quoted(test::data_dir() / "LICENSES.md")).code, 2);  // not a mesh
+  EXPECT_EQ(ricci("info " + quoted(test::data_dir())).code, 2);                  // a directory
+  EXPECT_EQ(ricci("info /dev/null.obj").code, 3);                                // cannot open
 }
 
 TEST(Cli, EveryMalformedFileIsRejectedWithAMessage) {
@@ -114,9 +122,9 @@ TEST(Cli, RepairWritesAManifoldAndSaysWhatChanged) {
   const CliRun r =
       ricci("repair " + quoted(test::data_dir() / "hourglass_ico.obj") + " " + quoted(out));
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("split 1 non-manifold vertices"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("split 1 non-manifold vertex"), std::string::npos) << r.out;
   const ValidationReport v = validate_mesh(read_mesh(out).mesh);
-  EXPECT_TRUE(v.is_manifold());
+  EXPECT_TRUE(v.is_oriented_manifold());
   EXPECT_EQ(v.components, 2);
   std::filesystem::remove(out);
 
@@ -127,7 +135,7 @@ TEST(Cli, RepairWritesAManifoldAndSaysWhatChanged) {
   EXPECT_FALSE(std::filesystem::exists(bad));
   const auto unknown = std::filesystem::temp_directory_path() / "ricci_out.xyz";
   EXPECT_EQ(
-      ricci("repair " + quoted(test::data_dir() / "cat_head.obj") + " " + quoted(unknown)).code, 3);
+      ricci("repair " + quoted(test::data_dir() / "cat_head.obj") + " " + quoted(unknown)).code, 2);
   EXPECT_FALSE(std::filesystem::exists(unknown));
 }
 
@@ -198,7 +206,7 @@ TEST(CliFlow, RefusesBadInputWithExitCode2) {
   { std::ofstream(targets) << "0 1.0\n999999 2.0\n"; }
   const CliRun range = ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") + " --target " +
                              quoted(targets));
-  EXPECT_EQ(range.code, 3);
+  EXPECT_EQ(range.code, 2);
   EXPECT_NE(range.err.find(":2: vertex 999999 out of range"), std::string::npos) << range.err;
   std::filesystem::remove(targets);
 }

@@ -41,7 +41,7 @@ const std::vector<Case>& cases() {
     std::sort(files.begin(), files.end());
     for (const auto& path : files) {
       const ReadResult file = read_mesh(path);
-      if (file.mesh.num_faces() > 200000 || !validate_mesh(file.mesh).is_manifold()) continue;
+      if (file.mesh.num_faces() > 200000 || !validate_mesh(file.mesh).is_oriented_manifold()) continue;
       Case c;
       c.name = path.filename().string();
       c.mesh = SurfaceMesh(file.mesh);

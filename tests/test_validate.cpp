@@ -17,7 +17,7 @@ namespace {
 TEST(Validate, CleanMeshesHaveNoDefects) {
   for (const TriangleMesh& m : {test::grid(5, 4), test::torus(6, 5), test::tetrahedron()}) {
     const ValidationReport r = validate_mesh(m);
-    EXPECT_TRUE(r.is_manifold());
+    EXPECT_TRUE(r.is_oriented_manifold());
     EXPECT_TRUE(r.describe().empty());
     EXPECT_TRUE(r.orientable);
     EXPECT_EQ(r.components, 1);
@@ -38,7 +38,7 @@ TEST(Validate, FindsEachDefectWithItsElements) {
   EXPECT_EQ(r.duplicate_faces, std::vector<int>{6});
   EXPECT_EQ(r.duplicate_vertices, std::vector<int>{7});
   EXPECT_EQ(r.unreferenced_vertices, std::vector<int>{7});
-  EXPECT_FALSE(r.is_manifold());
+  EXPECT_FALSE(r.is_oriented_manifold());
   try {
     require_manifold(r, "flow");
     FAIL();
@@ -155,7 +155,7 @@ TEST(ValidateShared, DefectCountsMatchIndexNotes) {
   EXPECT_FALSE(moebius.orientable);
   EXPECT_EQ(moebius.misoriented_edges.size(), 4u);
   for (const char* clean : {"torus.obj", "face.obj", "double-torus.obj", "beetle.obj"})
-    EXPECT_TRUE(validate_mesh(read_shared(dir, clean)).is_manifold()) << clean;
+    EXPECT_TRUE(validate_mesh(read_shared(dir, clean)).is_oriented_manifold()) << clean;
 }
 
 TEST(RepairShared, FixableMeshesBecomeOrientedManifolds) {

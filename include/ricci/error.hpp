@@ -41,6 +41,13 @@ class IOError : public Error {
   using Error::Error;
 };
 
+// The file was read but its content is malformed, or it is not a mesh file at all (unknown
+// extension, not a regular file): bad input rather than a failing system, so the CLI exits 2.
+class FormatError : public IOError {
+ public:
+  using IOError::IOError;
+};
+
 // "3, 17, 42 (and 5 more)": at most `max_shown` indices, for error messages.
 std::string format_indices(std::span<const int> indices, std::size_t max_shown = 10);
 

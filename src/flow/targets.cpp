@@ -76,26 +76,26 @@ CurvatureTargets targets_from_file(const SurfaceMesh& mesh, const std::filesyste
     double k = 0;
     auto r1 = std::from_chars(p, end, index);
     if (r1.ec != std::errc()) {
-      throw IOError(fmt::format("{}:{}: expected `vertex curvature`", path.string(), number));
+      throw FormatError(fmt::format("{}:{}: expected `vertex curvature`", path.string(), number));
     }
     p = r1.ptr;
     skip();
     auto r2 = std::from_chars(p, end, k);
     if (r2.ec != std::errc())
-      throw IOError(
+      throw FormatError(
           fmt::format("{}:{}: expected a curvature after the vertex index", path.string(), number));
     p = r2.ptr;
     skip();
     if (p != end)
-      throw IOError(
+      throw FormatError(
           fmt::format("{}:{}: unexpected text after the curvature", path.string(), number));
     if (index < 0 || index >= mesh.num_vertices())
-      throw IOError(fmt::format("{}:{}: vertex {} out of range (the mesh has {} vertices)",
+      throw FormatError(fmt::format("{}:{}: vertex {} out of range (the mesh has {} vertices)",
                                 path.string(), number, index, mesh.num_vertices()));
     if (!std::isfinite(k))
-      throw IOError(fmt::format("{}:{}: curvature is not finite", path.string(), number));
+      throw FormatError(fmt::format("{}:{}: curvature is not finite", path.string(), number));
     if (seen[index]++)
-      throw IOError(fmt::format("{}:{}: vertex {} listed twice", path.string(), number, index));
+      throw FormatError(fmt::format("{}:{}: vertex {} listed twice", path.string(), number, index));
     t.curvature[Vertex(static_cast<int>(index))] = k;
   }
   if (fixed_boundary) fix_boundary(mesh, t);

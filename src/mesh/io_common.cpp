@@ -17,21 +17,24 @@ namespace ricci {
 namespace io_detail {
 
 void fail(std::string_view name, std::string_view message) {
-  throw IOError(fmt::format("{}: {}", name, message));
+  throw FormatError(fmt::format("{}: {}", name, message));
 }
 
 void fail_at_line(std::string_view name, std::size_t line, std::string_view message) {
-  throw IOError(fmt::format("{}:{}: {}", name, line, message));
+  throw FormatError(fmt::format("{}:{}: {}", name, line, message));
 }
 
 void fail_at_byte(std::string_view name, std::size_t offset, std::string_view message) {
-  throw IOError(fmt::format("{}: byte {}: {}", name, offset, message));
+  throw FormatError(fmt::format("{}: byte {}: {}", name, offset, message));
 }
 
 std::vector<char> load_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    throw IOError(fmt::format("{}: cannot read: it is a directory", path.string()));
+    throw FormatError(fmt::format("{}: cannot read: it is a directory", path.string()));
+  }
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    throw FormatError(fmt::format("{}: cannot read: not a regular file", path.string()));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IOError(fmt::format("{}: cannot open: {}", path.string(), std::strerror(errno)));
@@ -65,8 +68,11 @@ std::string quoted(std::string_view token) {
   return out;
 }
 
-NumberStatus parse_double(std::string_view token, double& out) {
-  // from_chars rejects the '+' that some writers emit; a lone "+" must still fail.
+namespace {
+
+// from_chars rejects the '+' that some writers emit; a lone "+" must still fail.
+template <class T>
+NumberStatus parse_number(std::string_view token, T& out) {
   if (token.size() > 1 && token[0] == '+' && token[1] != '-') token.remove_prefix(1);
   const char* last = token.data() + token.size();
   const auto [ptr, ec] = std::from_chars(token.data(), last, out);
@@ -75,14 +81,10 @@ NumberStatus parse_double(std::string_view token, double& out) {
   return NumberStatus::ok;
 }
 
-NumberStatus parse_int(std::string_view token, long long& out) {
-  if (token.size() > 1 && token[0] == '+' && token[1] != '-') token.remove_prefix(1);
-  const char* last = token.data() + token.size();
-  const auto [ptr, ec] = std::from_chars(token.data(), last, out);
-  if (ec == std::errc::result_out_of_range) return NumberStatus::out_of_range;
-  if (ec != std::errc() || ptr != last || token.empty()) return NumberStatus::not_a_number;
-  return NumberStatus::ok;
-}
+}  // namespace
+
+NumberStatus parse_double(std::string_view token, double& out) { return parse_number(token, out); }
+NumberStatus parse_int(std::string_view token, long long& out) { return parse_number(token, out); }
 
 bool is_finite(const Vec3& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
@@ -226,7 +228,7 @@ MeshFormat format_from_extension(const std::filesystem::path& path) {
   if (ext == ".off") return MeshFormat::off;
   if (ext == ".ply") return MeshFormat::ply;
   if (ext == ".stl") return MeshFormat::stl;
-  throw IOError(
+  throw FormatError(
       fmt::format("{}: unknown mesh file extension {} (supported: .obj, .off, .ply, .stl)",
                   path.string(), ext.empty() ? std::string("(none)") : io_detail::quoted(ext)));
 }

@@ -237,13 +237,18 @@ void write_atomically(const std::filesystem::path& path, std::string_view bytes)
 
 }  // namespace
 
-void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh,
-                const WriteOptions& options) {
+MeshFormat writable_format(const std::filesystem::path& path) {
   const MeshFormat format = format_from_extension(path);
   if (format == MeshFormat::stl) {
-    throw IOError(
+    throw FormatError(
         fmt::format("{}: writing STL is not supported (use .obj, .off or .ply)", path.string()));
   }
+  return format;
+}
+
+void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh,
+                const WriteOptions& options) {
+  const MeshFormat format = writable_format(path);
   validate(mesh, options);
   std::string bytes;
   switch (format) {

@@ -12,6 +12,10 @@
 namespace ricci {
 namespace {
 
+std::string count_of(long long n, std::string_view one, std::string_view many) {
+  return fmt::format("{} {}", n, n == 1 ? one : many);
+}
+
 // Keeps the faces for which keep[f] is true, composing face_origin.
 void filter_faces(RepairResult& r, const std::vector<char>& keep) {
   std::size_t out = 0;
@@ -48,6 +52,20 @@ void weld(RepairResult& r) {
   for (int i = 0; i < nv; ++i)
     representative[order[i]] =
         i > 0 && P[order[i]] == P[order[i - 1]] ? representative[order[i - 1]] : order[i];
+  // A weld is unambiguous only where it joins the faces around the welded vertex into one fan;
+  // groups whose welded vertex would be non-manifold stay apart (the split step would only undo
+  // the weld).
+  std::vector<Triangle> trial = r.mesh.triangles;
+  for (Triangle& t : trial)
+    for (int& v : t)
+      if (v >= 0 && v < nv) v = representative[v];
+  const detail::EdgeTable table = detail::build_edge_table(nv, trial);
+  const std::vector<int> fan = detail::corner_fans(trial, table);
+  std::vector<int> fans_at(static_cast<std::size_t>(nv), 0);
+  for (std::size_t c = 0; c < fan.size(); ++c)
+    if (fan[c] == static_cast<int>(c)) ++fans_at[trial[c / 3][c % 3]];
+  for (int v = 0; v < nv; ++v)
+    if (fans_at[representative[v]] > 1) representative[v] = v;
   std::vector<int> map(static_cast<std::size_t>(nv), -1);
   std::vector<Vec3> kept;
   for (int v = 0; v < nv; ++v) {
@@ -61,7 +79,8 @@ void weld(RepairResult& r) {
   if (r.welded_vertices == 0) return;
   remap_vertices(r, map, std::move(kept));
   r.changes.push_back(
-      fmt::format("welded {} vertices onto vertices at the same position", r.welded_vertices));
+      fmt::format("welded {} onto vertices at the same position",
+                  count_of(r.welded_vertices, "vertex", "vertices")));
 }
 
 void drop_degenerate(RepairResult& r) {
@@ -77,8 +96,8 @@ void drop_degenerate(RepairResult& r) {
   for (std::size_t f = 0; f < keep.size(); ++f)
     if (!keep[f]) dropped.push_back(r.face_origin[f]);
   filter_faces(r, keep);
-  r.changes.push_back(fmt::format("removed {} zero-area or vertex-repeating faces (input faces {})",
-                                  dropped.size(), format_indices(dropped)));
+  r.changes.push_back(fmt::format("removed {} with zero area or a repeated vertex (input faces {})",
+                                  count_of(static_cast<long long>(dropped.size()), "face", "faces"), format_indices(dropped)));
 }
 
 void drop_duplicate_faces(RepairResult& r) {
@@ -92,7 +111,8 @@ void drop_duplicate_faces(RepairResult& r) {
   }
   r.removed_duplicate_faces = static_cast<int>(dropped.size());
   filter_faces(r, keep);
-  r.changes.push_back(fmt::format("removed {} duplicate faces (input faces {})", dropped.size(),
+  r.changes.push_back(fmt::format("removed {} (input faces {})",
+                                  count_of(static_cast<long long>(dropped.size()), "duplicate face", "duplicate faces"),
                                   format_indices(dropped)));
 }
 
@@ -126,9 +146,9 @@ void split_nonmanifold(RepairResult& r) {
   r.split_vertices = static_cast<int>(split.size());
   r.added_vertices = static_cast<int>(m.positions.size()) - static_cast<int>(first_fan.size());
   r.changes.push_back(fmt::format(
-      "split {} non-manifold vertices into one vertex per fan ({} vertices added; vertices {} of "
-      "the welded mesh)",
-      r.split_vertices, r.added_vertices, format_indices(split)));
+      "split {} into one vertex per fan ({} added; vertices {} of the welded mesh)",
+      count_of(r.split_vertices, "non-manifold vertex", "non-manifold vertices"),
+      count_of(r.added_vertices, "vertex", "vertices"), format_indices(split)));
 }
 
 void reorient(RepairResult& r) {
@@ -154,8 +174,8 @@ void reorient(RepairResult& r) {
   }
   r.flipped_faces = static_cast<int>(flipped.size());
   if (!flipped.empty())
-    r.changes.push_back(fmt::format("reversed the orientation of {} faces (input faces {})",
-                                    flipped.size(), format_indices(flipped)));
+    r.changes.push_back(fmt::format("reversed the orientation of {} (input faces {})",
+                                    count_of(static_cast<long long>(flipped.size()), "face", "faces"), format_indices(flipped)));
 }
 
 void drop_unreferenced(RepairResult& r) {
@@ -172,7 +192,8 @@ void drop_unreferenced(RepairResult& r) {
   r.removed_unreferenced = static_cast<int>(map.size() - kept.size());
   if (r.removed_unreferenced == 0) return;
   remap_vertices(r, map, std::move(kept));
-  r.changes.push_back(fmt::format("removed {} unreferenced vertices", r.removed_unreferenced));
+  r.changes.push_back(fmt::format("removed {}", count_of(r.removed_unreferenced, "unreferenced vertex",
+                                                      "unreferenced vertices")));
 }
 
 }  // namespace

@@ -97,9 +97,30 @@ std::string topology_name(int genus, int boundaries) {
         return fmt::format("genus 0 with {} boundaries", boundaries);
     }
   }
-  if (boundaries == 0) return genus == 1 ? "torus" : fmt::format("closed genus {}", genus);
+  if (boundaries == 0) return genus == 1 ? "torus" : fmt::format("closed genus {} surface", genus);
   return fmt::format("genus {} with {} boundar{}", genus, boundaries,
                      boundaries == 1 ? "y" : "ies");
+}
+
+}  // namespace ricci
+
+namespace ricci {
+
+std::string describe_topology(const TopologySummary& s) {
+  auto one = [](const ComponentSummary& c) {
+    if (!c.orientable)
+      return fmt::format("non-orientable ({} crosscap{})", c.crosscaps, c.crosscaps == 1 ? "" : "s");
+    if (c.genus != static_cast<int>(c.genus))
+      return fmt::format("genus {} by the formula (not a manifold)", c.genus);
+    return topology_name(static_cast<int>(c.genus), c.boundaries);
+  };
+  if (s.per_component.empty()) return "empty";
+  if (s.per_component.size() == 1) return one(s.per_component[0]);
+  if (s.per_component.size() > 4) return fmt::format("{} components", s.per_component.size());
+  std::string out = fmt::format("{} components:", s.per_component.size());
+  for (std::size_t i = 0; i < s.per_component.size(); ++i)
+    out += (i ? ", " : " ") + one(s.per_component[i]);
+  return out;
 }
 
 }  // namespace ricci

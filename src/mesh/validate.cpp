@@ -114,7 +114,11 @@ ValidationReport validate_mesh(const TriangleMesh& mesh) {
 
 bool ValidationReport::is_manifold() const {
   return invalid_faces.empty() && repeated_vertex_faces.empty() && nonmanifold_edges.empty() &&
-         nonmanifold_vertices.empty() && misoriented_edges.empty() && degenerate_faces.empty();
+         nonmanifold_vertices.empty();
+}
+
+bool ValidationReport::is_oriented_manifold() const {
+  return is_manifold() && misoriented_edges.empty() && degenerate_faces.empty();
 }
 
 std::vector<std::string> ValidationReport::describe() const {
@@ -143,7 +147,7 @@ std::vector<std::string> ValidationReport::describe() const {
 }
 
 void require_manifold(const ValidationReport& report, std::string_view algorithm) {
-  if (report.is_manifold()) return;
+  if (report.is_oriented_manifold()) return;
   std::string msg =
       fmt::format("{}: the mesh is not an oriented manifold with non-degenerate faces:", algorithm);
   ValidationReport blocking = report;  // only the defects that stop the algorithm

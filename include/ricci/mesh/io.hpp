@@ -29,7 +29,7 @@ namespace ricci {
 enum class MeshFormat { obj, off, ply, stl };
 const char* to_string(MeshFormat format);
 
-// The format from the file extension (case-insensitive); throws IOError for an unknown one.
+// The format from the file extension (case-insensitive); throws FormatError for an unknown one.
 MeshFormat format_from_extension(const std::filesystem::path& path);
 
 struct ReadResult {
@@ -58,6 +58,10 @@ struct WriteOptions {
   // a seam shows as corners of one vertex with different `vt`. Empty: no `vt`.
   std::span<const Vec2> corner_uvs;
 };
+
+// The format write_mesh would use for `path`; throws FormatError for an extension it cannot
+// write. Lets a caller refuse a bad output name before doing any work.
+MeshFormat writable_format(const std::filesystem::path& path);
 
 // Writes `mesh` to `path` in the format of its extension (obj, off, ply). Throws IOError
 // (InvalidInput for NaN/Inf coordinates or UVs, out-of-range indices, or a wrong UV count),

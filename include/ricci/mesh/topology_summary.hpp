@@ -37,7 +37,12 @@ struct TopologySummary {
 // Faces with out-of-range indices or repeated vertices are ignored. O(F log F).
 TopologySummary summarize_topology(const TriangleMesh& mesh);
 
-// "disk", "annulus", "sphere", "torus", "genus 2 surface", "genus 0 with 3 boundaries", ...
+// One line for people: "disk", "2 components: sphere, torus", "non-orientable (1 crosscap)",
+// "852 components", "genus 0.5 by the formula (not a manifold)".
+std::string describe_topology(const TopologySummary& summary);
+
+// "sphere", "disk", "annulus", "genus 0 with 3 boundaries", "torus", "closed genus 2 surface",
+// "genus 1 with 1 boundary", ...
 std::string topology_name(int genus, int boundaries);
 
 }  // namespace ricci

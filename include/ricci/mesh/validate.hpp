@@ -27,8 +27,13 @@ struct ValidationReport {
   int components = 0;      // connected through shared vertices; unreferenced vertices excluded
   bool orientable = true;  // every component can be oriented consistently
 
-  // True when SurfaceMesh can be built and every face has positive area.
+  // A combinatorial 2-manifold with boundary: every index in range, no face repeating a vertex,
+  // every edge in at most two faces, one fan of faces around every vertex. Orientation and
+  // areas are not considered.
   bool is_manifold() const;
+  // A manifold whose faces are consistently oriented and have positive area: what SurfaceMesh
+  // and the algorithms need.
+  bool is_oriented_manifold() const;
   // One line per defect found, naming counts and up to 10 elements; empty when none.
   std::vector<std::string> describe() const;
 };
@@ -42,7 +47,7 @@ ValidationReport validate_mesh(const TriangleMesh& mesh);
 // Throws TopologyError, prefixed by `algorithm`, naming each defect that makes the mesh unusable
 // for algorithms that need an oriented manifold with non-degenerate faces, with up to 10 element
 // indices each, and pointing to `ricci repair` for the fixable ones. Does nothing when
-// report.is_manifold().
+// report.is_oriented_manifold().
 void require_manifold(const ValidationReport& report, std::string_view algorithm);
 
 }  // namespace ricci
