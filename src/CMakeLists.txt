@@ -19,6 +19,7 @@ add_library(ricci STATIC
   flow/targets.cpp
   flow/delaunay_flips.cpp
   flow/ricci_flow.cpp
+  flow/ricci_energy.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)
