@@ -11,6 +11,7 @@ add_library(ricci STATIC
   mesh/topology_summary.cpp
   mesh/validate.cpp
   mesh/repair.cpp
+  mesh/subdivide.cpp
   linalg/sparse_cholesky.cpp
   geometry/triangle.cpp
   geometry/edge_lengths.cpp

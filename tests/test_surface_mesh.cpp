@@ -241,3 +241,33 @@ TEST(SurfaceMesh, ManyRandomFlipsOnATorusKeepEulerCharacteristic) {
 
 }  // namespace
 }  // namespace ricci
+
+#include "ricci/mesh/subdivide.hpp"
+
+namespace ricci {
+namespace {
+
+TEST(Subdivide, QuadruplesFacesAndKeepsTopologyAndArea) {
+  const TriangleMesh t = test::torus(6, 5);
+  const TriangleMesh s = subdivide_midpoint(t, 2);
+  EXPECT_EQ(s.num_faces(), 16 * t.num_faces());
+  const SurfaceMesh a(t), b(s);
+  EXPECT_EQ(b.euler_characteristic(), a.euler_characteristic());
+  // V1 = V + E and E1 = 2E + 3F, so V2 = V1 + E1 = V + 3E + 3F.
+  EXPECT_EQ(b.num_vertices(), a.num_vertices() + 3 * a.num_edges() + 3 * a.num_faces());
+  auto area = [](const TriangleMesh& m) {
+    double sum = 0;
+    for (const Triangle& f : m.triangles)
+      sum += (m.positions[f[1]] - m.positions[f[0]])
+                 .cross(m.positions[f[2]] - m.positions[f[0]])
+                 .norm();
+    return sum / 2;
+  };
+  EXPECT_NEAR(area(s), area(t), 1e-12 * area(t));
+  const SurfaceMesh disk(subdivide_midpoint(test::grid(3, 2), 1));
+  EXPECT_EQ(disk.num_boundary_loops(), 1);
+  EXPECT_EQ(disk.boundary_loops()[0].vertices.size(), 20u);
+}
+
+}  // namespace
+}  // namespace ricci
