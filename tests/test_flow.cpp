@@ -272,3 +272,28 @@ TEST(FlowShared, InversiveDistanceNeedsPowerFlips) {
 
 }  // namespace
 }  // namespace ricci
+
+#include "ricci/mesh/subdivide.hpp"
+
+namespace ricci {
+namespace {
+
+TEST(Flow, GaugeVertexDoesNotCollectGaussBonnetRounding) {
+  // 106k faces: the rounding of sum K = 2 pi chi over 53k vertices is ~1e-11; held at one vertex
+  // it would dominate the error, spread evenly it is invisible.
+  const TriangleMesh fine =
+      subdivide_midpoint(read_mesh(test::data_dir() / "spot_lowres.obj").mesh, 3);
+  const SurfaceMesh mesh(fine);
+  const CurvatureTargets t = uniform_targets(mesh);
+  const FlowResult r =
+      ricci_flow(mesh, edge_lengths(mesh, fine.positions), Geometry::euclidean, Scheme::yamabe, t);
+  ASSERT_EQ(r.status, FlowStatus::converged) << r.message;
+  EXPECT_LE(r.newton_iterations, 8);
+  double worst = 0;
+  for (Vertex v : mesh.vertices())
+    worst = std::max(worst, std::abs(t.curvature[v] - r.curvature[v]));
+  EXPECT_LT(worst, 1e-11);
+}
+
+}  // namespace
+}  // namespace ricci

@@ -149,9 +149,13 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     }
     const Eigen::SparseMatrix<double> H =
         restrict_matrix(curvature_hessian(r.triangulation, state, geometry), row_of, unknowns);
+    // With the gauge, the residual's mean is the rounding error of Gauss-Bonnet (sum K = 2 pi chi
+    // holds exactly in exact arithmetic, so no u changes it); removing it spreads that error
+    // evenly instead of leaving all of it on the held vertex, where it grows with |V|.
+    const double mean = gauge ? res.mean() : 0.0;
     Eigen::VectorXd rhs(unknowns);
     for (std::size_t k = 0; k < free.size(); ++k)
-      if (row_of[free[k]] >= 0) rhs[row_of[free[k]]] = res[static_cast<Eigen::Index>(k)];
+      if (row_of[free[k]] >= 0) rhs[row_of[free[k]]] = res[static_cast<Eigen::Index>(k)] - mean;
     Eigen::VectorXd step;
     if (geometry == Geometry::spherical) {
       double diag = 0;
