@@ -95,6 +95,7 @@ Action add_flow(CLI::App& app) {
       j["flips"] = r.flips;
       j["seconds"] = r.seconds;
       j["area"] = r.area;
+      j["gauss_bonnet_error"] = r.gauss_bonnet_error;
       j["residual_history"] = r.residual_history;
       j["changed_edges"] = r.changed_edges;
       write_file_atomic(a->report, j.dump(2) + "\n");

@@ -118,7 +118,8 @@ void print_text(const std::string& path, const ReadResult& file, const TopologyS
              r.is_oriented_manifold() ? " (harmless: the mesh is an oriented manifold)" : "");
   for (const std::string& line : defects) fmt::print("  {}\n", line);
   if (!r.is_oriented_manifold())
-    fmt::print("algorithms that need an oriented manifold will refuse this mesh; try `ricci repair`\n");
+    fmt::print(
+        "algorithms that need an oriented manifold will refuse this mesh; try `ricci repair`\n");
 }
 
 }  // namespace

@@ -42,8 +42,9 @@ double max_error(const FlowResult& r, const CurvatureTargets& t, const SurfaceMe
   return e;
 }
 
-// sum K + e * area = 2 pi chi, with K recomputed from the result's own lengths.
+// sum K + e * area = 2 pi chi, the result's own check and recomputed from its curvatures.
 void expect_gauss_bonnet(const FlowResult& r, Geometry g) {
+  EXPECT_NEAR(r.gauss_bonnet_error, 0, 1e-9 * (1 + r.area));
   double sum = 0;
   for (double k : r.curvature.raw()) sum += k;
   EXPECT_NEAR(sum + curvature_sign(g) * r.area, 2 * pi * r.triangulation.euler_characteristic(),
@@ -174,24 +175,36 @@ TEST(Flow, ReportsProgressAndResidualHistory) {
   EXPECT_LT(h[h.size() - 2], h[h.size() - 3] * h[h.size() - 3] * 1e3);
 }
 
-TEST(FlowShared, SliversNeedFlips) {
-  RICCI_REQUIRE_SHARED_MESHES(dir);
-  const Loaded camel = load(dir / "camelhead.off");
-  const CurvatureTargets t = flat_targets(camel.mesh, false);
+// Without flips the flow must fail and say why; with them it must converge.
+void expect_flips_rescue(const Loaded& m, Scheme scheme, const CurvatureTargets& t,
+                         const char* reason) {
   FlowOptions no_flips;
   no_flips.delaunay_flips = false;
   no_flips.max_iterations = 30;
   const FlowResult without =
-      ricci_flow(camel.mesh, camel.lengths, Geometry::euclidean, Scheme::yamabe, t, no_flips);
+      ricci_flow(m.mesh, m.lengths, Geometry::euclidean, scheme, t, no_flips);
   EXPECT_NE(without.status, FlowStatus::converged);
+  EXPECT_FALSE(without.message.empty());
   if (without.status == FlowStatus::line_search_failed) {
-    EXPECT_NE(without.message.find("triangle inequality"), std::string::npos) << without.message;
+    EXPECT_NE(without.message.find(reason), std::string::npos) << without.message;
   }
-  const FlowResult with =
-      ricci_flow(camel.mesh, camel.lengths, Geometry::euclidean, Scheme::yamabe, t);
+  const FlowResult with = ricci_flow(m.mesh, m.lengths, Geometry::euclidean, scheme, t);
   ASSERT_EQ(with.status, FlowStatus::converged) << with.message;
   EXPECT_GT(with.flips, 0);
   EXPECT_LT(with.max_curvature_error, 1e-10);
+}
+
+TEST(FlowShared, SliversNeedFlips) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  const Loaded camel = load(dir / "camelhead.off");
+  expect_flips_rescue(camel, Scheme::yamabe, flat_targets(camel.mesh, false),
+                      "triangle inequality");
+}
+
+TEST(FlowShared, InversiveDistanceNeedsPowerFlips) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  const Loaded mp = load(dir / "maxplanck_25k.off");
+  expect_flips_rescue(mp, Scheme::inversive, uniform_targets(mp.mesh), "");
 }
 
 }  // namespace
@@ -250,24 +263,6 @@ TEST(Flips, PtolemyFlipOfACyclicQuadIsTheEuclideanDiagonal) {
   const MetricState s = evaluate_metric(tri, init.structure, u);
   EXPECT_NEAR(s.edge[diagonal].l, std::exp(-0.1) * (quad.positions[1] - quad.positions[3]).norm(),
               1e-14);
-}
-
-TEST(FlowShared, InversiveDistanceNeedsPowerFlips) {
-  RICCI_REQUIRE_SHARED_MESHES(dir);
-  const Loaded mp = load(dir / "maxplanck_25k.off");
-  const CurvatureTargets t = uniform_targets(mp.mesh);
-  FlowOptions no_flips;
-  no_flips.delaunay_flips = false;
-  no_flips.max_iterations = 30;
-  const FlowResult without =
-      ricci_flow(mp.mesh, mp.lengths, Geometry::euclidean, Scheme::inversive, t, no_flips);
-  EXPECT_NE(without.status, FlowStatus::converged);
-  EXPECT_FALSE(without.message.empty());
-  const FlowResult with =
-      ricci_flow(mp.mesh, mp.lengths, Geometry::euclidean, Scheme::inversive, t);
-  ASSERT_EQ(with.status, FlowStatus::converged) << with.message;
-  EXPECT_GT(with.flips, 0);
-  EXPECT_LT(with.max_curvature_error, 1e-10);
 }
 
 }  // namespace

@@ -110,33 +110,27 @@ QuadGeometry quad_geometry(const SurfaceMesh& mesh, const ConformalStructure& cs
   return q;
 }
 
-}  // namespace
-
-bool supports_power_delaunay_flips(const ConformalStructure& cs) {
-  return cs.geometry == Geometry::euclidean && !supports_delaunay_flips(cs);
-}
-
-FlipResult make_power_delaunay(SurfaceMesh& mesh, ConformalStructure& cs,
-                               const VertexData<double>& u, int max_flips) {
+// Flips edges from a work queue (every edge first, then the four around each flip) while
+// new_length(e) is positive: it is the flipped edge's sqrt(Q) (the E2 length, or the lambda-length
+// of vertex scaling), from which its eta follows as (Q - eps_k x_k - eps_l x_l) / (2 e^(u_k+u_l)).
+template <class NewLength>
+FlipResult flip_queue(SurfaceMesh& mesh, ConformalStructure& cs, const VertexData<double>& u,
+                      int max_flips, NewLength new_length) {
   FlipResult result;
-  if (!supports_power_delaunay_flips(cs)) return result;
   std::vector<int> queue;
   std::vector<char> queued(static_cast<std::size_t>(mesh.num_edges()), 1);
+  queue.reserve(static_cast<std::size_t>(mesh.num_edges()));
   for (Edge e : mesh.edges()) queue.push_back(e.idx);
   while (!queue.empty()) {
     const Edge e(queue.back());
     queue.pop_back();
     queued[e.idx] = 0;
-    const QuadGeometry q = quad_geometry(mesh, cs, u, e);
-    if (!q.valid || q.weight >= -1e-12 || q.angle_i >= std::numbers::pi - 1e-9 ||
-        q.angle_j >= std::numbers::pi - 1e-9)
-      continue;
+    const double root_q = new_length(e);
+    if (!(root_q > 0)) continue;
     if (result.flips >= max_flips) {
       result.complete = false;
       break;
     }
-    const double l_new = std::sqrt(std::max(
-        0.0, q.l_ki * q.l_ki + q.l_il * q.l_il - 2 * q.l_ki * q.l_il * std::cos(q.angle_i)));
     const Halfedge h = SurfaceMesh::halfedge(e), t = SurfaceMesh::twin(h);
     const Edge around[4] = {
         SurfaceMesh::edge(mesh.next(h)), SurfaceMesh::edge(mesh.next(mesh.next(h))),
@@ -144,8 +138,9 @@ FlipResult make_power_delaunay(SurfaceMesh& mesh, ConformalStructure& cs,
     if (!mesh.flip(e)) continue;
     const Halfedge hn = SurfaceMesh::halfedge(e);
     const Vertex k = mesh.tail(hn), l = mesh.tip(hn);
-    cs.eta[e] = (l_new * l_new - cs.eps[k] * std::exp(2 * u[k]) - cs.eps[l] * std::exp(2 * u[l])) /
-                (2 * std::exp(u[k] + u[l]));
+    cs.eta[e] =
+        (root_q * root_q - cs.eps[k] * std::exp(2 * u[k]) - cs.eps[l] * std::exp(2 * u[l])) /
+        (2 * std::exp(u[k] + u[l]));
     ++result.flips;
     for (Edge x : around) {
       if (!queued[x.idx]) {
@@ -155,6 +150,12 @@ FlipResult make_power_delaunay(SurfaceMesh& mesh, ConformalStructure& cs,
     }
   }
   return result;
+}
+
+}  // namespace
+
+bool supports_power_delaunay_flips(const ConformalStructure& cs) {
+  return cs.geometry == Geometry::euclidean && !supports_delaunay_flips(cs);
 }
 
 bool supports_delaunay_flips(const ConformalStructure& cs) {
@@ -164,41 +165,29 @@ bool supports_delaunay_flips(const ConformalStructure& cs) {
 
 FlipResult make_delaunay(SurfaceMesh& mesh, ConformalStructure& cs, const VertexData<double>& u,
                          int max_flips) {
-  FlipResult result;
-  if (!supports_delaunay_flips(cs)) return result;
-  std::vector<int> queue;
-  std::vector<char> queued(static_cast<std::size_t>(mesh.num_edges()), 1);
-  queue.reserve(static_cast<std::size_t>(mesh.num_edges()));
-  for (Edge e : mesh.edges()) queue.push_back(e.idx);
-  while (!queue.empty()) {
-    const Edge e(queue.back());
-    queue.pop_back();
-    queued[e.idx] = 0;
-    if (!should_flip(mesh, cs, u, e)) continue;
-    if (result.flips >= max_flips) {
-      result.complete = false;
-      break;
-    }
+  if (!supports_delaunay_flips(cs)) return {};
+  return flip_queue(mesh, cs, u, max_flips, [&](Edge e) {
+    if (!should_flip(mesh, cs, u, e)) return -1.0;
     const Halfedge h = SurfaceMesh::halfedge(e), t = SurfaceMesh::twin(h);
     const Halfedge a1 = mesh.next(h), a2 = mesh.next(a1), b1 = mesh.next(t), b2 = mesh.next(b1);
-    const Edge around[4] = {SurfaceMesh::edge(a1), SurfaceMesh::edge(a2), SurfaceMesh::edge(b1),
-                            SurfaceMesh::edge(b2)};
-    const double L_new =
-        (lambda_length(mesh, cs, u, around[2]) * lambda_length(mesh, cs, u, around[0]) +
-         lambda_length(mesh, cs, u, around[3]) * lambda_length(mesh, cs, u, around[1])) /
-        lambda_length(mesh, cs, u, e);
-    if (!mesh.flip(e)) continue;
-    const Halfedge hn = SurfaceMesh::halfedge(e);
-    cs.eta[e] = L_new * L_new / (2 * std::exp(u[mesh.tail(hn)] + u[mesh.tip(hn)]));
-    ++result.flips;
-    for (Edge x : around) {
-      if (!queued[x.idx]) {
-        queued[x.idx] = 1;
-        queue.push_back(x.idx);
-      }
-    }
-  }
-  return result;
+    auto L = [&](Halfedge x) { return lambda_length(mesh, cs, u, SurfaceMesh::edge(x)); };
+    // Ptolemy on the quad (i, l, j, k): L_kl L_ij = L_il L_jk + L_lj L_ki.
+    return (L(b1) * L(a1) + L(b2) * L(a2)) / lambda_length(mesh, cs, u, e);
+  });
+}
+
+FlipResult make_power_delaunay(SurfaceMesh& mesh, ConformalStructure& cs,
+                               const VertexData<double>& u, int max_flips) {
+  if (!supports_power_delaunay_flips(cs)) return {};
+  return flip_queue(mesh, cs, u, max_flips, [&](Edge e) {
+    const QuadGeometry q = quad_geometry(mesh, cs, u, e);
+    if (!q.valid || q.weight >= -1e-12 || q.angle_i >= std::numbers::pi - 1e-9 ||
+        q.angle_j >= std::numbers::pi - 1e-9)
+      return -1.0;
+    // The other diagonal of the unfolded quad, by the cosine law at i.
+    return std::sqrt(std::max(
+        0.0, q.l_ki * q.l_ki + q.l_il * q.l_il - 2 * q.l_ki * q.l_il * std::cos(q.angle_i)));
+  });
 }
 
 }  // namespace ricci

@@ -57,6 +57,13 @@ MetricState evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& c
   return s;
 }
 
+double gauss_bonnet_error(const SurfaceMesh& mesh, const VertexData<double>& curvature, double area,
+                          Geometry geometry) {
+  double sum = 0;
+  for (double k : curvature.raw()) sum += k;
+  return sum + curvature_sign(geometry) * area - 2 * std::numbers::pi * mesh.euler_characteristic();
+}
+
 Eigen::SparseMatrix<double> curvature_hessian(const SurfaceMesh& mesh, const MetricState& state,
                                               Geometry geometry) {
   std::vector<Eigen::Triplet<double>> triplets;

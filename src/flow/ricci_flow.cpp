@@ -242,6 +242,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   }
   r.curvature = state.curvature;
   r.area = state.area;
+  r.gauss_bonnet_error = gauss_bonnet_error(r.triangulation, r.curvature, r.area, geometry);
   r.lengths = EdgeData<double>(static_cast<std::size_t>(r.triangulation.num_edges()), 0.0);
   for (Edge e : r.triangulation.edges()) r.lengths[e] = state.edge[e].l;
   r.max_curvature_error = 0;

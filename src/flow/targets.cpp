@@ -91,7 +91,7 @@ CurvatureTargets targets_from_file(const SurfaceMesh& mesh, const std::filesyste
           fmt::format("{}:{}: unexpected text after the curvature", path.string(), number));
     if (index < 0 || index >= mesh.num_vertices())
       throw FormatError(fmt::format("{}:{}: vertex {} out of range (the mesh has {} vertices)",
-                                path.string(), number, index, mesh.num_vertices()));
+                                    path.string(), number, index, mesh.num_vertices()));
     if (!std::isfinite(k))
       throw FormatError(fmt::format("{}:{}: curvature is not finite", path.string(), number));
     if (seen[index]++)

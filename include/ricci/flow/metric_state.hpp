@@ -38,6 +38,11 @@ struct MetricState {
 MetricState evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                             const VertexData<double>& u);
 
+// sum_i K_i + e * area - 2 pi chi (e = curvature_sign): zero up to rounding for a valid metric,
+// since the areas come from formulas independent of the angles (triangle.hpp).
+double gauss_bonnet_error(const SurfaceMesh& mesh, const VertexData<double>& curvature, double area,
+                          Geometry geometry);
+
 // H = dK/du, V x V, for a valid state. O(F).
 Eigen::SparseMatrix<double> curvature_hessian(const SurfaceMesh& mesh, const MetricState& state,
                                               Geometry geometry);

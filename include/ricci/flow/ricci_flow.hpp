@@ -64,6 +64,7 @@ struct FlowResult {
   EdgeData<double> lengths;        // final edge lengths on `triangulation`
   VertexData<double> curvature;    // final K
   double area = 0;                 // total area in the background geometry
+  double gauss_bonnet_error = 0;   // sum K + e * area - 2 pi chi of the final metric
   double max_curvature_error = 0;  // max |Kbar - K| over the free vertices
   int newton_iterations = 0;
   int flips = 0;

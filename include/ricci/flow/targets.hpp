@@ -29,8 +29,8 @@ CurvatureTargets uniform_targets(const SurfaceMesh& mesh);
 // e.g. a round boundary for a disk).
 CurvatureTargets flat_targets(const SurfaceMesh& mesh, bool fixed_boundary);
 // Lines `index curvature` (0-based vertex index; '#' comments); vertices not listed get 0; with
-// fixed_boundary, boundary vertices get u = 0 instead. Throws FormatError naming the file and line for
-// malformed lines, out-of-range indices, NaN/Inf, and repeated indices.
+// fixed_boundary, boundary vertices get u = 0 instead. Throws FormatError naming the file and line
+// for malformed lines, out-of-range indices, NaN/Inf, and repeated indices.
 CurvatureTargets targets_from_file(const SurfaceMesh& mesh, const std::filesystem::path& path,
                                    bool fixed_boundary);
 
