@@ -24,7 +24,10 @@ test: build
 
 demo: build
 	$(BUILD)/bin/ricci info $(DEMO_MESH)
-	$(BUILD)/bin/ricci info $(DEMO_MESH) --json
+	@mkdir -p demo-out
+	$(BUILD)/bin/ricci flow $(DEMO_MESH) --target flat --fixed-boundary --progress \
+	  --metric-out demo-out/cat_head.metric --report demo-out/cat_head.flow.json
+	@echo 'demo: flat metric in demo-out/cat_head.metric, report in demo-out/cat_head.flow.json'
 
 bench: build
 	$(BUILD)/bin/bench_io
