@@ -213,13 +213,19 @@ TEST(FlowShared, InversiveDistanceNeedsPowerFlips) {
 namespace ricci {
 namespace {
 
-TEST(Flips, PowerDelaunayFlipsAreIsometric) {
+class PowerFlips : public ::testing::TestWithParam<Geometry> {};
+
+TEST_P(PowerFlips, AreIsometric) {
   // An inversive-distance structure on a mesh with obtuse triangles has negative edge weights;
-  // flipping them must not change any curvature or the area.
+  // flipping them must not change any curvature or the area, in every geometry.
+  const Geometry g = GetParam();
   const Loaded m = load(test::data_dir() / "spot_lowres.obj");
-  StructureInit init =
-      make_conformal_structure(m.mesh, m.lengths, Geometry::euclidean, Scheme::inversive);
+  const CurvatureTargets t = flat_targets(m.mesh, false);
+  // S2 needs lengths scaled to the sphere; H2 takes the Euclidean ones (no target area here).
+  const EdgeData<double> l = initial_lengths(m.mesh, m.lengths, g, t);
+  StructureInit init = make_conformal_structure(m.mesh, l, g, Scheme::inversive);
   const MetricState before = evaluate_metric(m.mesh, init.structure, init.u);
+  ASSERT_TRUE(before.valid());
   SurfaceMesh tri = m.mesh;
   const FlipResult f = make_power_delaunay(tri, init.structure, init.u, 100000);
   EXPECT_GT(f.flips, 0);
@@ -227,9 +233,9 @@ TEST(Flips, PowerDelaunayFlipsAreIsometric) {
   const MetricState after = evaluate_metric(tri, init.structure, init.u);
   ASSERT_TRUE(after.valid());
   for (Vertex v : m.mesh.vertices()) EXPECT_NEAR(after.curvature[v], before.curvature[v], 1e-10);
-  EXPECT_NEAR(after.area, before.area, 1e-12 * before.area);
+  EXPECT_NEAR(after.area, before.area, 1e-11 * before.area);
   // Every interior edge now has a non-negative weight: the Hessian's off-diagonal is <= 0.
-  const Eigen::SparseMatrix<double> H = curvature_hessian(tri, after, Geometry::euclidean);
+  const Eigen::SparseMatrix<double> H = curvature_hessian(tri, after, g);
   for (int c = 0; c < H.outerSize(); ++c) {
     for (Eigen::SparseMatrix<double>::InnerIterator it(H, c); it; ++it) {
       if (it.row() != it.col()) {
@@ -238,6 +244,11 @@ TEST(Flips, PowerDelaunayFlipsAreIsometric) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Flips, PowerFlips,
+                         ::testing::Values(Geometry::euclidean, Geometry::hyperbolic,
+                                           Geometry::spherical),
+                         [](const auto& p) { return std::string(to_string(p.param)); });
 
 TEST(Flips, PtolemyFlipOfACyclicQuadIsTheEuclideanDiagonal) {
   // Four points on the unit circle: the quad is cyclic, so at u = 0 both diagonals are Delaunay

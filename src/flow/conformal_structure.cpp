@@ -79,6 +79,13 @@ Scheme scheme_from_string(std::string_view name) {
       name));
 }
 
+double eta_from_length(Geometry g, int eps_i, int eps_j, double u_i, double u_j, double l) {
+  const double xi = std::exp(2 * u_i), xj = std::exp(2 * u_j);
+  return (rho_of_length(g, l) * p_factor(g, eps_i, xi) * p_factor(g, eps_j, xj) - eps_i * xi -
+          eps_j * xj) /
+         (2 * std::exp(u_i + u_j));
+}
+
 bool edge_length(Geometry g, int eps_i, int eps_j, double eta, double u_i, double u_j,
                  EdgeLength& out) {
   const double xi = std::exp(2 * u_i), xj = std::exp(2 * u_j), cross = eta * std::exp(u_i + u_j);
@@ -204,11 +211,7 @@ StructureInit make_conformal_structure(const SurfaceMesh& mesh, const EdgeData<d
   for (Edge e : mesh.edges()) {
     const Halfedge h = SurfaceMesh::halfedge(e);
     const Vertex i = mesh.tail(h), j = mesh.tip(h);
-    const double xi = std::exp(2 * init.u[i]), xj = std::exp(2 * init.u[j]);
-    double eta = (rho_of_length(geometry, lengths[e]) * p_factor(geometry, cs.eps[i], xi) *
-                      p_factor(geometry, cs.eps[j], xj) -
-                  cs.eps[i] * xi - cs.eps[j] * xj) /
-                 (2 * std::exp(init.u[i] + init.u[j]));
+    double eta = eta_from_length(geometry, cs.eps[i], cs.eps[j], init.u[i], init.u[j], lengths[e]);
     if (scheme == Scheme::tangential) eta = 1;
     if (scheme == Scheme::thurston) eta = std::clamp(eta, 0.0, 1.0);
     cs.eta[e] = eta;

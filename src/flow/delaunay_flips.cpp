@@ -111,8 +111,8 @@ QuadGeometry quad_geometry(const SurfaceMesh& mesh, const ConformalStructure& cs
 }
 
 // Flips edges from a work queue (every edge first, then the four around each flip) while
-// new_length(e) is positive: it is the flipped edge's sqrt(Q) (the E2 length, or the lambda-length
-// of vertex scaling), from which its eta follows as (Q - eps_k x_k - eps_l x_l) / (2 e^(u_k+u_l)).
+// new_length(e), the flipped edge's length in the background geometry, is positive; its eta
+// follows from eta_from_length.
 template <class NewLength>
 FlipResult flip_queue(SurfaceMesh& mesh, ConformalStructure& cs, const VertexData<double>& u,
                       int max_flips, NewLength new_length) {
@@ -125,8 +125,8 @@ FlipResult flip_queue(SurfaceMesh& mesh, ConformalStructure& cs, const VertexDat
     const Edge e(queue.back());
     queue.pop_back();
     queued[e.idx] = 0;
-    const double root_q = new_length(e);
-    if (!(root_q > 0)) continue;
+    const double l_new = new_length(e);
+    if (!(l_new > 0)) continue;
     if (result.flips >= max_flips) {
       result.complete = false;
       break;
@@ -138,9 +138,7 @@ FlipResult flip_queue(SurfaceMesh& mesh, ConformalStructure& cs, const VertexDat
     if (!mesh.flip(e)) continue;
     const Halfedge hn = SurfaceMesh::halfedge(e);
     const Vertex k = mesh.tail(hn), l = mesh.tip(hn);
-    cs.eta[e] =
-        (root_q * root_q - cs.eps[k] * std::exp(2 * u[k]) - cs.eps[l] * std::exp(2 * u[l])) /
-        (2 * std::exp(u[k] + u[l]));
+    cs.eta[e] = eta_from_length(cs.geometry, cs.eps[k], cs.eps[l], u[k], u[l], l_new);
     ++result.flips;
     for (Edge x : around) {
       if (!queued[x.idx]) {
@@ -152,10 +150,31 @@ FlipResult flip_queue(SurfaceMesh& mesh, ConformalStructure& cs, const VertexDat
   return result;
 }
 
+// The side opposite angle t between sides a and b, by the cosine law of the geometry (the
+// half-angle forms avoid cancellation when t is small).
+double opposite_side(Geometry g, double a, double b, double t) {
+  const double s2 = std::pow(std::sin(t / 2), 2);
+  switch (g) {
+    case Geometry::euclidean:
+      return std::sqrt(std::max(0.0, (a - b) * (a - b) + 4 * a * b * s2));
+    case Geometry::hyperbolic: {
+      // cosh c = cosh(a - b) + 2 sinh a sinh b sin^2(t/2)
+      const double half = std::pow(std::sinh((a - b) / 2), 2) + std::sinh(a) * std::sinh(b) * s2;
+      return 2 * std::asinh(std::sqrt(std::max(0.0, half)));
+    }
+    case Geometry::spherical: {
+      // cos c = cos(a - b) - 2 sin a sin b sin^2(t/2)
+      const double half = std::pow(std::sin((a - b) / 2), 2) + std::sin(a) * std::sin(b) * s2;
+      return 2 * std::asin(std::sqrt(std::clamp(half, 0.0, 1.0)));
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 bool supports_power_delaunay_flips(const ConformalStructure& cs) {
-  return cs.geometry == Geometry::euclidean && !supports_delaunay_flips(cs);
+  return std::any_of(cs.eps.raw().begin(), cs.eps.raw().end(), [](int e) { return e != 0; });
 }
 
 bool supports_delaunay_flips(const ConformalStructure& cs) {
@@ -172,7 +191,8 @@ FlipResult make_delaunay(SurfaceMesh& mesh, ConformalStructure& cs, const Vertex
     const Halfedge a1 = mesh.next(h), a2 = mesh.next(a1), b1 = mesh.next(t), b2 = mesh.next(b1);
     auto L = [&](Halfedge x) { return lambda_length(mesh, cs, u, SurfaceMesh::edge(x)); };
     // Ptolemy on the quad (i, l, j, k): L_kl L_ij = L_il L_jk + L_lj L_ki.
-    return (L(b1) * L(a1) + L(b2) * L(a2)) / lambda_length(mesh, cs, u, e);
+    return length_of_lambda(cs.geometry,
+                            (L(b1) * L(a1) + L(b2) * L(a2)) / lambda_length(mesh, cs, u, e));
   });
 }
 
@@ -185,8 +205,7 @@ FlipResult make_power_delaunay(SurfaceMesh& mesh, ConformalStructure& cs,
         q.angle_j >= std::numbers::pi - 1e-9)
       return -1.0;
     // The other diagonal of the unfolded quad, by the cosine law at i.
-    return std::sqrt(std::max(
-        0.0, q.l_ki * q.l_ki + q.l_il * q.l_il - 2 * q.l_ki * q.l_il * std::cos(q.angle_i)));
+    return opposite_side(cs.geometry, q.l_ki, q.l_il, q.angle_i);
   });
 }
 

@@ -74,6 +74,11 @@ struct EdgeLength {
   double l = 0, dl_dui = 0, dl_duj = 0;
 };
 
+// The eta for which edge_length() gives length l: (rho(l) P_i P_j - eps_i x_i - eps_j x_j) /
+// (2 e^(u_i + u_j)), the inverse of the length formulas. Used to set up structures and after
+// flips.
+double eta_from_length(Geometry g, int eps_i, int eps_j, double u_i, double u_j, double l);
+
 // Length of an edge with endpoint data (eps_i, u_i), (eps_j, u_j) and coefficient eta, with its
 // partial derivatives. Returns false when no real length exists (Q <= 0, P_i <= 0, or in S2
 // rho >= 1).

@@ -12,14 +12,15 @@
 // triangle-inequality violations. In H2 an edge is flipped when the angles opposite it sum to
 // more than the four angles beside it (the hyperbolic empty-circle condition; valid triangles).
 //
-// Circle-packing schemes in E2 (any eps with some eps != 0) use power-Delaunay flips (Gu et al.,
+// Circle-packing schemes (some eps != 0) in E2, H2 and S2 use power-Delaunay flips (Gu et al.,
 // "Discrete surface Ricci flow", the talk in the seeds; Glickenstein 2005): the weight of edge ij,
 // w_ij = sum over its two faces of h/l (h: signed distance from the face's power centre to the
 // edge; -w_ij is the Hessian's off-diagonal entry), must be >= 0. A negative edge whose two
 // triangles form a convex quad is flipped isometrically: the new edge kl gets the length of the
-// other diagonal of the unfolded quad, l_kl^2 = l_ki^2 + l_il^2 - 2 l_ki l_il cos(a + b) with a, b
-// the angles at i, and eta_kl = (l_kl^2 - eps_k x_k - eps_l x_l) / (2 e^(u_k + u_l)), so the
-// metric and the curvatures do not change. These flips need a valid metric.
+// other diagonal of the unfolded quad (the cosine law of the geometry at i with the angle a + b of
+// the two triangles there), and eta_kl from that length (eta_from_length), so the metric and the
+// curvatures do not change. These flips need a valid metric. Vertex scaling in S2 has no flips
+// (no Penner coordinates there); its flow starts from the Delaunay triangulation of the E2 flow.
 #pragma once
 
 #include "ricci/flow/conformal_structure.hpp"
@@ -40,7 +41,7 @@ struct FlipResult {
 FlipResult make_delaunay(SurfaceMesh& mesh, ConformalStructure& cs, const VertexData<double>& u,
                          int max_flips);
 
-// Isometric power-Delaunay flips of a valid E2 circle-packing metric, updating cs.eta of the
+// Isometric power-Delaunay flips of a valid circle-packing metric, updating cs.eta of the
 // flipped edges; edges whose quad is not convex stay (complete is then still true: nothing more
 // can be done by flips). O(flips + E).
 FlipResult make_power_delaunay(SurfaceMesh& mesh, ConformalStructure& cs,
