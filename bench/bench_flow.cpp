@@ -37,7 +37,7 @@ struct Case {
 
 struct Row {
   int faces = 0, steps = 0, flips = 0;
-  double flow_s = 0, floor_s = 0;
+  double flow_s = 0, floor_s = 0, assembly_s = 0, factor_s = 0, search_s = 0;
   char status[32] = {};
 };
 
@@ -58,6 +58,9 @@ Row run(const Case& c) {
       initial_lengths(sm, edge_lengths(sm, mesh.positions), c.geometry, targets);
   const FlowResult r = ricci_flow(sm, lengths, c.geometry, Scheme::yamabe, targets);
   row.flow_s = r.seconds;
+  row.assembly_s = r.seconds_assembly;
+  row.factor_s = r.seconds_factorization;
+  row.search_s = r.seconds_line_search;
   row.steps = r.newton_iterations;
   row.flips = r.flips;
   std::snprintf(row.status, sizeof row.status, "%s", to_string(r.status));
@@ -114,8 +117,9 @@ int main(int argc, char** argv) {
   const int base_faces[] = {4000, 4000, 4000, 1654, 1654, 1654, 6144, 6144, 6144};
   std::printf("Ricci flow (vertex scaling, Newton with flips to max|Kbar-K| < 1e-10); backend %s\n",
               SparseCholesky::backend());
-  std::printf("%-8s %-17s %9s %6s %7s %9s %9s %7s %9s  %s\n", "family", "mesh", "faces", "steps",
-              "flips", "flow s", "floor s", "ratio", "B/face", "status");
+  std::printf("%-8s %-17s %9s %6s %7s %9s %8s %8s %8s %9s %7s %9s  %s\n", "family", "mesh", "faces",
+              "steps", "flips", "flow s", "assem s", "factor s", "search s", "floor s", "ratio",
+              "B/face", "status");
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     if (static_cast<long>(base_faces[i]) << (2 * c.levels) > max_faces) continue;
@@ -144,9 +148,10 @@ int main(int argc, char** argv) {
     if (!got) std::snprintf(row.status, sizeof row.status, "crashed");
     const double bytes_per_face =
         row.faces ? static_cast<double>(usage.ru_maxrss) * 1024.0 / row.faces : 0.0;
-    std::printf("%-8s %-17s %9d %6d %7d %9.3f %9.3f %7.2f %9.0f  %s\n", c.family, c.file, row.faces,
-                row.steps, row.flips, row.flow_s, row.floor_s,
-                row.floor_s > 0 ? row.flow_s / row.floor_s : 0.0, bytes_per_face, row.status);
+    std::printf("%-8s %-17s %9d %6d %7d %9.3f %8.3f %8.3f %8.3f %9.3f %7.2f %9.0f  %s\n", c.family,
+                c.file, row.faces, row.steps, row.flips, row.flow_s, row.assembly_s, row.factor_s,
+                row.search_s, row.floor_s, row.floor_s > 0 ? row.flow_s / row.floor_s : 0.0,
+                bytes_per_face, row.status);
     std::fflush(stdout);
   }
   return 0;

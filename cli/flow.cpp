@@ -94,6 +94,10 @@ Action add_flow(CLI::App& app) {
       j["newton_iterations"] = r.newton_iterations;
       j["flips"] = r.flips;
       j["seconds"] = r.seconds;
+      j["seconds_by_phase"] = {{"assembly", r.seconds_assembly},
+                               {"factorization", r.seconds_factorization},
+                               {"solve", r.seconds_solve},
+                               {"line_search", r.seconds_line_search}};
       j["area"] = r.area;
       j["gauss_bonnet_error"] = r.gauss_bonnet_error;
       j["residual_history"] = r.residual_history;

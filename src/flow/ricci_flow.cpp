@@ -147,8 +147,16 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                               err, iter, options.tolerance);
       break;
     }
+    auto clock = std::chrono::steady_clock::now();
+    auto lap = [&clock] {
+      const auto now = std::chrono::steady_clock::now();
+      const double dt = std::chrono::duration<double>(now - clock).count();
+      clock = now;
+      return dt;
+    };
     const Eigen::SparseMatrix<double> H =
         restrict_matrix(curvature_hessian(r.triangulation, state, geometry), row_of, unknowns);
+    r.seconds_assembly += lap();
     // With the gauge, the residual's mean is the rounding error of Gauss-Bonnet (sum K = 2 pi chi
     // holds exactly in exact arithmetic, so no u changes it); removing it spreads that error
     // evenly instead of leaving all of it on the held vertex, where it grows with |V|.
@@ -163,19 +171,24 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       Eigen::SparseMatrix<double> I(unknowns, unknowns);
       I.setIdentity();
       Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H + (1e-10 * diag) * I);
+      r.seconds_factorization += lap();
       if (ldlt.info() != Eigen::Success) {
         r.status = FlowStatus::solver_failed;
         r.message = "the spherical Hessian could not be factorized";
         break;
       }
       step = ldlt.solve(rhs);
+      r.seconds_solve += lap();
     } else {
-      if (!cholesky.factorize(H)) {
+      const bool factorized = cholesky.factorize(H);
+      r.seconds_factorization += lap();
+      if (!factorized) {
         r.status = FlowStatus::solver_failed;
         r.message = "the Hessian is not positive definite (numerically)";
         break;
       }
       step = cholesky.solve(rhs);
+      r.seconds_solve += lap();
     }
 
     // Backtracking on the residual norm, keeping the metric valid.
@@ -220,6 +233,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       power_flip();
       break;
     }
+    r.seconds_line_search += lap();
     ++r.newton_iterations;
     if (options.progress) options.progress({iter + 1, err, accepted ? t : 0.0, r.flips});
     if (!accepted) {

@@ -71,6 +71,10 @@ struct FlowResult {
   int changed_edges = 0;  // tangential / Thurston: input lengths the scheme could not keep
   std::vector<double> residual_history;  // max error before each step, then the final one
   double seconds = 0;
+  // Where the time went: Hessian assembly, numeric factorization (including any symbolic
+  // re-analysis after flips), triangular solves, and the line search (flips, metric evaluation).
+  double seconds_assembly = 0, seconds_factorization = 0, seconds_solve = 0,
+         seconds_line_search = 0;
 };
 
 // A start for H2 and S2 flows from a Euclidean metric: the Euclidean lengths scaled so that the
