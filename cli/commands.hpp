@@ -15,5 +15,6 @@ using Action = std::function<int()>;
 Action add_info(CLI::App& app);
 Action add_repair(CLI::App& app);
 Action add_flow(CLI::App& app);
+Action add_map(CLI::App& app);
 
 }  // namespace ricci::cli

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   add(ricci::cli::add_repair, "repair",
       "Fix the defects with an unambiguous fix and write the result");
   add(ricci::cli::add_flow, "flow", "Discrete Ricci flow to prescribed curvature (Newton)");
+  add(ricci::cli::add_map, "map", "Conformal map onto a canonical domain (disk, rectangle)");
 
   try {
     app.parse(argc, argv);

@@ -99,11 +99,16 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   r.structure = std::move(init.structure);
   r.u = init.u;
   r.changed_edges = init.changed_edges;
+  if (!options.initial_u.empty() && options.initial_u.size() != r.u.size())
+    throw InvalidInput(fmt::format("ricci_flow: initial_u has {} values for {} vertices",
+                                   options.initial_u.size(), r.u.size()));
   bool any_fixed = false;
   for (Vertex v : mesh.vertices()) {
     if (targets.fixed[v] && !mesh.is_isolated(v)) {
       r.u[v] += targets.fixed_u[v];
       any_fixed = true;
+    } else if (!options.initial_u.empty()) {
+      r.u[v] += options.initial_u[v.idx];
     }
   }
   const bool flips = options.delaunay_flips && supports_delaunay_flips(r.structure);
@@ -254,6 +259,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     for (double& x : r.u.raw()) x += shift;
     state = evaluate_metric(r.triangulation, r.structure, r.u);
   }
+  r.relative_u = r.u;
+  for (Vertex v : mesh.vertices()) r.relative_u[v] -= init.u[v];
   r.curvature = state.curvature;
   r.area = state.area;
   r.gauss_bonnet_error = gauss_bonnet_error(r.triangulation, r.curvature, r.area, geometry);
@@ -288,12 +295,15 @@ FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, 
   // Delaunay triangulation; the spherical Newton steps then only polish it.
   FlowOptions pre_options = options;
   pre_options.progress = {};
+  pre_options.initial_u.clear();
   const FlowResult pre = newton_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe,
                                      uniform_targets(mesh), pre_options);
   if (pre.status != FlowStatus::converged)
     return newton_flow(mesh, lengths, geometry, scheme, targets, options);
   const EdgeData<double> start = initial_lengths(pre.triangulation, pre.lengths, geometry, targets);
-  FlowResult r = newton_flow(pre.triangulation, start, geometry, scheme, targets, options);
+  FlowOptions s2_options = options;
+  s2_options.initial_u.clear();  // relative to a different start metric
+  FlowResult r = newton_flow(pre.triangulation, start, geometry, scheme, targets, s2_options);
   r.flips += pre.flips;
   r.newton_iterations += pre.newton_iterations;
   r.seconds += pre.seconds;

@@ -53,6 +53,11 @@ struct FlowOptions {
   // flips) scaled to the target area, on its Delaunay triangulation, instead of the input metric.
   bool spherical_start = true;
   std::function<void(const FlowProgress&)> progress;  // called once per step; may be empty
+  // Warm start: conformal factors relative to the input metric's (so 0 everywhere is the input
+  // metric), e.g. the u of an earlier flow on the same mesh with nearby targets. Empty: zero.
+  // Entries of fixed vertices are ignored (their u comes from the targets), and so is the whole
+  // vector when the spherical start applies.
+  std::vector<double> initial_u;
 };
 
 struct FlowResult {
@@ -61,6 +66,7 @@ struct FlowResult {
   SurfaceMesh triangulation;  // final (possibly flipped) connectivity
   ConformalStructure structure;  // eta on the final triangulation
   VertexData<double> u;
+  VertexData<double> relative_u;   // u minus its initial value: what initial_u takes back
   EdgeData<double> lengths;        // final edge lengths on `triangulation`
   VertexData<double> curvature;    // final K
   double area = 0;                 // total area in the background geometry

@@ -1,0 +1,167 @@
+#include <fmt/format.h>
+
+#include <sstream>
+
+#include "commands.hpp"
+#include "output.hpp"
+#include "ricci/error.hpp"
+#include "ricci/maps/disk_map.hpp"
+#include "ricci/mesh/io.hpp"
+#include "ricci/mesh/topology_summary.hpp"
+#include "ricci/mesh/validate.hpp"
+
+namespace ricci::cli {
+namespace {
+
+struct MapArgs {
+  std::string mesh, to = "auto", corners, out, domain_out, report;
+  int center = -1, boundary_vertex = -1, max_iter = 100;
+  double tol = 1e-10;
+  bool no_flips = false, progress = false, quiet = false;
+};
+
+std::array<int, 4> parse_corners(const std::string& text) {
+  std::array<int, 4> c{};
+  std::stringstream ss(text);
+  std::string item;
+  int k = 0;
+  while (std::getline(ss, item, ',')) {
+    if (k == 4) break;
+    try {
+      std::size_t used = 0;
+      c[k] = std::stoi(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InvalidInput(fmt::format("--corners: '{}' is not a vertex index", item));
+    }
+    ++k;
+  }
+  if (k != 4 || std::getline(ss, item))
+    throw InvalidInput(fmt::format("--corners takes four vertex indices a,b,c,d, not '{}'", text));
+  return c;
+}
+
+}  // namespace
+
+Action add_map(CLI::App& app) {
+  auto a = std::make_shared<MapArgs>();
+  app.add_option("MESH", a->mesh, "Mesh file")->required();
+  app.add_option("--to", a->to, "auto|disk|rectangle (default auto: from the topology)");
+  app.add_option("--corners", a->corners, "rectangle: four boundary vertices a,b,c,d, ccw");
+  app.add_option("--center", a->center, "disk: the vertex mapped to 0");
+  app.add_option("--boundary-vertex", a->boundary_vertex, "disk: the boundary vertex mapped to 1");
+  app.add_option("-o", a->out, "The input mesh with per-corner texture coordinates (.obj)");
+  app.add_option("--domain-out", a->domain_out, "The image mesh in the plane (z = 0)");
+  app.add_option("--report", a->report, "Write a JSON report");
+  app.add_option("--tol", a->tol, "Curvature tolerance (default 1e-10)");
+  app.add_option("--max-iter", a->max_iter, "Maximum Newton steps per flow (default 100)");
+  app.add_flag("--no-flips", a->no_flips, "Never fall back to Delaunay flips");
+  app.add_flag("--progress", a->progress, "Show Newton steps on stderr");
+  app.add_flag("--quiet", a->quiet, "No progress output");
+  return [a]() {
+    if (!a->out.empty() && writable_format(a->out) != MeshFormat::obj)
+      throw FormatError(fmt::format("{}: -o writes texture coordinates, which need .obj", a->out));
+    if (!a->domain_out.empty()) writable_format(a->domain_out);
+    if (!(a->tol > 0)) throw InvalidInput(fmt::format("--tol must be positive, not {}", a->tol));
+    const ReadResult file = read_mesh(a->mesh);
+    require_manifold(validate_mesh(file.mesh), "ricci map");
+    const SurfaceMesh mesh(file.mesh);
+
+    std::string to = a->to;
+    if (to == "auto") {
+      const TopologySummary t = summarize_topology(file.mesh);
+      if (t.components != 1)
+        throw TopologyError(fmt::format(
+            "ricci map: the mesh has {} components; map them one by one", t.components));
+      const auto& c = t.per_component[0];
+      if (c.genus == 0 && c.boundaries == 1)
+        to = "disk";
+      else
+        throw InvalidInput(fmt::format(
+            "ricci map --to auto: {} is not supported yet (so far: disk; annulus, circle domain "
+            "and closed surfaces come with issues 4 and 5)",
+            topology_name(static_cast<int>(c.genus), c.boundaries)));
+    }
+    MapOptions mo;
+    mo.tolerance = a->tol;
+    mo.max_iterations = a->max_iter;
+    mo.allow_flips = !a->no_flips;
+    if (show_progress(a->progress, a->quiet))
+      mo.progress = [](const FlowProgress& p) {
+        fmt::print(stderr, "map: step {:3d}  max|Kbar-K| {:.3e}  step length {:.3g}  flips {}\n",
+                   p.iteration, p.max_error, p.step, p.flips);
+      };
+    ConformalMap map;
+    if (to == "disk") {
+      DiskMapOptions dm;
+      static_cast<MapOptions&>(dm) = mo;
+      dm.center = a->center;
+      dm.boundary_vertex = a->boundary_vertex;
+      map = map_to_disk(mesh, file.mesh.positions, dm);
+    } else if (to == "rectangle") {
+      if (a->corners.empty()) throw InvalidInput("--to rectangle needs --corners a,b,c,d");
+      map = map_to_rectangle(mesh, file.mesh.positions, parse_corners(a->corners), mo);
+    } else {
+      throw InvalidInput(fmt::format(
+          "--to {}: unknown or not yet supported target (supported: auto, disk, rectangle)", to));
+    }
+
+    const bool converged = map.status == FlowStatus::converged;
+    const bool clean = converged && map.distortion.flipped_faces == 0;
+    std::string status =
+        converged ? (clean ? "converged" : "flipped_faces") : to_string(map.status);
+    if (!a->report.empty()) {
+      nlohmann::json j;
+      j["status"] = status;
+      if (!map.message.empty()) j["message"] = map.message;
+      if (converged && !clean)
+        j["message"] = fmt::format(
+            "{} input faces are flipped in the straight drawing after {} "
+            "Delaunay flips",
+            map.distortion.flipped_faces, map.flips);
+      j["target"] = map.target;
+      j["topology"] = topology_json(mesh);
+      j["max_curvature_error"] = map.max_curvature_error;
+      j["newton_iterations"] = map.newton_iterations;
+      j["flips"] = map.flips;
+      j["used_flips"] = map.used_flips;
+      j["outer_iterations"] = map.outer_iterations;
+      j["seconds"] = map.seconds;
+      j["distortion"] = {{"qc_mean", map.distortion.qc_mean},
+                         {"qc_max", map.distortion.qc_max},
+                         {"angle_mean", map.distortion.angle_mean},
+                         {"angle_max", map.distortion.angle_max},
+                         {"log_area_std", map.distortion.log_area_std},
+                         {"flipped_faces", map.distortion.flipped_faces}};
+      if (map.modulus) j["modulus"] = *map.modulus;
+      write_file_atomic(a->report, j.dump(2) + "\n");
+    }
+    if (!converged) {
+      fmt::print(stderr, "ricci map: {}: {}\n", status, map.message);
+      return 1;
+    }
+    if (!a->out.empty()) {
+      WriteOptions w;
+      w.corner_uvs = map.corner_uv;
+      write_mesh(a->out, file.mesh, w);
+    }
+    if (!a->domain_out.empty()) {
+      TriangleMesh domain = file.mesh;
+      for (std::size_t v = 0; v < domain.positions.size(); ++v)
+        domain.positions[v] = Vec3(map.vertex_uv[v].x(), map.vertex_uv[v].y(), 0.0);
+      write_mesh(a->domain_out, domain);
+    }
+    if (!a->quiet) {
+      fmt::print(
+          "{}: {} in {} Newton steps ({} flips), qc mean {:.4f} max {:.4f}, {} flipped "
+          "faces{}, {:.3f} s\n",
+          map.target, status, map.newton_iterations, map.flips, map.distortion.qc_mean,
+          map.distortion.qc_max, map.distortion.flipped_faces,
+          map.modulus ? fmt::format(", modulus {:.12g}", *map.modulus) : std::string(),
+          map.seconds);
+    }
+    return clean ? 0 : 1;
+  };
+}
+
+}  // namespace ricci::cli

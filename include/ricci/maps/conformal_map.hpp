@@ -1,0 +1,43 @@
+// What every canonical conformal map returns, and the options they share.
+//
+// The maps solve for a flat metric with the right curvatures by the Ricci flow (vertex scaling,
+// E2) and lay it out in the plane. They first try the input triangulation (the exact discrete
+// conformal solution, when it exists, keeps every input face straight and positively oriented);
+// if the flow cannot reach its target there, they redo it with Ptolemy flips, take the vertex
+// images from the layout of the flipped triangulation and draw the input faces straight between
+// them: `distortion` and its flipped_faces then describe that drawing.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ricci/flow/ricci_flow.hpp"
+#include "ricci/quality/distortion.hpp"
+
+namespace ricci {
+
+struct MapOptions {
+  double tolerance = 1e-10;  // on max |Kbar - K| (and boundary-shape iterations, where any)
+  int max_iterations = 100;  // Newton steps per flow
+  bool allow_flips = true;   // fall back to Delaunay flips when the input triangulation fails
+  std::function<void(const FlowProgress&)> progress;
+};
+
+struct ConformalMap {
+  std::string target;  // "disk", "rectangle", ...
+  FlowStatus status = FlowStatus::max_iterations;
+  std::string message;          // why not converged, with element indices
+  std::vector<Vec2> vertex_uv;  // image of each input vertex ((0, 0) for unreferenced ones)
+  std::vector<Vec2> corner_uv;  // 3 per input face, in face order
+  Distortion distortion;
+  double max_curvature_error = 0;
+  int newton_iterations = 0;  // over all flows the map ran
+  int flips = 0;
+  bool used_flips = false;   // the input triangulation alone did not reach the target
+  int outer_iterations = 0;  // boundary-shape iterations (disk), else 1
+  double seconds = 0;
+  std::optional<double> modulus;  // the conformal module, where the target has one
+};
+
+}  // namespace ricci

@@ -1,0 +1,293 @@
+#include "ricci/maps/disk_map.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <numbers>
+#include <queue>
+
+#include "ricci/error.hpp"
+#include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/layout/flat_layout.hpp"
+
+namespace ricci {
+namespace {
+
+using Complex = std::complex<double>;
+constexpr double pi = std::numbers::pi;
+
+void require_disk(const SurfaceMesh& mesh, const char* who) {
+  int components = 0;
+  mesh.vertex_components(&components);
+  const auto topo = mesh.component_topology();
+  if (components != 1 || topo[0].genus != 0 || topo[0].boundaries != 1)
+    throw TopologyError(fmt::format(
+        "{}: needs a topological disk (one component, genus 0, one boundary loop), got {} "
+        "component{}{}",
+        who, components, components == 1 ? "" : "s",
+        components == 1
+            ? fmt::format(" of genus {} with {} boundary loops", topo[0].genus, topo[0].boundaries)
+            : std::string()));
+}
+
+// A flow on the input triangulation first; with flips only if that fails (and flips are allowed).
+struct FlowRun {
+  FlowResult result;
+  bool used_flips = false;
+};
+
+FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                  const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
+                  const std::vector<double>& initial_u) {
+  FlowOptions fo;
+  fo.tolerance = options.tolerance;
+  fo.max_iterations = options.max_iterations;
+  fo.progress = options.progress;
+  fo.initial_u = initial_u;
+  FlowRun run;
+  if (!use_flips) {
+    fo.delaunay_flips = false;
+    run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
+    if (run.result.status == FlowStatus::converged || !options.allow_flips) return run;
+    fo.initial_u.clear();  // the failed run's u may be far off
+  }
+  fo.delaunay_flips = true;
+  run.used_flips = true;
+  run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
+  return run;
+}
+
+// Vertex images from the layout of the flow's final triangulation, and the input faces drawn
+// straight between them.
+void finish(ConformalMap& map, const SurfaceMesh& mesh, std::span<const Vec3> positions) {
+  map.corner_uv.resize(3 * static_cast<std::size_t>(mesh.num_faces()));
+  TriangleMesh input;
+  input.positions.assign(positions.begin(), positions.begin() + mesh.num_vertices());
+  input.triangles.resize(static_cast<std::size_t>(mesh.num_faces()));
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    for (int k = 0; k < 3; ++k) {
+      input.triangles[f.idx][k] = vs[k].idx;
+      map.corner_uv[3 * f.idx + k] = map.vertex_uv[vs[k].idx];
+    }
+  }
+  map.distortion = measure_distortion(input, map.corner_uv);
+}
+
+void take_flow(ConformalMap& map, const FlowRun& run) {
+  map.status = run.result.status;
+  map.message = run.result.message;
+  map.max_curvature_error = run.result.max_curvature_error;
+  map.newton_iterations += run.result.newton_iterations;
+  map.flips = run.result.flips;
+  map.used_flips = map.used_flips || run.used_flips;
+}
+
+std::vector<Vec2> layout_vertices(const FlowResult& r) {
+  const FlatLayout layout = layout_flat(r.triangulation, r.lengths);
+  return layout.vertex.raw();
+}
+
+// Multi-source Dijkstra from the boundary over the input edge lengths: the interior vertex
+// farthest from the boundary.
+int farthest_from_boundary(const SurfaceMesh& mesh, const EdgeData<double>& lengths) {
+  std::vector<double> dist(static_cast<std::size_t>(mesh.num_vertices()),
+                           std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  for (Vertex v : mesh.vertices())
+    if (mesh.is_boundary(v)) {
+      dist[v.idx] = 0;
+      heap.emplace(0.0, v.idx);
+    }
+  while (!heap.empty()) {
+    const auto [d, v] = heap.top();
+    heap.pop();
+    if (d > dist[v]) continue;
+    mesh.for_each_outgoing(Vertex(v), [&](Halfedge h) {
+      const int w = mesh.tip(h).idx;
+      const double nd = d + lengths[SurfaceMesh::edge(h)];
+      if (nd < dist[w]) {
+        dist[w] = nd;
+        heap.emplace(nd, w);
+      }
+    });
+  }
+  int best = -1;
+  for (Vertex v : mesh.vertices())
+    if (!mesh.is_isolated(v) && !mesh.is_boundary(v) && (best < 0 || dist[v.idx] > dist[best]))
+      best = v.idx;
+  return best;
+}
+
+// R with sum_e 2 asin(l_e / 2R) = 2 pi (the circumradius of the inscribed polygon), by
+// bisection; NaN if no such R exists with the centre inside (an edge longer than all others
+// together would need it outside).
+double circumradius(const std::vector<double>& l) {
+  double lmax = 0, sum = 0;
+  for (double x : l) {
+    lmax = std::max(lmax, x);
+    sum += x;
+  }
+  auto g = [&](double R) {
+    double s = 0;
+    for (double x : l) s += 2 * std::asin(std::min(1.0, x / (2 * R)));
+    return s - 2 * pi;
+  };
+  double lo = lmax / 2, hi = std::max(sum, lo);
+  if (g(lo) < 0) return std::numeric_limits<double>::quiet_NaN();
+  for (int it = 0; it < 200 && hi - lo > 1e-16 * hi; ++it) {
+    const double mid = (lo + hi) / 2;
+    (g(mid) > 0 ? lo : hi) = mid;
+  }
+  return (lo + hi) / 2;
+}
+
+}  // namespace
+
+ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                         const DiskMapOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  require_disk(mesh, "map_to_disk");
+  const EdgeData<double> lengths = edge_lengths(mesh, positions);
+  const BoundaryLoop loop = mesh.boundary_loops()[0];
+  const int center = options.center >= 0 ? options.center : farthest_from_boundary(mesh, lengths);
+  if (center >= mesh.num_vertices() || mesh.is_boundary(Vertex(center)) ||
+      mesh.is_isolated(Vertex(center)))
+    throw InvalidInput(fmt::format(
+        "map_to_disk: the centre must be an interior vertex; vertex {} is not", center));
+  const int anchor = options.boundary_vertex >= 0 ? options.boundary_vertex : loop.vertices[0].idx;
+  if (anchor >= mesh.num_vertices() || !mesh.is_boundary(Vertex(anchor)))
+    throw InvalidInput(
+        fmt::format("map_to_disk: vertex {} is not on the boundary (boundary_vertex)", anchor));
+
+  ConformalMap map;
+  map.target = "disk";
+  CurvatureTargets targets = flat_targets(mesh, false);
+  const std::size_t n = loop.vertices.size();
+  std::vector<double> l(n), theta(n);
+  FlowRun run;
+  double R = 0;
+  bool use_flips = false;
+  for (map.outer_iterations = 1;; ++map.outer_iterations) {
+    run =
+        flat_flow(mesh, lengths, targets, options, use_flips,
+                  map.outer_iterations == 1 ? std::vector<double>{} : run.result.relative_u.raw());
+    use_flips = use_flips || run.used_flips;
+    take_flow(map, run);
+    if (run.result.status != FlowStatus::converged) break;
+    for (std::size_t i = 0; i < n; ++i)
+      l[i] = run.result.lengths[SurfaceMesh::edge(loop.halfedges[i])];
+    R = circumradius(l);
+    if (!std::isfinite(R)) {
+      map.status = FlowStatus::line_search_failed;
+      map.message = "map_to_disk: a boundary edge is longer than the rest of the boundary together";
+      break;
+    }
+    for (std::size_t i = 0; i < n; ++i) theta[i] = 2 * std::asin(std::min(1.0, l[i] / (2 * R)));
+    double change = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double k = (theta[(i + n - 1) % n] + theta[i]) / 2;
+      change = std::max(change, std::abs(k - targets.curvature[loop.vertices[i]]));
+      targets.curvature[loop.vertices[i]] = k;
+    }
+    if (change < options.tolerance) break;
+    if (map.outer_iterations >= options.max_outer_iterations) {
+      map.status = FlowStatus::max_iterations;
+      map.message = fmt::format(
+          "map_to_disk: the boundary turning angles still changed by {:.3g} after {} "
+          "iterations (tolerance {:.3g})",
+          change, map.outer_iterations, options.tolerance);
+      break;
+    }
+  }
+  if (map.status == FlowStatus::converged) {
+    const std::vector<Vec2> p = layout_vertices(run.result);
+    // Circle centre: from each boundary edge, at distance sqrt(R^2 - (l/2)^2) to its left.
+    Vec2 c = Vec2::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 a = p[loop.vertices[i].idx], b = p[loop.vertices[(i + 1) % n].idx];
+      const Vec2 d = (b - a).normalized();
+      c += (a + b) / 2 + std::sqrt(std::max(0.0, R * R - l[i] * l[i] / 4)) * Vec2(-d.y(), d.x());
+    }
+    c /= static_cast<double>(n);
+    map.vertex_uv.assign(static_cast<std::size_t>(mesh.num_vertices()), Vec2::Zero());
+    const Complex a((p[center].x() - c.x()) / R, (p[center].y() - c.y()) / R);
+    auto mobius = [&](const Vec2& q) {
+      const Complex z((q.x() - c.x()) / R, (q.y() - c.y()) / R);
+      return (z - a) / (1.0 - std::conj(a) * z);
+    };
+    const Complex w = mobius(p[anchor]);
+    const Complex rotation = std::conj(w) / std::abs(w);
+    for (Vertex v : mesh.vertices()) {
+      if (mesh.is_isolated(v)) continue;
+      const Complex z = mobius(p[v.idx]) * rotation;
+      map.vertex_uv[v.idx] = Vec2(z.real(), z.imag());
+    }
+    finish(map, mesh, positions);
+  }
+  map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return map;
+}
+
+ConformalMap map_to_rectangle(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                              const std::array<int, 4>& corners, const MapOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  require_disk(mesh, "map_to_rectangle");
+  const BoundaryLoop loop = mesh.boundary_loops()[0];
+  std::array<int, 4> at{};  // position of each corner along the loop
+  for (int k = 0; k < 4; ++k) {
+    const auto it = std::find(loop.vertices.begin(), loop.vertices.end(), Vertex(corners[k]));
+    if (corners[k] < 0 || corners[k] >= mesh.num_vertices() || it == loop.vertices.end())
+      throw InvalidInput(fmt::format(
+          "map_to_rectangle: corner {} (vertex {}) is not on the boundary", k, corners[k]));
+    at[k] = static_cast<int>(it - loop.vertices.begin());
+  }
+  // Counter-clockwise order: the steps from a to b to c to d to a go once around the loop.
+  const int n = static_cast<int>(loop.vertices.size());
+  int turns = 0;
+  for (int k = 0; k < 4; ++k) {
+    const int step = (at[(k + 1) % 4] - at[k] + n) % n;
+    if (step == 0)
+      throw InvalidInput(fmt::format("map_to_rectangle: corners {} and {} are the same vertex {}",
+                                     k, (k + 1) % 4, corners[k]));
+    turns += step;
+  }
+  if (turns != n)
+    throw InvalidInput(fmt::format(
+        "map_to_rectangle: corners {},{},{},{} are not in counter-clockwise boundary order (the "
+        "boundary loop, surface on the left, is {}, {}, {}, ...)",
+        corners[0], corners[1], corners[2], corners[3], loop.vertices[0].idx,
+        loop.vertices[1 % n].idx, loop.vertices[2 % n].idx));
+
+  CurvatureTargets targets = flat_targets(mesh, false);
+  for (Vertex v : mesh.vertices())
+    if (mesh.is_boundary(v)) targets.curvature[v] = 0;
+  for (int c : corners) targets.curvature[Vertex(c)] = pi / 2;
+  const EdgeData<double> lengths = edge_lengths(mesh, positions);
+  ConformalMap map;
+  map.target = "rectangle";
+  map.outer_iterations = 1;
+  const FlowRun run = flat_flow(mesh, lengths, targets, options, false, {});
+  take_flow(map, run);
+  if (map.status == FlowStatus::converged) {
+    const std::vector<Vec2> p = layout_vertices(run.result);
+    const Complex pa(p[corners[0]].x(), p[corners[0]].y()),
+        pb(p[corners[1]].x(), p[corners[1]].y());
+    map.vertex_uv.assign(static_cast<std::size_t>(mesh.num_vertices()), Vec2::Zero());
+    for (Vertex v : mesh.vertices()) {
+      if (mesh.is_isolated(v)) continue;
+      const Complex z = (Complex(p[v.idx].x(), p[v.idx].y()) - pa) / (pb - pa);
+      map.vertex_uv[v.idx] = Vec2(z.real(), z.imag());
+    }
+    map.modulus = (map.vertex_uv[corners[2]].y() + map.vertex_uv[corners[3]].y()) / 2;
+    finish(map, mesh, positions);
+  }
+  map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return map;
+}
+
+}  // namespace ricci

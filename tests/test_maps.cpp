@@ -1,0 +1,169 @@
+// Conformal maps of disks: rectangles with closed-form moduli, the unit disk onto itself, round
+// boundaries, zero flipped faces on real disks, invariance under rigid motion and scale.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+
+#include "fixtures.hpp"
+#include "ricci/error.hpp"
+#include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/layout/flat_layout.hpp"
+#include "ricci/maps/disk_map.hpp"
+#include "ricci/mesh/io.hpp"
+#include "test_paths.hpp"
+
+namespace ricci {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+// Polar disk: rings of vertices on circles of radius k / rings, exactly on the unit circle last.
+TriangleMesh polar_disk(int rings, int sectors) {
+  TriangleMesh m;
+  m.positions.emplace_back(0, 0, 0);
+  for (int r = 1; r <= rings; ++r)
+    for (int s = 0; s < sectors * r; ++s) {
+      const double t = 2 * pi * s / (sectors * r);
+      m.positions.emplace_back(std::cos(t) * r / rings, std::sin(t) * r / rings, 0.0);
+    }
+  auto ring_start = [&](int r) { return r == 0 ? 0 : 1 + sectors * (r - 1) * r / 2; };
+  auto id = [&](int r, int s) { return r == 0 ? 0 : ring_start(r) + (s % (sectors * r)); };
+  for (int s = 0; s < sectors; ++s) m.triangles.push_back({0, id(1, s), id(1, s + 1)});
+  for (int r = 1; r < rings; ++r) {
+    // Ring r has sectors*r vertices, ring r+1 has sectors*(r+1): walk both by angle.
+    const int n0 = sectors * r, n1 = sectors * (r + 1);
+    int i = 0, j = 0;
+    while (i < n0 || j < n1) {
+      const double ti = (i + 1.0) / n0, tj = (j + 1.0) / n1;
+      if (j < n1 && (i >= n0 || tj <= ti)) {
+        m.triangles.push_back({id(r, i), id(r + 1, j), id(r + 1, j + 1)});
+        ++j;
+      } else {
+        m.triangles.push_back({id(r, i), id(r + 1, j), id(r, i + 1)});
+        ++i;
+      }
+    }
+  }
+  return m;
+}
+
+TEST(Layout, FlatDiskIsReproducedUpToRigidMotion) {
+  const TriangleMesh g = test::grid(6, 4, 2.0, 1.0);
+  const SurfaceMesh m(g);
+  const FlatLayout lay = layout_flat(m, edge_lengths(m, g.positions));
+  EXPECT_LT(lay.max_mismatch, 1e-14);
+  // All pairwise distances agree with the input's.
+  for (int a = 0; a < m.num_vertices(); a += 3)
+    for (int b = 0; b < m.num_vertices(); b += 5) {
+      const double d_in = (g.positions[a] - g.positions[b]).norm();
+      EXPECT_NEAR((lay.vertex[Vertex(a)] - lay.vertex[Vertex(b)]).norm(), d_in, 1e-13);
+    }
+}
+
+TEST(RectangleMap, PlanarRectangleHasItsAspectRatioAsModulus) {
+  for (int n : {4, 16}) {
+    const TriangleMesh g = test::grid(2 * n, n, 2.0, 1.0);
+    const SurfaceMesh m(g);
+    const int a = 0, b = 2 * n, c = (2 * n + 1) * (n + 1) - 1, d = (2 * n + 1) * n;
+    const ConformalMap map = map_to_rectangle(m, g.positions, {a, b, c, d});
+    ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+    ASSERT_TRUE(map.modulus);
+    EXPECT_NEAR(*map.modulus, 0.5, 1e-9);
+    for (Vertex v : m.vertices())
+      EXPECT_NEAR(
+          (map.vertex_uv[v.idx] - Vec2(g.positions[v.idx].x(), g.positions[v.idx].y()) / 2).norm(),
+          0, 1e-9);
+    EXPECT_EQ(map.distortion.flipped_faces, 0);
+    EXPECT_NEAR(map.distortion.qc_max, 1, 1e-9);
+  }
+}
+
+TEST(RectangleMap, RefusesCornersOutOfOrderOrInside) {
+  const TriangleMesh g = test::grid(4, 4);
+  const SurfaceMesh m(g);
+  EXPECT_THROW(map_to_rectangle(m, g.positions, {0, 24, 4, 20}), InvalidInput);  // not ccw
+  EXPECT_THROW(map_to_rectangle(m, g.positions, {0, 4, 12, 20}), InvalidInput);  // 12 inside
+  EXPECT_THROW(
+      map_to_rectangle(SurfaceMesh(test::torus(5, 5)), test::torus(5, 5).positions, {0, 1, 2, 3}),
+      TopologyError);
+}
+
+TEST(RectangleMap, ModulusInvariantUnderRigidMotionAndScale) {
+  const TriangleMesh h = read_mesh(test::data_dir() / "hemisphere.obj").mesh;
+  const SurfaceMesh m(h);
+  const auto loop = m.boundary_loops()[0].vertices;
+  const std::size_t n = loop.size();
+  const std::array<int, 4> corners = {loop[0].idx, loop[n / 4].idx, loop[n / 2].idx,
+                                      loop[3 * n / 4].idx};
+  TriangleMesh moved = h;
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -1, 2).normalized()).matrix();
+  for (Vec3& p : moved.positions) p = 7.25 * (R * p) + Vec3(-3, 5, 1);
+  const ConformalMap m1 = map_to_rectangle(m, h.positions, corners);
+  const ConformalMap m2 = map_to_rectangle(m, moved.positions, corners);
+  ASSERT_EQ(m1.status, FlowStatus::converged) << m1.message;
+  ASSERT_EQ(m2.status, FlowStatus::converged) << m2.message;
+  // Four symmetric corners on a hemisphere's equator: a square, modulus 1 up to discretization.
+  EXPECT_NEAR(*m1.modulus, 1.0, 1e-2);
+  EXPECT_NEAR(*m2.modulus / *m1.modulus, 1.0, 1e-9);
+  EXPECT_EQ(m1.distortion.flipped_faces, 0);
+}
+
+TEST(DiskMap, UnitDiskMapsToItselfUpToRotation) {
+  for (int rings : {4, 8}) {
+    const TriangleMesh d = polar_disk(rings, 6);
+    const SurfaceMesh m(d);
+    DiskMapOptions opt;
+    opt.center = 0;
+    opt.boundary_vertex = m.boundary_loops()[0].vertices[0].idx;
+    const ConformalMap map = map_to_disk(m, d.positions, opt);
+    ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+    const Vec2 w = map.vertex_uv[opt.boundary_vertex];
+    const Vec2 p(d.positions[opt.boundary_vertex].x(), d.positions[opt.boundary_vertex].y());
+    const double rot = std::atan2(w.y(), w.x()) - std::atan2(p.y(), p.x());
+    for (Vertex v : m.vertices()) {
+      const Vec2 q(d.positions[v.idx].x(), d.positions[v.idx].y());
+      const Vec2 expect(std::cos(rot) * q.x() - std::sin(rot) * q.y(),
+                        std::sin(rot) * q.x() + std::cos(rot) * q.y());
+      EXPECT_NEAR((map.vertex_uv[v.idx] - expect).norm(), 0, 1e-9) << "vertex " << v.idx;
+    }
+  }
+}
+
+TEST(DiskMap, BoundaryOnTheUnitCircleAndNormalization) {
+  const TriangleMesh h = read_mesh(test::data_dir() / "cat_head.obj").mesh;
+  const SurfaceMesh m(h);
+  DiskMapOptions opt;
+  const ConformalMap map = map_to_disk(m, h.positions, opt);
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  const std::vector<BoundaryLoop> loops = m.boundary_loops();
+  for (Vertex v : loops[0].vertices) EXPECT_NEAR(map.vertex_uv[v.idx].norm(), 1, 1e-8);
+  const Vertex first = m.boundary_loops()[0].vertices[0];
+  EXPECT_NEAR((map.vertex_uv[first.idx] - Vec2(1, 0)).norm(), 0, 1e-8);
+  EXPECT_EQ(map.distortion.flipped_faces, 0);
+  for (Vertex v : m.vertices()) EXPECT_LE(map.vertex_uv[v.idx].norm(), 1 + 1e-8);
+}
+
+TEST(DiskMapShared, RealDisksMapWithoutFlippedFaces) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  struct Case {
+    const char* file;
+    double qc_mean_at_most;
+  };
+  for (const Case& c :
+       {Case{"hemisphere.obj", 1.03}, Case{"face.obj", 1.05}, Case{"cat_head.obj", 1.5}}) {
+    SCOPED_TRACE(c.file);
+    const TriangleMesh t = read_mesh(dir / c.file).mesh;
+    const SurfaceMesh m(t);
+    const ConformalMap map = map_to_disk(m, t.positions);
+    ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+    EXPECT_EQ(map.distortion.flipped_faces, 0);
+    EXPECT_LE(map.distortion.qc_mean, c.qc_mean_at_most);
+    EXPECT_LT(map.max_curvature_error, 1e-10);
+  }
+}
+
+}  // namespace
+}  // namespace ricci
