@@ -193,7 +193,8 @@ TEST(CliFlow, RefusesBadInputWithExitCode2) {
                              " --geometry hyperbolic --target flat");
   EXPECT_EQ(hyper.code, 2);
   EXPECT_NE(hyper.err.find("Gauss-Bonnet"), std::string::npos) << hyper.err;
-  EXPECT_EQ(ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") + " --scheme bogus").code, 2);
+  EXPECT_EQ(ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") + " --scheme bogus").code,
+            2);
   EXPECT_EQ(ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") + " --tol -1").code, 2);
   // A target file whose curvatures violate Gauss-Bonnet.
   const auto targets = std::filesystem::temp_directory_path() /
@@ -216,15 +217,77 @@ TEST(CliFlow, NotConvergedExitsOneWithReport) {
                       ("ricci_flow_fail_" + std::to_string(::getpid()) + ".json");
   const auto metric = std::filesystem::temp_directory_path() /
                       ("ricci_flow_fail_" + std::to_string(::getpid()) + ".txt");
-  const CliRun r = ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") +
-                         " --max-iter 1 --quiet --report " + quoted(report) + " --metric-out " +
-                         quoted(metric));
+  const CliRun r =
+      ricci("flow " + quoted(test::data_dir() / "spot_lowres.obj") +
+            " --max-iter 1 --quiet --report " + quoted(report) + " --metric-out " + quoted(metric));
   EXPECT_EQ(r.code, 1);
   const auto j = nlohmann::json::parse(slurp(report));
   EXPECT_EQ(j["status"], "max_iterations");
   EXPECT_GT(j["max_curvature_error"].get<double>(), 1e-10);
   EXPECT_FALSE(std::filesystem::exists(metric));
   std::filesystem::remove(report);
+}
+
+}  // namespace
+}  // namespace ricci
+
+namespace ricci {
+namespace {
+
+TEST(CliMap, DiskWritesUvObjDomainAndReport) {
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid());
+  const auto obj = tmp / ("ricci_map_" + tag + ".obj");
+  const auto domain = tmp / ("ricci_domain_" + tag + ".ply");
+  const auto report = tmp / ("ricci_map_" + tag + ".json");
+  const CliRun r =
+      ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " -o " + quoted(obj) +
+            " --domain-out " + quoted(domain) + " --report " + quoted(report) + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["status"], "converged");
+  EXPECT_EQ(j["target"], "disk");
+  EXPECT_EQ(j["distortion"]["flipped_faces"], 0);
+  EXPECT_LE(j["max_curvature_error"].get<double>(), 1e-10);
+  for (const char* key : {"topology", "newton_iterations", "flips", "seconds", "distortion"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  // The OBJ carries one vt per vertex (no seams in a disk map), all inside the unit disk.
+  std::ifstream in(obj);
+  int vt = 0, f = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("vt ", 0) == 0) {
+      ++vt;
+      double u = 0, v = 0;
+      std::sscanf(line.c_str(), "vt %lf %lf", &u, &v);
+      EXPECT_LE(u * u + v * v, 1 + 1e-8);
+    }
+    if (line.rfind("f ", 0) == 0) {
+      ++f;
+      EXPECT_NE(line.find('/'), std::string::npos);
+    }
+  }
+  EXPECT_EQ(vt, 131);
+  EXPECT_EQ(f, 248);
+  const TriangleMesh d = read_mesh(domain).mesh;
+  ASSERT_EQ(d.num_vertices(), 131);
+  for (const Vec3& p : d.positions) EXPECT_EQ(p.z(), 0.0);
+  for (const auto& p : {obj, domain, report}) std::filesystem::remove(p);
+}
+
+TEST(CliMap, RefusesBadCornersTopologiesAndOutputs) {
+  const CliRun bad =
+      ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " --to rectangle --corners 0,1,2");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("four vertex indices"), std::string::npos) << bad.err;
+  const CliRun inside = ricci("map " + quoted(test::data_dir() / "hemisphere.obj") +
+                              " --to rectangle --corners 0,1,2,3");
+  EXPECT_EQ(inside.code, 2);
+  EXPECT_NE(inside.err.find("not on the boundary"), std::string::npos) << inside.err;
+  const CliRun torus = ricci("map " + quoted(test::data_dir() / "torus.obj"));
+  EXPECT_EQ(torus.code, 2);
+  EXPECT_NE(torus.err.find("not supported yet"), std::string::npos) << torus.err;
+  const CliRun uv_ply = ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " -o x.ply");
+  EXPECT_EQ(uv_ply.code, 2);
 }
 
 }  // namespace

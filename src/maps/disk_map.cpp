@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Dense>
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -49,12 +50,16 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   fo.initial_u = initial_u;
   FlowRun run;
   if (!use_flips) {
+    // A flow that can reach its target on this triangulation does so in a few steps; one that
+    // stalls at the triangle inequality is better restarted with flips than pushed on.
     fo.delaunay_flips = false;
+    if (options.allow_flips) fo.max_iterations = std::min(fo.max_iterations, 30);
     run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
     if (run.result.status == FlowStatus::converged || !options.allow_flips) return run;
     fo.initial_u.clear();  // the failed run's u may be far off
   }
   fo.delaunay_flips = true;
+  fo.max_iterations = options.max_iterations;
   run.used_flips = true;
   run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
   return run;
@@ -146,6 +151,43 @@ double circumradius(const std::vector<double>& l) {
   return (lo + hi) / 2;
 }
 
+// Anderson acceleration (type II, window m) of a fixed-point iteration x <- f(x): the next iterate
+// combines the last m residuals g = f(x) - x so as to minimise the extrapolated residual in the
+// least-squares sense. Affine combinations keep sum x = 2 pi, which Gauss-Bonnet needs.
+class Anderson {
+ public:
+  explicit Anderson(int m) : m_(m) {}
+  Eigen::VectorXd next(const Eigen::VectorXd& x, const Eigen::VectorXd& fx) {
+    const Eigen::VectorXd g = fx - x;
+    if (has_last_) {
+      dx_.push_back(x - last_x_);
+      dg_.push_back(g - last_g_);
+      if (static_cast<int>(dx_.size()) > m_) {
+        dx_.erase(dx_.begin());
+        dg_.erase(dg_.begin());
+      }
+    }
+    last_x_ = x;
+    last_g_ = g;
+    has_last_ = true;
+    if (dx_.empty()) return fx;
+    const Eigen::Index k = static_cast<Eigen::Index>(dx_.size());
+    Eigen::MatrixXd DG(x.size(), k), DX(x.size(), k);
+    for (Eigen::Index j = 0; j < k; ++j) {
+      DG.col(j) = dg_[static_cast<std::size_t>(j)];
+      DX.col(j) = dx_[static_cast<std::size_t>(j)];
+    }
+    const Eigen::VectorXd gamma = DG.colPivHouseholderQr().solve(g);
+    return x + g - (DX + DG) * gamma;
+  }
+
+ private:
+  int m_;
+  bool has_last_ = false;
+  Eigen::VectorXd last_x_, last_g_;
+  std::vector<Eigen::VectorXd> dx_, dg_;
+};
+
 }  // namespace
 
 ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> positions,
@@ -172,6 +214,7 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
   FlowRun run;
   double R = 0;
   bool use_flips = false;
+  Anderson accelerator(5);
   for (map.outer_iterations = 1;; ++map.outer_iterations) {
     run =
         flat_flow(mesh, lengths, targets, options, use_flips,
@@ -188,13 +231,19 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
       break;
     }
     for (std::size_t i = 0; i < n; ++i) theta[i] = 2 * std::asin(std::min(1.0, l[i] / (2 * R)));
-    double change = 0;
+    Eigen::VectorXd x(static_cast<Eigen::Index>(n)), fx(static_cast<Eigen::Index>(n));
     for (std::size_t i = 0; i < n; ++i) {
-      const double k = (theta[(i + n - 1) % n] + theta[i]) / 2;
-      change = std::max(change, std::abs(k - targets.curvature[loop.vertices[i]]));
-      targets.curvature[loop.vertices[i]] = k;
+      x[static_cast<Eigen::Index>(i)] = targets.curvature[loop.vertices[i]];
+      fx[static_cast<Eigen::Index>(i)] = (theta[(i + n - 1) % n] + theta[i]) / 2;
     }
+    const double change = (fx - x).lpNorm<Eigen::Infinity>();
     if (change < options.tolerance) break;
+    const Eigen::VectorXd next = accelerator.next(x, fx);
+    for (std::size_t i = 0; i < n; ++i) {
+      // Each target must stay a turning angle below pi; fall back to the plain update if not.
+      const double k = next[static_cast<Eigen::Index>(i)];
+      targets.curvature[loop.vertices[i]] = k < pi ? k : fx[static_cast<Eigen::Index>(i)];
+    }
     if (map.outer_iterations >= options.max_outer_iterations) {
       map.status = FlowStatus::max_iterations;
       map.message = fmt::format(
