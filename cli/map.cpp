@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "output.hpp"
 #include "ricci/error.hpp"
+#include "ricci/maps/annulus_map.hpp"
 #include "ricci/maps/disk_map.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/topology_summary.hpp"
@@ -15,7 +16,7 @@ namespace {
 
 struct MapArgs {
   std::string mesh, to = "auto", corners, out, domain_out, report;
-  int center = -1, boundary_vertex = -1, max_iter = 100;
+  int center = -1, boundary_vertex = -1, outer = -1, max_iter = 100;
   double tol = 1e-10;
   bool no_flips = false, progress = false, quiet = false;
 };
@@ -46,10 +47,11 @@ std::array<int, 4> parse_corners(const std::string& text) {
 Action add_map(CLI::App& app) {
   auto a = std::make_shared<MapArgs>();
   app.add_option("MESH", a->mesh, "Mesh file")->required();
-  app.add_option("--to", a->to, "auto|disk|rectangle (default auto: from the topology)");
+  app.add_option("--to", a->to, "auto|disk|rectangle|annulus (default auto: from the topology)");
   app.add_option("--corners", a->corners, "rectangle: four boundary vertices a,b,c,d, ccw");
   app.add_option("--center", a->center, "disk: the vertex mapped to 0");
   app.add_option("--boundary-vertex", a->boundary_vertex, "disk: the boundary vertex mapped to 1");
+  app.add_option("--outer", a->outer, "annulus: a vertex of the boundary mapped to |z| = 1");
   app.add_option("-o", a->out, "The input mesh with per-corner texture coordinates (.obj)");
   app.add_option("--domain-out", a->domain_out, "The image mesh in the plane (z = 0)");
   app.add_option("--report", a->report, "Write a JSON report");
@@ -76,9 +78,11 @@ Action add_map(CLI::App& app) {
       const auto& c = t.per_component[0];
       if (c.genus == 0 && c.boundaries == 1)
         to = "disk";
+      else if (c.genus == 0 && c.boundaries == 2)
+        to = "annulus";
       else
         throw InvalidInput(fmt::format(
-            "ricci map --to auto: {} is not supported yet (so far: disk; annulus, circle domain "
+            "ricci map --to auto: {} is not supported yet (so far: disk, annulus; circle domains "
             "and closed surfaces come with issues 4 and 5)",
             topology_name(static_cast<int>(c.genus), c.boundaries)));
     }
@@ -92,7 +96,15 @@ Action add_map(CLI::App& app) {
                    p.iteration, p.max_error, p.step, p.flips);
       };
     ConformalMap map;
-    if (to == "disk") {
+    std::optional<double> inner_radius;
+    if (to == "annulus") {
+      AnnulusMapOptions am;
+      static_cast<MapOptions&>(am) = mo;
+      am.outer = a->outer;
+      const AnnulusMap an = map_to_annulus(mesh, file.mesh.positions, am);
+      if (an.status == FlowStatus::converged) inner_radius = an.inner_radius;
+      map = an;
+    } else if (to == "disk") {
       DiskMapOptions dm;
       static_cast<MapOptions&>(dm) = mo;
       dm.center = a->center;
@@ -103,7 +115,9 @@ Action add_map(CLI::App& app) {
       map = map_to_rectangle(mesh, file.mesh.positions, parse_corners(a->corners), mo);
     } else {
       throw InvalidInput(fmt::format(
-          "--to {}: unknown or not yet supported target (supported: auto, disk, rectangle)", to));
+          "--to {}: unknown or not yet supported target (supported: auto, disk, rectangle, "
+          "annulus)",
+          to));
     }
 
     const bool converged = map.status == FlowStatus::converged;
@@ -134,6 +148,7 @@ Action add_map(CLI::App& app) {
                          {"log_area_std", map.distortion.log_area_std},
                          {"flipped_faces", map.distortion.flipped_faces}};
       if (map.modulus) j["modulus"] = *map.modulus;
+      if (inner_radius) j["inner_radius"] = *inner_radius;
       write_file_atomic(a->report, j.dump(2) + "\n");
     }
     if (!converged) {

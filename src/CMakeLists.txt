@@ -23,7 +23,9 @@ add_library(ricci STATIC
   flow/ricci_energy.cpp
   layout/flat_layout.cpp
   quality/distortion.cpp
+  maps/map_common.cpp
   maps/disk_map.cpp
+  maps/annulus_map.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)

@@ -167,3 +167,73 @@ TEST(DiskMapShared, RealDisksMapWithoutFlippedFaces) {
 
 }  // namespace
 }  // namespace ricci
+
+#include "ricci/maps/annulus_map.hpp"
+
+namespace ricci {
+namespace {
+
+// Concentric planar annulus r0 <= |z| <= 1: `rings` circles of `sectors` vertices, radii evenly
+// spaced, quads split along alternating diagonals.
+TriangleMesh planar_annulus(double r0, int rings, int sectors) {
+  TriangleMesh m;
+  for (int r = 0; r <= rings; ++r) {
+    const double rad = r0 + (1 - r0) * r / rings;
+    for (int s = 0; s < sectors; ++s) {
+      const double t = 2 * pi * (s + 0.5 * (r % 2)) / sectors;
+      m.positions.emplace_back(rad * std::cos(t), rad * std::sin(t), 0.0);
+    }
+  }
+  auto id = [&](int r, int s) { return r * sectors + (s % sectors); };
+  for (int r = 0; r < rings; ++r)
+    for (int s = 0; s < sectors; ++s) {
+      if (r % 2 == 0) {
+        m.triangles.push_back({id(r, s), id(r, s + 1), id(r + 1, s)});
+        m.triangles.push_back({id(r, s + 1), id(r + 1, s + 1), id(r + 1, s)});
+      } else {
+        m.triangles.push_back({id(r, s), id(r + 1, s + 1), id(r + 1, s)});
+        m.triangles.push_back({id(r, s), id(r, s + 1), id(r + 1, s + 1)});
+      }
+    }
+  return m;
+}
+
+TEST(AnnulusMap, ConcentricAnnulusInnerRadiusConverges) {
+  const double r0 = 0.4;
+  double previous = 1;
+  for (int k : {1, 2, 4}) {
+    const TriangleMesh a = planar_annulus(r0, 6 * k, 24 * k);
+    const SurfaceMesh m(a);
+    const AnnulusMap map = map_to_annulus(m, a.positions);
+    ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+    EXPECT_EQ(map.distortion.flipped_faces, 0);
+    const double error = std::abs(map.inner_radius - r0);
+    EXPECT_LT(error, previous) << "resolution " << k;
+    previous = error;
+    EXPECT_NEAR(*map.modulus, std::log(1 / map.inner_radius) / (2 * pi), 1e-12);
+    // The outer boundary lies on the unit circle, the inner one on |z| = r.
+    for (const BoundaryLoop& loop : m.boundary_loops()) {
+      const bool outer = a.positions[loop.vertices[0].idx].norm() > 0.7;
+      for (Vertex v : loop.vertices)
+        EXPECT_NEAR(map.vertex_uv[v.idx].norm(), outer ? 1.0 : map.inner_radius, 1e-8);
+    }
+  }
+  EXPECT_LT(previous, 2e-3);
+}
+
+TEST(AnnulusMap, ModulusInvariantUnderRigidMotionAndScale) {
+  TriangleMesh a = planar_annulus(0.3, 6, 30);
+  for (Vec3& p : a.positions) p.z() = 0.2 * p.x() * p.x();  // bend it out of the plane
+  const SurfaceMesh m(a);
+  TriangleMesh moved = a;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(2.0, Eigen::Vector3d(1, 1, 0).normalized()).matrix();
+  for (Vec3& p : moved.positions) p = 0.125 * (R * p) + Vec3(4, 4, 4);
+  const AnnulusMap m1 = map_to_annulus(m, a.positions), m2 = map_to_annulus(m, moved.positions);
+  ASSERT_EQ(m1.status, FlowStatus::converged);
+  ASSERT_EQ(m2.status, FlowStatus::converged);
+  EXPECT_NEAR(*m2.modulus / *m1.modulus, 1, 1e-9);
+  EXPECT_EQ(m1.outer_loop, m2.outer_loop);
+}
+
+}  // namespace
+}  // namespace ricci

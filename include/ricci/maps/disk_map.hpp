@@ -11,10 +11,10 @@
 // each boundary vertex (the turning angle) is half the sum of the central angles of its two edges,
 // theta_e = 2 asin(l_e / 2R), with R fixed by sum theta_e = 2 pi. Starting from equal turning
 // angles, the map alternates a flow to these targets with updating them from the new boundary
-// lengths (warm-started, Anderson-accelerated) until they agree to the tolerance; the laid-out polygon is scaled into
-// the unit circle and a Mobius transformation of the disk (which keeps the discrete conformal
-// class: it preserves length cross ratios) sends the centre vertex to 0 and rotates the chosen
-// boundary vertex to 1.
+// lengths (warm-started, Anderson-accelerated) until they agree to the tolerance; the laid-out
+// polygon is scaled into the unit circle and a Mobius transformation of the disk (which keeps the
+// discrete conformal class: it preserves length cross ratios) sends the centre vertex to 0 and
+// rotates the chosen boundary vertex to 1.
 #pragma once
 
 #include "ricci/maps/conformal_map.hpp"

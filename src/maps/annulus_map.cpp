@@ -1,0 +1,139 @@
+#include "ricci/maps/annulus_map.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <numbers>
+#include <queue>
+
+#include "map_common.hpp"
+#include "ricci/error.hpp"
+#include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/layout/flat_layout.hpp"
+
+namespace ricci {
+namespace {
+
+using Complex = std::complex<double>;
+
+// Edges of a shortest path (in `lengths`) from any vertex of `from` to any vertex of `to`.
+std::vector<Edge> shortest_path(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                                const BoundaryLoop& from, const BoundaryLoop& to) {
+  std::vector<double> dist(static_cast<std::size_t>(mesh.num_vertices()),
+                           std::numeric_limits<double>::infinity());
+  std::vector<int> via(static_cast<std::size_t>(mesh.num_vertices()), -1);  // halfedge into v
+  std::vector<char> goal(static_cast<std::size_t>(mesh.num_vertices()), 0);
+  for (Vertex v : to.vertices) goal[v.idx] = 1;
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  for (Vertex v : from.vertices) {
+    dist[v.idx] = 0;
+    heap.emplace(0.0, v.idx);
+  }
+  int reached = -1;
+  while (!heap.empty()) {
+    const auto [d, v] = heap.top();
+    heap.pop();
+    if (d > dist[v]) continue;
+    if (goal[v]) {
+      reached = v;
+      break;
+    }
+    mesh.for_each_outgoing(Vertex(v), [&](Halfedge h) {
+      const int w = mesh.tip(h).idx;
+      const double nd = d + lengths[SurfaceMesh::edge(h)];
+      if (nd < dist[w]) {
+        dist[w] = nd;
+        via[w] = h.idx;
+        heap.emplace(nd, w);
+      }
+    });
+  }
+  std::vector<Edge> path;
+  for (int v = reached; v >= 0 && via[v] >= 0; v = mesh.tail(Halfedge(via[v])).idx)
+    path.push_back(SurfaceMesh::edge(Halfedge(via[v])));
+  return path;
+}
+
+}  // namespace
+
+AnnulusMap map_to_annulus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                          const AnnulusMapOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  int components = 0;
+  mesh.vertex_components(&components);
+  const auto topo = mesh.component_topology();
+  if (components != 1 || topo[0].genus != 0 || topo[0].boundaries != 2)
+    throw TopologyError(fmt::format(
+        "map_to_annulus: needs a topological annulus (one component, genus 0, two boundary "
+        "loops), got {} component(s), the first of genus {} with {} boundary loops",
+        components, topo[0].genus, topo[0].boundaries));
+  const EdgeData<double> lengths = edge_lengths(mesh, positions);
+  const std::vector<BoundaryLoop> loops = mesh.boundary_loops();
+  AnnulusMap map;
+  map.target = "annulus";
+  map.outer_loop = 0;
+  if (options.outer >= 0) {
+    const auto in = [&](const BoundaryLoop& l) {
+      return std::find(l.vertices.begin(), l.vertices.end(), Vertex(options.outer)) !=
+             l.vertices.end();
+    };
+    if (!in(loops[0]) && !in(loops[1]))
+      throw InvalidInput(
+          fmt::format("map_to_annulus: vertex {} (outer) is not on the boundary", options.outer));
+    map.outer_loop = in(loops[0]) ? 0 : 1;
+  } else {
+    double len[2] = {0, 0};
+    for (int k = 0; k < 2; ++k)
+      for (Halfedge h : loops[k].halfedges) len[k] += lengths[SurfaceMesh::edge(h)];
+    map.outer_loop = len[1] > len[0] ? 1 : 0;
+  }
+  const BoundaryLoop& outer = loops[map.outer_loop];
+  const BoundaryLoop& inner = loops[1 - map.outer_loop];
+
+  const CurvatureTargets targets = flat_targets(mesh, false);  // chi = 0: every target is 0
+  const maps_detail::FlowRun run =
+      maps_detail::flat_flow(mesh, lengths, targets, options, false, {});
+  maps_detail::take_flow(map, run);
+  map.outer_iterations = 1;
+  if (map.status == FlowStatus::converged) {
+    const SurfaceMesh& tri = run.result.triangulation;
+    const std::vector<Edge> path = shortest_path(tri, run.result.lengths, inner, outer);
+    EdgeData<char> cut(static_cast<std::size_t>(tri.num_edges()), 0);
+    for (Edge e : path) cut[e] = 1;
+    const FlatLayout lay = layout_flat(tri, run.result.lengths, cut);
+    // The translation between the two sides of the cut, from its first edge.
+    const Halfedge h = SurfaceMesh::halfedge(path.front()), t = SurfaceMesh::twin(h);
+    const Vec2 across = lay.corner[tri.corner(tri.next(t))] - lay.corner[tri.corner(h)];
+    const Complex T(across.x(), across.y());
+    const double period = std::abs(T);
+    // Rotate T to the imaginary axis, with the outer boundary to the right of the inner one.
+    Complex rot = Complex(0, 1) * std::conj(T) / period;
+    auto mean_re = [&](const BoundaryLoop& loop, Complex r) {
+      double s = 0;
+      for (Vertex v : loop.vertices)
+        s += (r * Complex(lay.vertex[v].x(), lay.vertex[v].y())).real();
+      return s / static_cast<double>(loop.vertices.size());
+    };
+    if (mean_re(outer, rot) < mean_re(inner, rot)) rot = -rot;
+    const double re_outer = mean_re(outer, rot), re_inner = mean_re(inner, rot);
+    const double width = re_outer - re_inner;
+    map.inner_radius = std::exp(-2 * std::numbers::pi * width / period);
+    map.modulus = width / period;
+    map.vertex_uv.assign(static_cast<std::size_t>(mesh.num_vertices()), Vec2::Zero());
+    for (Vertex v : mesh.vertices()) {
+      if (mesh.is_isolated(v)) continue;
+      const Complex z = rot * Complex(lay.vertex[v].x(), lay.vertex[v].y()) - re_outer;
+      const Complex w = std::exp(2 * std::numbers::pi * z / period);
+      map.vertex_uv[v.idx] = Vec2(w.real(), w.imag());
+    }
+    maps_detail::finish(map, mesh, positions);
+  }
+  map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return map;
+}
+
+}  // namespace ricci
