@@ -141,12 +141,13 @@ Action add_map(CLI::App& app) {
       j["used_flips"] = map.used_flips;
       j["outer_iterations"] = map.outer_iterations;
       j["seconds"] = map.seconds;
-      j["distortion"] = {{"qc_mean", map.distortion.qc_mean},
-                         {"qc_max", map.distortion.qc_max},
-                         {"angle_mean", map.distortion.angle_mean},
-                         {"angle_max", map.distortion.angle_max},
-                         {"log_area_std", map.distortion.log_area_std},
-                         {"flipped_faces", map.distortion.flipped_faces}};
+      if (converged)  // a map that did not converge has no image to measure
+        j["distortion"] = {{"qc_mean", map.distortion.qc_mean},
+                           {"qc_max", map.distortion.qc_max},
+                           {"angle_mean", map.distortion.angle_mean},
+                           {"angle_max", map.distortion.angle_max},
+                           {"log_area_std", map.distortion.log_area_std},
+                           {"flipped_faces", map.distortion.flipped_faces}};
       if (map.modulus) j["modulus"] = *map.modulus;
       if (inner_radius) j["inner_radius"] = *inner_radius;
       write_file_atomic(a->report, j.dump(2) + "\n");
