@@ -157,6 +157,31 @@ TEST(Flow, RefusesImpossibleTargets) {
   const SurfaceMesh torus(test::torus(6, 5));
   EXPECT_THROW(check_targets(torus, flat_targets(torus, false), Geometry::spherical), InvalidInput);
   EXPECT_NO_THROW(check_targets(torus, flat_targets(torus, false), Geometry::euclidean));
+  // A disk has no hyperbolic or spherical metric with zero curvature: zero area, refused even
+  // when rounding makes the sum a hair off.
+  const SurfaceMesh disk(test::grid(4, 4));
+  EXPECT_THROW(check_targets(disk, flat_targets(disk, false), Geometry::spherical), InvalidInput);
+  EXPECT_THROW(check_targets(disk, flat_targets(disk, false), Geometry::hyperbolic), InvalidInput);
+  // Gauss-Bonnet off by 1e-8 on 4 vertices cannot be reached to 1e-10 per vertex: refused.
+  t = uniform_targets(sphere);
+  t.curvature[Vertex(1)] += 1e-8;
+  EXPECT_THROW(check_targets(sphere, t, Geometry::euclidean), InvalidInput);
+}
+
+TEST(Flow, RefusesSeveralComponents) {
+  TriangleMesh two = test::tetrahedron();
+  const int n = two.num_vertices();
+  for (const Vec3& p : test::tetrahedron().positions) two.positions.push_back(p + Vec3(5, 0, 0));
+  for (Triangle t : test::tetrahedron().triangles)
+    two.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+  const SurfaceMesh m(two);
+  try {
+    ricci_flow(m, edge_lengths(m, two.positions), Geometry::euclidean, Scheme::yamabe,
+               uniform_targets(m));
+    FAIL();
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("2 connected components"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Flow, ReportsProgressAndResidualHistory) {
@@ -204,7 +229,8 @@ TEST(FlowShared, SliversNeedFlips) {
 TEST(FlowShared, InversiveDistanceNeedsPowerFlips) {
   RICCI_REQUIRE_SHARED_MESHES(dir);
   const Loaded mp = load(dir / "maxplanck_25k.off");
-  expect_flips_rescue(mp, Scheme::inversive, uniform_targets(mp.mesh), "");
+  expect_flips_rescue(mp, Scheme::inversive, uniform_targets(mp.mesh),
+                      "the residual did not decrease");
 }
 
 }  // namespace

@@ -284,6 +284,14 @@ bool is_closed(const SurfaceMesh& mesh) {
 
 FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Geometry geometry,
                       Scheme scheme, const CurvatureTargets& targets, const FlowOptions& options) {
+  // Targets, gauge and Gauss-Bonnet are per surface: several components would each need their
+  // own (and the held vertex would leave the others' scale free).
+  int components = 0;
+  mesh.vertex_components(&components);
+  if (components != 1)
+    throw TopologyError(
+        fmt::format("ricci_flow: the mesh has {} connected components; flow one surface at a time",
+                    components));
   check_targets(mesh, targets, geometry);
   const bool any_fixed = std::any_of(targets.fixed.raw().begin(), targets.fixed.raw().end(),
                                      [](char f) { return f != 0; });

@@ -125,23 +125,27 @@ void check_targets(const SurfaceMesh& mesh, const CurvatureTargets& t, Geometry 
         too_large.size(), format_indices(too_large)));
   if (any_fixed) return;
   const double gb = two_pi * mesh.euler_characteristic();
+  // An area at the rounding level of the sum is zero: no metric (e.g. flat targets on a disk).
+  const double min_area = 1e-9 * (1 + std::abs(gb));
   switch (geometry) {
     case Geometry::euclidean:
-      if (std::abs(sum - gb) > 1e-9 * (1 + std::abs(gb)))
+      // Tight enough that the solver can reach 1e-10 at every vertex: it spreads the excess
+      // evenly (ricci_flow.hpp), so the excess over the vertex count must stay far below that.
+      if (std::abs(sum - gb) > 1e-11 * (1 + std::abs(gb)) + 1e-13 * referenced_vertices(mesh))
         throw InvalidInput(fmt::format(
             "targets violate Gauss-Bonnet: the target curvatures sum to {:.12g} but a flat metric "
             "needs 2 pi chi = {:.12g} (chi = {})",
             sum, gb, mesh.euler_characteristic()));
       break;
     case Geometry::hyperbolic:
-      if (!(sum > gb))
+      if (!(sum - gb > min_area))
         throw InvalidInput(fmt::format(
             "targets violate Gauss-Bonnet: a hyperbolic metric has area sum Kbar - 2 pi chi = "
             "{:.12g}, which must be positive (sum Kbar = {:.12g}, chi = {})",
             sum - gb, sum, mesh.euler_characteristic()));
       break;
     case Geometry::spherical:
-      if (!(sum < gb))
+      if (!(gb - sum > min_area))
         throw InvalidInput(fmt::format(
             "targets violate Gauss-Bonnet: a spherical metric has area 2 pi chi - sum Kbar = "
             "{:.12g}, which must be positive (sum Kbar = {:.12g}, chi = {})",

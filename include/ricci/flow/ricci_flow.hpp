@@ -90,9 +90,10 @@ struct FlowResult {
 EdgeData<double> initial_lengths(const SurfaceMesh& mesh, const EdgeData<double>& euclidean,
                                  Geometry geometry, const CurvatureTargets& targets);
 
-// Flows the metric `lengths` of `mesh` (an oriented manifold; lengths in the background
-// geometry) to `targets`. Throws InvalidInput for inconsistent targets (check_targets) or an
-// invalid initial metric, naming the faces; a flow that does not converge is a status.
+// Flows the metric `lengths` of `mesh` (an oriented manifold with one component; lengths in the
+// background geometry) to `targets`. Throws TopologyError for several components, InvalidInput
+// for inconsistent targets (check_targets) or an invalid initial metric, naming the faces; a flow
+// that does not converge is a status.
 FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Geometry geometry,
                       Scheme scheme, const CurvatureTargets& targets,
                       const FlowOptions& options = {});

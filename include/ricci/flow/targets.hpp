@@ -34,8 +34,10 @@ CurvatureTargets flat_targets(const SurfaceMesh& mesh, bool fixed_boundary);
 CurvatureTargets targets_from_file(const SurfaceMesh& mesh, const std::filesystem::path& path,
                                    bool fixed_boundary);
 
-// Throws InvalidInput naming the offending vertices or the Gauss-Bonnet sums (with tolerance
-// 1e-9 * (1 + |2 pi chi|) for E2) when no metric in `geometry` can have these targets.
+// Throws InvalidInput naming the offending vertices or the Gauss-Bonnet sums when no metric in
+// `geometry` can have these targets: in E2 the sum must equal 2 pi chi to
+// 1e-11 (1 + |2 pi chi|) + 1e-13 |V| (what the solver can still reach to 1e-10 per vertex); in H2
+// and S2 the area it implies must exceed 1e-9 (1 + |2 pi chi|).
 void check_targets(const SurfaceMesh& mesh, const CurvatureTargets& targets, Geometry geometry);
 
 }  // namespace ricci
