@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <complex>
 #include <numbers>
 
 #include "fixtures.hpp"
@@ -233,6 +234,84 @@ TEST(AnnulusMap, ModulusInvariantUnderRigidMotionAndScale) {
   ASSERT_EQ(m2.status, FlowStatus::converged);
   EXPECT_NEAR(*m2.modulus / *m1.modulus, 1, 1e-9);
   EXPECT_EQ(m1.outer_loop, m2.outer_loop);
+}
+
+}  // namespace
+}  // namespace ricci
+
+namespace ricci {
+namespace {
+
+using Complex = std::complex<double>;
+
+TEST(RectangleMap, DevelopableStripIsometricToARectangle) {
+  // A strip 30 quads long and 1 high bent around a third of the unit cylinder: every quad is a
+  // planar rectangle (chord x 0.1), so the surface is developable and its modulus is exactly
+  // 1 / (30 chord).
+  TriangleMesh g = test::grid(30, 10, 3.0, 1.0);
+  for (Vec3& p : g.positions)
+    p = Vec3(std::sin(p.x() * 2 * pi / 9), p.y(), std::cos(p.x() * 2 * pi / 9));
+  const SurfaceMesh m(g);
+  const ConformalMap map = map_to_rectangle(m, g.positions, {0, 30, 31 * 11 - 1, 31 * 10});
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  const double chord = 2 * std::sin((2 * pi / 3) / 30 / 2);
+  EXPECT_NEAR(*map.modulus, 1.0 / (30 * chord), 1e-9);
+  EXPECT_NEAR(map.distortion.qc_max, 1.0, 1e-9);
+}
+
+// Mobius automorphism of the unit disk sending 0 to a (real).
+Vec2 mobius(const Vec2& p, double a) {
+  const Complex z(p.x(), p.y()), w = (z + a) / (1.0 + a * z);
+  return {w.real(), w.imag()};
+}
+
+TEST(AnnulusMap, NonConcentricAnnulusHasTheModulusOfItsMobiusPreimage) {
+  // The Mobius image of the concentric annulus 0.4 <= |z| <= 1 lies between the unit circle and
+  // an off-centre circle; the map is conformal, so the inner radius is still 0.4.
+  double previous = 1;
+  for (int k : {1, 2, 4}) {
+    TriangleMesh a = planar_annulus(0.4, 6 * k, 24 * k);
+    for (Vec3& p : a.positions) {
+      const Vec2 q = mobius(Vec2(p.x(), p.y()), 0.35);
+      p = Vec3(q.x(), q.y(), 0);
+    }
+    const SurfaceMesh m(a);
+    const AnnulusMap map = map_to_annulus(m, a.positions);
+    ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+    EXPECT_EQ(map.distortion.flipped_faces, 0);
+    const double error = std::abs(map.inner_radius - 0.4);
+    EXPECT_LT(error, previous) << "resolution " << k;
+    previous = error;
+  }
+  EXPECT_LT(previous, 3e-3);
+}
+
+TEST(DiskMap, ImageOfTheDiskUnderAUnivalentMapMapsBackByItsInverse) {
+  // f(z) = z + 0.3 z^2 is univalent on the unit disk, f(0) = 0, f(1) = 1.3 real: the normalized
+  // conformal map of f(disk) (0 -> 0, f(1) -> 1) is f^-1, so each vertex returns to where it was.
+  double previous = 1;
+  for (int rings : {6, 12, 24}) {
+    TriangleMesh d = polar_disk(rings, 6);
+    const std::vector<Vec3> original = d.positions;
+    for (Vec3& p : d.positions) {
+      const Complex z(p.x(), p.y()), w = z + 0.3 * z * z;
+      p = Vec3(w.real(), w.imag(), 0);
+    }
+    const SurfaceMesh m(d);
+    DiskMapOptions opt;
+    opt.center = 0;
+    opt.boundary_vertex = static_cast<int>(d.positions.size()) - 6 * rings;  // angle 0, radius 1
+    ASSERT_NEAR(original[opt.boundary_vertex].x(), 1.0, 1e-15);
+    const ConformalMap map = map_to_disk(m, d.positions, opt);
+    ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+    double error = 0;
+    for (Vertex v : m.vertices())
+      error = std::max(
+          error, (map.vertex_uv[v.idx] - Vec2(original[v.idx].x(), original[v.idx].y())).norm());
+    EXPECT_LT(error, previous) << rings << " rings";
+    previous = error;
+  }
+  EXPECT_LT(previous, 1e-2);
 }
 
 }  // namespace
