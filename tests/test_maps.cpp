@@ -316,3 +316,27 @@ TEST(DiskMap, ImageOfTheDiskUnderAUnivalentMapMapsBackByItsInverse) {
 
 }  // namespace
 }  // namespace ricci
+
+#include "ricci/mesh/subdivide.hpp"
+
+namespace ricci {
+namespace {
+
+TEST(RectangleMap, ModulusAgreesAcrossTwoTriangulationsOfOneSurface) {
+  // The hemisphere and its midpoint subdivision are the same piecewise-flat surface.
+  const TriangleMesh coarse = read_mesh(test::data_dir() / "hemisphere.obj").mesh;
+  const TriangleMesh fine = subdivide_midpoint(coarse, 1);
+  const SurfaceMesh mc(coarse), mf(fine);
+  const auto loop = mc.boundary_loops()[0].vertices;  // original vertices keep their indices
+  const std::size_t n = loop.size();
+  const std::array<int, 4> corners = {loop[0].idx, loop[n / 4].idx, loop[n / 2].idx,
+                                      loop[3 * n / 4].idx};
+  const ConformalMap a = map_to_rectangle(mc, coarse.positions, corners);
+  const ConformalMap b = map_to_rectangle(mf, fine.positions, corners);
+  ASSERT_EQ(a.status, FlowStatus::converged) << a.message;
+  ASSERT_EQ(b.status, FlowStatus::converged) << b.message;
+  EXPECT_NEAR(*b.modulus / *a.modulus, 1.0, 1e-3);
+}
+
+}  // namespace
+}  // namespace ricci
