@@ -6,6 +6,7 @@
 #include "output.hpp"
 #include "ricci/error.hpp"
 #include "ricci/maps/annulus_map.hpp"
+#include "ricci/maps/circle_domain_map.hpp"
 #include "ricci/maps/disk_map.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/topology_summary.hpp"
@@ -47,11 +48,13 @@ std::array<int, 4> parse_corners(const std::string& text) {
 Action add_map(CLI::App& app) {
   auto a = std::make_shared<MapArgs>();
   app.add_option("MESH", a->mesh, "Mesh file")->required();
-  app.add_option("--to", a->to, "auto|disk|rectangle|annulus (default auto: from the topology)");
+  app.add_option("--to", a->to,
+                 "auto|disk|rectangle|annulus|circle-domain (default auto: from the topology)");
   app.add_option("--corners", a->corners, "rectangle: four boundary vertices a,b,c,d, ccw");
   app.add_option("--center", a->center, "disk: the vertex mapped to 0");
   app.add_option("--boundary-vertex", a->boundary_vertex, "disk: the boundary vertex mapped to 1");
-  app.add_option("--outer", a->outer, "annulus: a vertex of the boundary mapped to |z| = 1");
+  app.add_option("--outer", a->outer,
+                 "annulus, circle-domain: a vertex of the boundary mapped to |z| = 1");
   app.add_option("-o", a->out, "The input mesh with per-corner texture coordinates (.obj)");
   app.add_option("--domain-out", a->domain_out, "The image mesh in the plane (z = 0)");
   app.add_option("--report", a->report, "Write a JSON report");
@@ -80,10 +83,12 @@ Action add_map(CLI::App& app) {
         to = "disk";
       else if (c.genus == 0 && c.boundaries == 2)
         to = "annulus";
+      else if (c.genus == 0 && c.boundaries >= 3)
+        to = "circle-domain";
       else
         throw InvalidInput(fmt::format(
-            "ricci map --to auto: {} is not supported yet (so far: disk, annulus; circle domains "
-            "and closed surfaces come with issues 4 and 5)",
+            "ricci map --to auto: {} is not supported yet (so far: genus 0 with boundary; closed "
+            "surfaces and handles come with issue 5)",
             topology_name(static_cast<int>(c.genus), c.boundaries)));
     }
     MapOptions mo;
@@ -97,7 +102,19 @@ Action add_map(CLI::App& app) {
       };
     ConformalMap map;
     std::optional<double> inner_radius;
-    if (to == "annulus") {
+    nlohmann::json circles;
+    if (to == "circle-domain") {
+      CircleDomainOptions cd;
+      static_cast<MapOptions&>(cd) = mo;
+      cd.outer = a->outer;
+      const CircleDomainMap cm = map_to_circle_domain(mesh, file.mesh.positions, cd);
+      circles = nlohmann::json::array();
+      for (const Circle& c : cm.circles)
+        circles.push_back({{"center", {c.center.x(), c.center.y()}},
+                           {"radius", c.radius},
+                           {"boundary", c.boundary}});
+      map = cm;
+    } else if (to == "annulus") {
       AnnulusMapOptions am;
       static_cast<MapOptions&>(am) = mo;
       am.outer = a->outer;
@@ -116,7 +133,7 @@ Action add_map(CLI::App& app) {
     } else {
       throw InvalidInput(fmt::format(
           "--to {}: unknown or not yet supported target (supported: auto, disk, rectangle, "
-          "annulus)",
+          "annulus, circle-domain)",
           to));
     }
 
@@ -150,6 +167,7 @@ Action add_map(CLI::App& app) {
                            {"flipped_faces", map.distortion.flipped_faces}};
       if (map.modulus) j["modulus"] = *map.modulus;
       if (inner_radius) j["inner_radius"] = *inner_radius;
+      if (converged && !circles.is_null()) j["circles"] = circles;
       write_file_atomic(a->report, j.dump(2) + "\n");
     }
     if (!converged) {

@@ -26,6 +26,7 @@ add_library(ricci STATIC
   maps/map_common.cpp
   maps/disk_map.cpp
   maps/annulus_map.cpp
+  maps/circle_domain_map.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)

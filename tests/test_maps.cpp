@@ -340,3 +340,49 @@ TEST(RectangleMap, ModulusAgreesAcrossTwoTriangulationsOfOneSurface) {
 
 }  // namespace
 }  // namespace ricci
+
+#include "ricci/maps/circle_domain_map.hpp"
+
+namespace ricci {
+namespace {
+
+void expect_round_circle_domain(const CircleDomainMap& map, const SurfaceMesh& m) {
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  EXPECT_EQ(map.distortion.flipped_faces, 0);
+  const std::vector<BoundaryLoop> loops = m.boundary_loops();
+  ASSERT_EQ(map.circles.size(), loops.size() - 1);
+  for (Vertex v : loops[static_cast<std::size_t>(map.outer_loop)].vertices)
+    EXPECT_NEAR(map.vertex_uv[v.idx].norm(), 1.0, 1e-6);
+  for (const Circle& c : map.circles) {
+    EXPECT_NE(c.boundary, map.outer_loop);
+    EXPECT_LT(c.center.norm() + c.radius, 1.0);  // inside the unit disk
+    for (Vertex v : loops[static_cast<std::size_t>(c.boundary)].vertices)
+      EXPECT_NEAR((map.vertex_uv[v.idx] - c.center).norm() / c.radius, 1.0, 1e-6);
+  }
+}
+
+TEST(CircleDomainMap, AgreesWithTheAnnulusMapOnAConcentricAnnulus) {
+  const TriangleMesh a = planar_annulus(0.4, 24, 96);
+  const SurfaceMesh m(a);
+  const CircleDomainMap cd = map_to_circle_domain(m, a.positions);
+  expect_round_circle_domain(cd, m);
+  const AnnulusMap an = map_to_annulus(m, a.positions);
+  ASSERT_EQ(an.status, FlowStatus::converged);
+  // Two discretizations of the same conformal map: the hole is centred and has radius ~ r0.
+  EXPECT_NEAR(cd.circles[0].center.norm(), 0, 1e-3);
+  EXPECT_NEAR(cd.circles[0].radius, an.inner_radius, 2e-3);
+  EXPECT_NEAR(cd.circles[0].radius, 0.4, 2e-3);
+}
+
+TEST(CircleDomainMapShared, MultiplyConnectedMeshesBecomeRoundWithoutFlips) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  for (const char* file : {"twoholeexample.off", "halftunnel.off", "eight_open.off"}) {
+    SCOPED_TRACE(file);
+    const TriangleMesh t = read_mesh(dir / file).mesh;
+    const SurfaceMesh m(t);
+    expect_round_circle_domain(map_to_circle_domain(m, t.positions), m);
+  }
+}
+
+}  // namespace
+}  // namespace ricci

@@ -77,66 +77,6 @@ int farthest_from_boundary(const SurfaceMesh& mesh, const EdgeData<double>& leng
   return best;
 }
 
-// R with sum_e 2 asin(l_e / 2R) = 2 pi (the circumradius of the inscribed polygon), by
-// bisection; NaN if no such R exists with the centre inside (an edge longer than all others
-// together would need it outside).
-double circumradius(const std::vector<double>& l) {
-  double lmax = 0, sum = 0;
-  for (double x : l) {
-    lmax = std::max(lmax, x);
-    sum += x;
-  }
-  auto g = [&](double R) {
-    double s = 0;
-    for (double x : l) s += 2 * std::asin(std::min(1.0, x / (2 * R)));
-    return s - 2 * pi;
-  };
-  double lo = lmax / 2, hi = std::max(sum, lo);
-  if (g(lo) < 0) return std::numeric_limits<double>::quiet_NaN();
-  for (int it = 0; it < 200 && hi - lo > 1e-16 * hi; ++it) {
-    const double mid = (lo + hi) / 2;
-    (g(mid) > 0 ? lo : hi) = mid;
-  }
-  return (lo + hi) / 2;
-}
-
-// Anderson acceleration (type II, window m) of a fixed-point iteration x <- f(x): the next iterate
-// combines the last m residuals g = f(x) - x so as to minimise the extrapolated residual in the
-// least-squares sense. Affine combinations keep sum x = 2 pi, which Gauss-Bonnet needs.
-class Anderson {
- public:
-  explicit Anderson(int m) : m_(m) {}
-  Eigen::VectorXd next(const Eigen::VectorXd& x, const Eigen::VectorXd& fx) {
-    const Eigen::VectorXd g = fx - x;
-    if (has_last_) {
-      dx_.push_back(x - last_x_);
-      dg_.push_back(g - last_g_);
-      if (static_cast<int>(dx_.size()) > m_) {
-        dx_.erase(dx_.begin());
-        dg_.erase(dg_.begin());
-      }
-    }
-    last_x_ = x;
-    last_g_ = g;
-    has_last_ = true;
-    if (dx_.empty()) return fx;
-    const Eigen::Index k = static_cast<Eigen::Index>(dx_.size());
-    Eigen::MatrixXd DG(x.size(), k), DX(x.size(), k);
-    for (Eigen::Index j = 0; j < k; ++j) {
-      DG.col(j) = dg_[static_cast<std::size_t>(j)];
-      DX.col(j) = dx_[static_cast<std::size_t>(j)];
-    }
-    const Eigen::VectorXd gamma = DG.colPivHouseholderQr().solve(g);
-    return x + g - (DX + DG) * gamma;
-  }
-
- private:
-  int m_;
-  bool has_last_ = false;
-  Eigen::VectorXd last_x_, last_g_;
-  std::vector<Eigen::VectorXd> dx_, dg_;
-};
-
 }  // namespace
 
 ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> positions,
@@ -157,61 +97,12 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
 
   ConformalMap map;
   map.target = "disk";
-  CurvatureTargets targets = flat_targets(mesh, false);
-  const std::size_t n = loop.vertices.size();
-  std::vector<double> l(n), theta(n);
-  FlowRun run;
-  double R = 0;
-  bool use_flips = false;
-  Anderson accelerator(5);
-  for (map.outer_iterations = 1;; ++map.outer_iterations) {
-    run =
-        flat_flow(mesh, lengths, targets, options, use_flips,
-                  map.outer_iterations == 1 ? std::vector<double>{} : run.result.relative_u.raw());
-    use_flips = use_flips || run.used_flips;
-    take_flow(map, run);
-    if (run.result.status != FlowStatus::converged) break;
-    for (std::size_t i = 0; i < n; ++i)
-      l[i] = run.result.lengths[SurfaceMesh::edge(loop.halfedges[i])];
-    R = circumradius(l);
-    if (!std::isfinite(R)) {
-      map.status = FlowStatus::line_search_failed;
-      map.message = "map_to_disk: a boundary edge is longer than the rest of the boundary together";
-      break;
-    }
-    for (std::size_t i = 0; i < n; ++i) theta[i] = 2 * std::asin(std::min(1.0, l[i] / (2 * R)));
-    Eigen::VectorXd x(static_cast<Eigen::Index>(n)), fx(static_cast<Eigen::Index>(n));
-    for (std::size_t i = 0; i < n; ++i) {
-      x[static_cast<Eigen::Index>(i)] = targets.curvature[loop.vertices[i]];
-      fx[static_cast<Eigen::Index>(i)] = (theta[(i + n - 1) % n] + theta[i]) / 2;
-    }
-    const double change = (fx - x).lpNorm<Eigen::Infinity>();
-    if (change < options.tolerance) break;
-    const Eigen::VectorXd next = accelerator.next(x, fx);
-    for (std::size_t i = 0; i < n; ++i) {
-      // Each target must stay a turning angle below pi; fall back to the plain update if not.
-      const double k = next[static_cast<Eigen::Index>(i)];
-      targets.curvature[loop.vertices[i]] = k < pi ? k : fx[static_cast<Eigen::Index>(i)];
-    }
-    if (map.outer_iterations >= options.max_outer_iterations) {
-      map.status = FlowStatus::max_iterations;
-      map.message = fmt::format(
-          "map_to_disk: the boundary turning angles still changed by {:.3g} after {} "
-          "iterations (tolerance {:.3g})",
-          change, map.outer_iterations, options.tolerance);
-      break;
-    }
-  }
+  const maps_detail::RoundBoundaries round = maps_detail::round_boundaries(
+      mesh, lengths, {loop}, {1}, options, options.max_outer_iterations, "map_to_disk", map);
   if (map.status == FlowStatus::converged) {
-    const std::vector<Vec2> p = layout_vertices(run.result);
-    // Circle centre: from each boundary edge, at distance sqrt(R^2 - (l/2)^2) to its left.
-    Vec2 c = Vec2::Zero();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec2 a = p[loop.vertices[i].idx], b = p[loop.vertices[(i + 1) % n].idx];
-      const Vec2 d = (b - a).normalized();
-      c += (a + b) / 2 + std::sqrt(std::max(0.0, R * R - l[i] * l[i] / 4)) * Vec2(-d.y(), d.x());
-    }
-    c /= static_cast<double>(n);
+    const std::vector<Vec2>& p = round.layout;
+    const Vec2 c = round.center[0];
+    const double R = round.radius[0];
     map.vertex_uv.assign(static_cast<std::size_t>(mesh.num_vertices()), Vec2::Zero());
     const Complex a((p[center].x() - c.x()) / R, (p[center].y() - c.y()) / R);
     auto mobius = [&](const Vec2& q) {

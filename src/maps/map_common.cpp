@@ -1,10 +1,82 @@
 #include "map_common.hpp"
 
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
 
 #include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/layout/flat_layout.hpp"
 
 namespace ricci::maps_detail {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+// R with sum_e 2 asin(l_e / 2R) = 2 pi (the circumradius of the inscribed polygon), by
+// bisection; NaN if no such R exists with the centre inside (an edge longer than all others
+// together would need it outside).
+double circumradius(const std::vector<double>& l) {
+  double lmax = 0, sum = 0;
+  for (double x : l) {
+    lmax = std::max(lmax, x);
+    sum += x;
+  }
+  auto g = [&](double R) {
+    double s = 0;
+    for (double x : l) s += 2 * std::asin(std::min(1.0, x / (2 * R)));
+    return s - 2 * pi;
+  };
+  double lo = lmax / 2, hi = std::max(sum, lo);
+  if (g(lo) < 0) return std::numeric_limits<double>::quiet_NaN();
+  for (int it = 0; it < 200 && hi - lo > 1e-16 * hi; ++it) {
+    const double mid = (lo + hi) / 2;
+    (g(mid) > 0 ? lo : hi) = mid;
+  }
+  return (lo + hi) / 2;
+}
+
+// Anderson acceleration (type II, window m) of a fixed-point iteration x <- f(x): the next iterate
+// combines the last m residuals g = f(x) - x so as to minimise the extrapolated residual in the
+// least-squares sense. Affine combinations keep sum x (= 2 pi chi), which Gauss-Bonnet needs.
+class Anderson {
+ public:
+  explicit Anderson(int m) : m_(m) {}
+  Eigen::VectorXd next(const Eigen::VectorXd& x, const Eigen::VectorXd& fx) {
+    const Eigen::VectorXd g = fx - x;
+    if (has_last_) {
+      dx_.push_back(x - last_x_);
+      dg_.push_back(g - last_g_);
+      if (static_cast<int>(dx_.size()) > m_) {
+        dx_.erase(dx_.begin());
+        dg_.erase(dg_.begin());
+      }
+    }
+    last_x_ = x;
+    last_g_ = g;
+    has_last_ = true;
+    if (dx_.empty()) return fx;
+    const Eigen::Index k = static_cast<Eigen::Index>(dx_.size());
+    Eigen::MatrixXd DG(x.size(), k), DX(x.size(), k);
+    for (Eigen::Index j = 0; j < k; ++j) {
+      DG.col(j) = dg_[static_cast<std::size_t>(j)];
+      DX.col(j) = dx_[static_cast<std::size_t>(j)];
+    }
+    const Eigen::VectorXd gamma = DG.colPivHouseholderQr().solve(g);
+    return x + g - (DX + DG) * gamma;
+  }
+
+ private:
+  int m_;
+  bool has_last_ = false;
+  Eigen::VectorXd last_x_, last_g_;
+  std::vector<Eigen::VectorXd> dx_, dg_;
+};
+
+}  // namespace
 
 FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
@@ -55,6 +127,91 @@ void take_flow(ConformalMap& map, const FlowRun& run) {
   map.newton_iterations += run.result.newton_iterations;
   map.flips = run.result.flips;
   map.used_flips = map.used_flips || run.used_flips;
+}
+
+RoundBoundaries round_boundaries(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                                 const std::vector<BoundaryLoop>& loops,
+                                 const std::vector<int>& sign, const MapOptions& options,
+                                 int max_outer_iterations, const char* who, ConformalMap& map) {
+  RoundBoundaries out;
+  CurvatureTargets targets = flat_targets(mesh, false);
+  // Start: equal turning per loop (2 pi in total on the outer loop, -2 pi on each hole).
+  for (std::size_t k = 0; k < loops.size(); ++k)
+    for (Vertex v : loops[k].vertices)
+      targets.curvature[v] =
+          sign[k] * 2 * std::numbers::pi / static_cast<double>(loops[k].vertices.size());
+  std::size_t total = 0;
+  for (const BoundaryLoop& loop : loops) total += loop.vertices.size();
+  FlowRun run;
+  bool use_flips = false;
+  Anderson accelerator(5);
+  out.radius.assign(loops.size(), 0.0);
+  std::vector<std::vector<double>> l(loops.size());
+  for (map.outer_iterations = 1;; ++map.outer_iterations) {
+    run =
+        flat_flow(mesh, lengths, targets, options, use_flips,
+                  map.outer_iterations == 1 ? std::vector<double>{} : run.result.relative_u.raw());
+    use_flips = use_flips || run.used_flips;
+    take_flow(map, run);
+    if (run.result.status != FlowStatus::converged) return out;
+    Eigen::VectorXd x(static_cast<Eigen::Index>(total)), fx(static_cast<Eigen::Index>(total));
+    Eigen::Index at = 0;
+    for (std::size_t k = 0; k < loops.size(); ++k) {
+      const std::size_t n = loops[k].vertices.size();
+      l[k].resize(n);
+      for (std::size_t i = 0; i < n; ++i)
+        l[k][i] = run.result.lengths[SurfaceMesh::edge(loops[k].halfedges[i])];
+      out.radius[k] = circumradius(l[k]);
+      if (!std::isfinite(out.radius[k])) {
+        map.status = FlowStatus::line_search_failed;
+        map.message = fmt::format(
+            "{}: on boundary loop {} an edge is longer than the rest of the loop together", who, k);
+        return out;
+      }
+      std::vector<double> theta(n);
+      for (std::size_t i = 0; i < n; ++i)
+        theta[i] = 2 * std::asin(std::min(1.0, l[k][i] / (2 * out.radius[k])));
+      for (std::size_t i = 0; i < n; ++i, ++at) {
+        x[at] = targets.curvature[loops[k].vertices[i]];
+        fx[at] = sign[k] * (theta[(i + n - 1) % n] + theta[i]) / 2;
+      }
+    }
+    const double change = (fx - x).lpNorm<Eigen::Infinity>();
+    if (change < options.tolerance) break;
+    const Eigen::VectorXd next = accelerator.next(x, fx);
+    at = 0;
+    for (const BoundaryLoop& loop : loops)
+      for (Vertex v : loop.vertices) {
+        // A turning angle must stay inside (-pi, pi); fall back to the plain update if not.
+        targets.curvature[v] = std::abs(next[at]) < std::numbers::pi ? next[at] : fx[at];
+        ++at;
+      }
+    if (map.outer_iterations >= max_outer_iterations) {
+      map.status = FlowStatus::max_iterations;
+      map.message = fmt::format(
+          "{}: the boundary turning angles still changed by {:.3g} after {} iterations "
+          "(tolerance {:.3g})",
+          who, change, map.outer_iterations, options.tolerance);
+      return out;
+    }
+  }
+  out.layout = layout_flat(run.result.triangulation, run.result.lengths).vertex.raw();
+  // Each circle's centre, from every edge of its loop: at distance sqrt(R^2 - (l/2)^2) to the
+  // left of the edge for the outer loop, to the right for a hole.
+  for (std::size_t k = 0; k < loops.size(); ++k) {
+    const std::size_t n = loops[k].vertices.size();
+    const double R = out.radius[k];
+    Vec2 c = Vec2::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 a = out.layout[loops[k].vertices[i].idx];
+      const Vec2 b = out.layout[loops[k].vertices[(i + 1) % n].idx];
+      const Vec2 d = (b - a).normalized();
+      c += (a + b) / 2 +
+           sign[k] * std::sqrt(std::max(0.0, R * R - l[k][i] * l[k][i] / 4)) * Vec2(-d.y(), d.x());
+    }
+    out.center.push_back(c / static_cast<double>(n));
+  }
+  return out;
 }
 
 }  // namespace ricci::maps_detail

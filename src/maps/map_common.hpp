@@ -27,4 +27,20 @@ void take_flow(ConformalMap& map, const FlowRun& run);
 // Corner images of the input faces from map.vertex_uv, and their distortion.
 void finish(ConformalMap& map, const SurfaceMesh& mesh, std::span<const Vec3> positions);
 
+// A flat metric whose boundary loops are polygons inscribed in circles, by alternating a flow
+// (warm-started) with setting each boundary vertex's target to sign * (theta_prev + theta_next)/2,
+// theta_e = 2 asin(l_e / 2 R_k) with sum over the loop = 2 pi (Anderson-accelerated), until the
+// targets move less than options.tolerance. sign[k] = +1 for the outer loop (the surface inside
+// its circle), -1 for holes. Flow results accumulate into `map` (status, message, steps, flips,
+// outer_iterations); on success the layout, and each loop's circle, are returned.
+struct RoundBoundaries {
+  std::vector<Vec2> layout;  // vertex positions of the final flat metric
+  std::vector<Vec2> center;  // per loop, in the layout
+  std::vector<double> radius;
+};
+RoundBoundaries round_boundaries(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                                 const std::vector<BoundaryLoop>& loops,
+                                 const std::vector<int>& sign, const MapOptions& options,
+                                 int max_outer_iterations, const char* who, ConformalMap& map);
+
 }  // namespace ricci::maps_detail
