@@ -63,34 +63,13 @@ std::vector<Edge> shortest_path(const SurfaceMesh& mesh, const EdgeData<double>&
 AnnulusMap map_to_annulus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                           const AnnulusMapOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  int components = 0;
-  mesh.vertex_components(&components);
-  const auto topo = mesh.component_topology();
-  if (components != 1 || topo[0].genus != 0 || topo[0].boundaries != 2)
-    throw TopologyError(fmt::format(
-        "map_to_annulus: needs a topological annulus (one component, genus 0, two boundary "
-        "loops), got {} component(s), the first of genus {} with {} boundary loops",
-        components, topo[0].genus, topo[0].boundaries));
+  maps_detail::require_genus0(mesh, 2, 2, "a topological annulus (genus 0, two boundary loops)",
+                              "map_to_annulus");
   const EdgeData<double> lengths = edge_lengths(mesh, positions);
   const std::vector<BoundaryLoop> loops = mesh.boundary_loops();
   AnnulusMap map;
   map.target = "annulus";
-  map.outer_loop = 0;
-  if (options.outer >= 0) {
-    const auto in = [&](const BoundaryLoop& l) {
-      return std::find(l.vertices.begin(), l.vertices.end(), Vertex(options.outer)) !=
-             l.vertices.end();
-    };
-    if (!in(loops[0]) && !in(loops[1]))
-      throw InvalidInput(
-          fmt::format("map_to_annulus: vertex {} (outer) is not on the boundary", options.outer));
-    map.outer_loop = in(loops[0]) ? 0 : 1;
-  } else {
-    double len[2] = {0, 0};
-    for (int k = 0; k < 2; ++k)
-      for (Halfedge h : loops[k].halfedges) len[k] += lengths[SurfaceMesh::edge(h)];
-    map.outer_loop = len[1] > len[0] ? 1 : 0;
-  }
+  map.outer_loop = maps_detail::choose_outer_loop(loops, lengths, options.outer, "map_to_annulus");
   const BoundaryLoop& outer = loops[map.outer_loop];
   const BoundaryLoop& inner = loops[1 - map.outer_loop];
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <limits>
 
 #include "map_common.hpp"
 #include "ricci/error.hpp"
@@ -13,38 +14,14 @@ namespace ricci {
 CircleDomainMap map_to_circle_domain(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                                      const CircleDomainOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  int components = 0;
-  mesh.vertex_components(&components);
-  const auto topo = mesh.component_topology();
-  if (components != 1 || topo[0].genus != 0 || topo[0].boundaries < 2)
-    throw TopologyError(fmt::format(
-        "map_to_circle_domain: needs one component of genus 0 with at least two boundary loops, "
-        "got {} component(s), the first of genus {} with {} boundary loops",
-        components, topo[0].genus, topo[0].boundaries));
+  maps_detail::require_genus0(mesh, 2, std::numeric_limits<int>::max(),
+                              "genus 0 with at least two boundary loops", "map_to_circle_domain");
   const EdgeData<double> lengths = edge_lengths(mesh, positions);
   const std::vector<BoundaryLoop> loops = mesh.boundary_loops();
   CircleDomainMap map;
   map.target = "circle-domain";
-  if (options.outer >= 0) {
-    map.outer_loop = -1;
-    for (std::size_t k = 0; k < loops.size(); ++k)
-      if (std::find(loops[k].vertices.begin(), loops[k].vertices.end(), Vertex(options.outer)) !=
-          loops[k].vertices.end())
-        map.outer_loop = static_cast<int>(k);
-    if (map.outer_loop < 0)
-      throw InvalidInput(fmt::format(
-          "map_to_circle_domain: vertex {} (outer) is not on the boundary", options.outer));
-  } else {
-    double longest = -1;
-    for (std::size_t k = 0; k < loops.size(); ++k) {
-      double len = 0;
-      for (Halfedge h : loops[k].halfedges) len += lengths[SurfaceMesh::edge(h)];
-      if (len > longest) {
-        longest = len;
-        map.outer_loop = static_cast<int>(k);
-      }
-    }
-  }
+  map.outer_loop =
+      maps_detail::choose_outer_loop(loops, lengths, options.outer, "map_to_circle_domain");
   std::vector<int> sign(loops.size(), -1);
   sign[static_cast<std::size_t>(map.outer_loop)] = 1;
   const maps_detail::RoundBoundaries round =

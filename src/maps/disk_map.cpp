@@ -27,17 +27,7 @@ using Complex = std::complex<double>;
 constexpr double pi = std::numbers::pi;
 
 void require_disk(const SurfaceMesh& mesh, const char* who) {
-  int components = 0;
-  mesh.vertex_components(&components);
-  const auto topo = mesh.component_topology();
-  if (components != 1 || topo[0].genus != 0 || topo[0].boundaries != 1)
-    throw TopologyError(fmt::format(
-        "{}: needs a topological disk (one component, genus 0, one boundary loop), got {} "
-        "component{}{}",
-        who, components, components == 1 ? "" : "s",
-        components == 1
-            ? fmt::format(" of genus {} with {} boundary loops", topo[0].genus, topo[0].boundaries)
-            : std::string()));
+  maps_detail::require_genus0(mesh, 1, 1, "a topological disk (genus 0, one boundary loop)", who);
 }
 
 std::vector<Vec2> layout_vertices(const FlowResult& r) {

@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 
+#include "ricci/error.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/flat_layout.hpp"
 
@@ -127,6 +128,45 @@ void take_flow(ConformalMap& map, const FlowRun& run) {
   map.newton_iterations += run.result.newton_iterations;
   map.flips = run.result.flips;
   map.used_flips = map.used_flips || run.used_flips;
+}
+
+void require_genus0(const SurfaceMesh& mesh, int min_boundaries, int max_boundaries,
+                    const char* what, const char* who) {
+  int components = 0;
+  mesh.vertex_components(&components);
+  const auto topo = mesh.component_topology();
+  if (components == 1 && topo[0].genus == 0 && topo[0].boundaries >= min_boundaries &&
+      topo[0].boundaries <= max_boundaries)
+    return;
+  throw TopologyError(
+      fmt::format("{}: needs {}, got {} component(s){}", who, what, components,
+                  components == 0 ? std::string()
+                                  : fmt::format(", the first of genus {} with {} boundary loops",
+                                                topo[0].genus, topo[0].boundaries)));
+}
+
+int choose_outer_loop(const std::vector<BoundaryLoop>& loops, const EdgeData<double>& lengths,
+                      int outer_vertex, const char* who) {
+  int best = -1;
+  double longest = -1;
+  for (std::size_t k = 0; k < loops.size(); ++k) {
+    const auto& vs = loops[k].vertices;
+    if (outer_vertex >= 0) {
+      if (std::find(vs.begin(), vs.end(), Vertex(outer_vertex)) != vs.end())
+        return static_cast<int>(k);
+      continue;
+    }
+    double len = 0;
+    for (Halfedge h : loops[k].halfedges) len += lengths[SurfaceMesh::edge(h)];
+    if (len > longest) {
+      longest = len;
+      best = static_cast<int>(k);
+    }
+  }
+  if (best < 0)
+    throw InvalidInput(
+        fmt::format("{}: vertex {} (outer) is not on the boundary", who, outer_vertex));
+  return best;
 }
 
 RoundBoundaries round_boundaries(const SurfaceMesh& mesh, const EdgeData<double>& lengths,

@@ -21,6 +21,16 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
                   const std::vector<double>& initial_u);
 
+// Throws TopologyError, prefixed by `who`, unless the mesh is one component of genus 0 with
+// between min_boundaries and max_boundaries boundary loops; `what` names the shape wanted.
+void require_genus0(const SurfaceMesh& mesh, int min_boundaries, int max_boundaries,
+                    const char* what, const char* who);
+
+// The boundary loop that goes to the unit circle: the one containing `outer_vertex`, or when that
+// is -1 the longest in `lengths`. Throws InvalidInput if outer_vertex is on no loop.
+int choose_outer_loop(const std::vector<BoundaryLoop>& loops, const EdgeData<double>& lengths,
+                      int outer_vertex, const char* who);
+
 // Copies status, errors, steps and flips of a flow into the map.
 void take_flow(ConformalMap& map, const FlowRun& run);
 
