@@ -292,3 +292,46 @@ TEST(CliMap, RefusesBadCornersTopologiesAndOutputs) {
 
 }  // namespace
 }  // namespace ricci
+
+#include "fixtures.hpp"
+
+namespace ricci {
+namespace {
+
+TEST(CliMap, CircleDomainReportListsCircles) {
+  // A planar square with two square holes, written as OBJ: genus 0 with three boundaries.
+  TriangleMesh m = test::grid(12, 12);
+  std::vector<Triangle> kept;
+  for (const Triangle& t : m.triangles) {
+    const Vec3 c = (m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3;
+    const bool hole1 = c.x() > 0.25 && c.x() < 0.42 && c.y() > 0.25 && c.y() < 0.42;
+    const bool hole2 = c.x() > 0.58 && c.x() < 0.75 && c.y() > 0.58 && c.y() < 0.75;
+    if (!hole1 && !hole2) kept.push_back(t);
+  }
+  m.triangles = kept;
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid());
+  const auto in = tmp / ("ricci_holes_" + tag + ".obj");
+  const auto report = tmp / ("ricci_holes_" + tag + ".json");
+  write_mesh(in, m);
+  const CliRun r = ricci("map " + quoted(in) + " --report " + quoted(report) + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["target"], "circle-domain");
+  ASSERT_EQ(j["circles"].size(), 2u);
+  for (const auto& c : j["circles"]) {
+    const double x = c["center"][0], y = c["center"][1], radius = c["radius"];
+    EXPECT_GT(radius, 0);
+    EXPECT_LT(std::hypot(x, y) + radius, 1.0);
+    EXPECT_TRUE(c.contains("boundary"));
+  }
+  // A half-turn about the centre swaps the two holes (and keeps the triangulation): equal radii.
+  EXPECT_NEAR(j["circles"][0]["radius"].get<double>(), j["circles"][1]["radius"].get<double>(),
+              1e-6);
+  EXPECT_EQ(j["distortion"]["flipped_faces"], 0);
+  std::filesystem::remove(in);
+  std::filesystem::remove(report);
+}
+
+}  // namespace
+}  // namespace ricci
