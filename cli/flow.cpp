@@ -76,11 +76,7 @@ Action add_flow(CLI::App& app) {
     options.tolerance = a->tol;
     options.max_iterations = a->max_iter;
     options.delaunay_flips = !a->no_flips;
-    if (show_progress(a->progress, a->quiet))
-      options.progress = [](const FlowProgress& p) {
-        fmt::print(stderr, "flow: step {:3d}  max|Kbar-K| {:.3e}  step length {:.3g}  flips {}\n",
-                   p.iteration, p.max_error, p.step, p.flips);
-      };
+    options.progress = progress_printer("flow", a->progress, a->quiet);
     const FlowResult r = ricci_flow(mesh, lengths, geometry, scheme, targets, options);
 
     if (!a->report.empty()) {

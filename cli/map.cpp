@@ -95,11 +95,7 @@ Action add_map(CLI::App& app) {
     mo.tolerance = a->tol;
     mo.max_iterations = a->max_iter;
     mo.allow_flips = !a->no_flips;
-    if (show_progress(a->progress, a->quiet))
-      mo.progress = [](const FlowProgress& p) {
-        fmt::print(stderr, "map: step {:3d}  max|Kbar-K| {:.3e}  step length {:.3g}  flips {}\n",
-                   p.iteration, p.max_error, p.step, p.flips);
-      };
+    mo.progress = progress_printer("map", a->progress, a->quiet);
     ConformalMap map;
     std::optional<double> inner_radius;
     nlohmann::json circles;

@@ -34,6 +34,15 @@ bool show_progress(bool force_on, bool quiet) {
   return force_on || ::isatty(STDERR_FILENO);
 }
 
+std::function<void(const FlowProgress&)> progress_printer(const char* label, bool force_on,
+                                                          bool quiet) {
+  if (!show_progress(force_on, quiet)) return {};
+  return [label](const FlowProgress& p) {
+    fmt::print(stderr, "{}: step {:3d}  max|Kbar-K| {:.3e}  step length {:.3g}  flips {}\n", label,
+               p.iteration, p.max_error, p.step, p.flips);
+  };
+}
+
 nlohmann::json topology_json(const SurfaceMesh& mesh) {
   int components = 0;
   mesh.vertex_components(&components);

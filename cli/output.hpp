@@ -3,9 +3,11 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "ricci/flow/ricci_flow.hpp"
 #include "ricci/mesh/surface_mesh.hpp"
 
 namespace ricci::cli {
@@ -16,6 +18,10 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
 
 // True when progress lines should go to stderr: forced on or off, else when stderr is a terminal.
 bool show_progress(bool force_on, bool quiet);
+
+// A progress callback printing "LABEL: step N  max|Kbar-K| ...", or none when progress is off.
+std::function<void(const FlowProgress&)> progress_printer(const char* label, bool force_on,
+                                                          bool quiet);
 
 // {vertices, faces, edges, components, boundaries, genus, euler} of a manifold mesh.
 nlohmann::json topology_json(const SurfaceMesh& mesh);

@@ -5,9 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
-#include <limits>
 #include <numbers>
-#include <queue>
 
 #include "map_common.hpp"
 #include "ricci/error.hpp"
@@ -22,39 +20,12 @@ using Complex = std::complex<double>;
 // Edges of a shortest path (in `lengths`) from any vertex of `from` to any vertex of `to`.
 std::vector<Edge> shortest_path(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                                 const BoundaryLoop& from, const BoundaryLoop& to) {
-  std::vector<double> dist(static_cast<std::size_t>(mesh.num_vertices()),
-                           std::numeric_limits<double>::infinity());
-  std::vector<int> via(static_cast<std::size_t>(mesh.num_vertices()), -1);  // halfedge into v
   std::vector<char> goal(static_cast<std::size_t>(mesh.num_vertices()), 0);
   for (Vertex v : to.vertices) goal[v.idx] = 1;
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
-  for (Vertex v : from.vertices) {
-    dist[v.idx] = 0;
-    heap.emplace(0.0, v.idx);
-  }
-  int reached = -1;
-  while (!heap.empty()) {
-    const auto [d, v] = heap.top();
-    heap.pop();
-    if (d > dist[v]) continue;
-    if (goal[v]) {
-      reached = v;
-      break;
-    }
-    mesh.for_each_outgoing(Vertex(v), [&](Halfedge h) {
-      const int w = mesh.tip(h).idx;
-      const double nd = d + lengths[SurfaceMesh::edge(h)];
-      if (nd < dist[w]) {
-        dist[w] = nd;
-        via[w] = h.idx;
-        heap.emplace(nd, w);
-      }
-    });
-  }
+  const maps_detail::ShortestPaths sp = maps_detail::dijkstra(mesh, lengths, from.vertices, goal);
   std::vector<Edge> path;
-  for (int v = reached; v >= 0 && via[v] >= 0; v = mesh.tail(Halfedge(via[v])).idx)
-    path.push_back(SurfaceMesh::edge(Halfedge(via[v])));
+  for (int v = sp.reached; v >= 0 && sp.via[v] >= 0; v = mesh.tail(Halfedge(sp.via[v])).idx)
+    path.push_back(SurfaceMesh::edge(Halfedge(sp.via[v])));
   return path;
 }
 

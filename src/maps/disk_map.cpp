@@ -6,9 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
-#include <limits>
 #include <numbers>
-#include <queue>
 
 #include "map_common.hpp"
 #include "ricci/error.hpp"
@@ -38,31 +36,14 @@ std::vector<Vec2> layout_vertices(const FlowResult& r) {
 // Multi-source Dijkstra from the boundary over the input edge lengths: the interior vertex
 // farthest from the boundary.
 int farthest_from_boundary(const SurfaceMesh& mesh, const EdgeData<double>& lengths) {
-  std::vector<double> dist(static_cast<std::size_t>(mesh.num_vertices()),
-                           std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  std::vector<Vertex> boundary;
   for (Vertex v : mesh.vertices())
-    if (mesh.is_boundary(v)) {
-      dist[v.idx] = 0;
-      heap.emplace(0.0, v.idx);
-    }
-  while (!heap.empty()) {
-    const auto [d, v] = heap.top();
-    heap.pop();
-    if (d > dist[v]) continue;
-    mesh.for_each_outgoing(Vertex(v), [&](Halfedge h) {
-      const int w = mesh.tip(h).idx;
-      const double nd = d + lengths[SurfaceMesh::edge(h)];
-      if (nd < dist[w]) {
-        dist[w] = nd;
-        heap.emplace(nd, w);
-      }
-    });
-  }
+    if (mesh.is_boundary(v)) boundary.push_back(v);
+  const maps_detail::ShortestPaths sp = maps_detail::dijkstra(mesh, lengths, boundary);
   int best = -1;
   for (Vertex v : mesh.vertices())
-    if (!mesh.is_isolated(v) && !mesh.is_boundary(v) && (best < 0 || dist[v.idx] > dist[best]))
+    if (!mesh.is_isolated(v) && !mesh.is_boundary(v) &&
+        (best < 0 || sp.dist[v.idx] > sp.dist[best]))
       best = v.idx;
   return best;
 }

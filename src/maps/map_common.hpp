@@ -31,6 +31,18 @@ void require_genus0(const SurfaceMesh& mesh, int min_boundaries, int max_boundar
 int choose_outer_loop(const std::vector<BoundaryLoop>& loops, const EdgeData<double>& lengths,
                       int outer_vertex, const char* who);
 
+// Multi-source Dijkstra over the edges of `mesh` weighted by `lengths`: distance of every vertex
+// from the nearest source, and the halfedge by which it was reached (-1 for sources and
+// unreached vertices). Stops early once a vertex with stop[v] set is settled (stop may be empty);
+// returns that vertex, or -1.
+struct ShortestPaths {
+  std::vector<double> dist;
+  std::vector<int> via;
+  int reached = -1;
+};
+ShortestPaths dijkstra(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                       const std::vector<Vertex>& sources, const std::vector<char>& stop = {});
+
 // Copies status, errors, steps and flips of a flow into the map.
 void take_flow(ConformalMap& map, const FlowRun& run);
 
