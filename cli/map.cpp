@@ -134,24 +134,37 @@ Action add_map(CLI::App& app) {
     }
 
     const bool converged = map.status == FlowStatus::converged;
-    const bool clean = converged && map.distortion.flipped_faces == 0;
-    std::string status =
-        converged ? (clean ? "converged" : "flipped_faces") : to_string(map.status);
+    const bool clean =
+        converged && map.distortion.flipped_faces == 0 && map.crowded_faces.empty();
+    std::string status = to_string(map.status), message = map.message;
+    if (converged && map.distortion.flipped_faces > 0) {
+      status = "flipped_faces";
+      message = fmt::format(
+          "{} input faces are flipped in the straight drawing after {} Delaunay flips and the "
+          "repair of {} vertices",
+          map.distortion.flipped_faces, map.flips,
+          map.untangled_vertices + map.ear_tips.size());
+    } else if (converged && !map.crowded_faces.empty()) {
+      status = "crowding";
+      message = fmt::format(
+          "the map crowds {} faces (faces {}) below 1e-10 of the domain's size, where double "
+          "precision no longer resolves them: their distortion is meaningless. Another --center, "
+          "or cutting the mesh into less elongated pieces, spreads them",
+          map.crowded_faces.size(), format_indices(map.crowded_faces));
+    }
     if (!a->report.empty()) {
       nlohmann::json j;
       j["status"] = status;
-      if (!map.message.empty()) j["message"] = map.message;
-      if (converged && !clean)
-        j["message"] = fmt::format(
-            "{} input faces are flipped in the straight drawing after {} "
-            "Delaunay flips",
-            map.distortion.flipped_faces, map.flips);
+      if (!message.empty()) j["message"] = message;
       j["target"] = map.target;
       j["topology"] = topology_json(mesh);
       j["max_curvature_error"] = map.max_curvature_error;
       j["newton_iterations"] = map.newton_iterations;
       j["flips"] = map.flips;
       j["used_flips"] = map.used_flips;
+      j["untangled_vertices"] = map.untangled_vertices;
+      j["ear_tips"] = map.ear_tips;
+      j["crowded_faces"] = map.crowded_faces.size();
       j["outer_iterations"] = map.outer_iterations;
       j["seconds"] = map.seconds;
       if (converged)  // a map that did not converge has no image to measure
@@ -167,9 +180,10 @@ Action add_map(CLI::App& app) {
       write_file_atomic(a->report, j.dump(2) + "\n");
     }
     if (!converged) {
-      fmt::print(stderr, "ricci map: {}: {}\n", status, map.message);
+      fmt::print(stderr, "ricci map: {}: {}\n", status, message);
       return 1;
     }
+    if (!clean) fmt::print(stderr, "ricci map: {}: {}\n", status, message);
     if (!a->out.empty()) {
       WriteOptions w;
       w.corner_uvs = map.corner_uv;

@@ -22,6 +22,7 @@ add_library(ricci STATIC
   flow/ricci_flow.cpp
   flow/ricci_energy.cpp
   layout/flat_layout.cpp
+  layout/untangle.cpp
   quality/distortion.cpp
   maps/map_common.cpp
   maps/disk_map.cpp

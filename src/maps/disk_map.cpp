@@ -48,6 +48,27 @@ int farthest_from_boundary(const SurfaceMesh& mesh, const EdgeData<double>& leng
   return best;
 }
 
+// A disk map that failed may have failed because it crowds: boundary arcs whose harmonic measure
+// from the centre is below the resolution of double precision map to points of the unit circle,
+// and their conformal factors underflow. Says so, with the count and the worst vertices.
+void explain_crowding(ConformalMap& map, const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                      int center) {
+  const std::vector<double> hm = maps_detail::harmonic_measure(mesh, lengths, center);
+  if (hm.empty()) return;
+  int boundary = 0;
+  std::vector<int> crowded;
+  for (Vertex v : mesh.vertices())
+    if (mesh.is_boundary(v)) ++boundary;
+  for (Vertex v : mesh.vertices())
+    if (mesh.is_boundary(v) && !(hm[v.idx] >= 1e-13 / boundary)) crowded.push_back(v.idx);
+  if (crowded.empty()) return;
+  map.message += fmt::format(
+      ". The disk map crowds: seen from the centre (vertex {}), {} of the {} boundary vertices "
+      "have harmonic measure below 1e-13 of the mean (vertices {}), so their images on the unit "
+      "circle coincide in double precision and their conformal factors underflow",
+      center, crowded.size(), boundary, format_indices(crowded));
+}
+
 }  // namespace
 
 ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> positions,
@@ -88,6 +109,8 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
       map.vertex_uv[v.idx] = Vec2(z.real(), z.imag());
     }
     finish(map, mesh, positions);
+  } else {
+    explain_crowding(map, mesh, lengths, center);
   }
   map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return map;

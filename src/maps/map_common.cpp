@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,6 +13,9 @@
 #include "ricci/error.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/flat_layout.hpp"
+#include "ricci/layout/untangle.hpp"
+#include "ricci/linalg/sparse_cholesky.hpp"
+#include "ricci/geometry/triangle.hpp"
 
 namespace ricci::maps_detail {
 namespace {
@@ -108,6 +112,25 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
 // Vertex images from the layout of the flow's final triangulation, and the input faces drawn
 // straight between them.
 void finish(ConformalMap& map, const SurfaceMesh& mesh, std::span<const Vec3> positions) {
+  std::vector<char> pinned(static_cast<std::size_t>(mesh.num_vertices()), 0);
+  for (Vertex v : mesh.vertices()) pinned[v.idx] = mesh.is_boundary(v) ? 1 : 0;
+  const UntangleResult untangled = untangle(mesh, map.vertex_uv, pinned);
+  map.untangled_vertices = untangled.moved_vertices;
+  map.ear_tips = untangled.ear_tips;
+  // Crowding: a face whose image is below 1e-10 of the domain's size carries fewer than six
+  // significant digits in double precision.
+  Eigen::AlignedBox2d box;
+  for (Vertex v : mesh.vertices())
+    if (!mesh.is_isolated(v)) box.extend(map.vertex_uv[v.idx]);
+  const double size = box.isEmpty() ? 0.0 : box.diagonal().norm();
+  map.crowded_faces.clear();
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    double longest = 0;
+    for (int k = 0; k < 3; ++k)
+      longest = std::max(longest, (map.vertex_uv[vs[k].idx] - map.vertex_uv[vs[(k + 1) % 3].idx]).norm());
+    if (!(longest >= 1e-10 * size)) map.crowded_faces.push_back(f.idx);
+  }
   map.corner_uv.resize(3 * static_cast<std::size_t>(mesh.num_faces()));
   TriangleMesh input;
   input.positions.assign(positions.begin(), positions.begin() + mesh.num_vertices());
@@ -120,6 +143,52 @@ void finish(ConformalMap& map, const SurfaceMesh& mesh, std::span<const Vec3> po
     }
   }
   map.distortion = measure_distortion(input, map.corner_uv);
+}
+
+std::vector<double> harmonic_measure(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                                     int center) {
+  const auto nv = static_cast<std::size_t>(mesh.num_vertices());
+  std::vector<int> row(nv, -1);
+  int n = 0;
+  for (Vertex v : mesh.vertices())
+    if (!mesh.is_boundary(v) && !mesh.is_isolated(v)) row[v.idx] = n++;
+  // w_ij = (cot alpha + cot beta) / 2 per edge, from the angles opposite it.
+  std::vector<double> w(static_cast<std::size_t>(mesh.num_edges()), 0.0);
+  for (Face f : mesh.faces()) {
+    const Halfedge h0 = mesh.halfedge(f);
+    const Halfedge hs[3] = {h0, mesh.next(h0), mesh.next(mesh.next(h0))};
+    const Lengths3 l = {lengths[SurfaceMesh::edge(hs[1])], lengths[SurfaceMesh::edge(hs[2])],
+                        lengths[SurfaceMesh::edge(hs[0])]};  // l[k] opposite corner k
+    if (!is_valid_triangle(Geometry::euclidean, l)) return {};
+    const Angles3 a = triangle_angles(Geometry::euclidean, l);
+    // The angle at corner k is opposite halfedge hs[(k + 1) % 3].
+    for (int k = 0; k < 3; ++k) w[SurfaceMesh::edge(hs[(k + 1) % 3]).idx] += 0.5 / std::tan(a[k]);
+  }
+  std::vector<Eigen::Triplet<double>> t;
+  std::vector<double> diag(static_cast<std::size_t>(n), 0.0);
+  for (Edge e : mesh.edges()) {
+    const Halfedge h = SurfaceMesh::halfedge(e);
+    const int i = row[mesh.tail(h).idx], j = row[mesh.tip(h).idx];
+    if (i >= 0) diag[static_cast<std::size_t>(i)] += w[e.idx];
+    if (j >= 0) diag[static_cast<std::size_t>(j)] += w[e.idx];
+    if (i >= 0 && j >= 0) t.emplace_back(std::max(i, j), std::min(i, j), -w[e.idx]);
+  }
+  for (int i = 0; i < n; ++i) t.emplace_back(i, i, diag[static_cast<std::size_t>(i)]);
+  Eigen::SparseMatrix<double> L(n, n);
+  L.setFromTriplets(t.begin(), t.end());
+  SparseCholesky chol;
+  if (row[center] < 0 || !chol.factorize(L)) return {};
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  b[row[center]] = 1;
+  const Eigen::VectorXd g = chol.solve(b);
+  std::vector<double> flux(nv, 0.0);
+  for (Edge e : mesh.edges()) {
+    const Halfedge h = SurfaceMesh::halfedge(e);
+    const Vertex a = mesh.tail(h), c = mesh.tip(h);
+    if (row[a.idx] >= 0 && row[c.idx] < 0) flux[c.idx] += w[e.idx] * g[row[a.idx]];
+    if (row[c.idx] >= 0 && row[a.idx] < 0) flux[a.idx] += w[e.idx] * g[row[c.idx]];
+  }
+  return flux;
 }
 
 void take_flow(ConformalMap& map, const FlowRun& run) {

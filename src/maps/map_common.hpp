@@ -43,6 +43,14 @@ struct ShortestPaths {
 ShortestPaths dijkstra(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                        const std::vector<Vertex>& sources, const std::vector<char>& stop = {});
 
+// Harmonic measure of the boundary seen from interior vertex `center`: the flux of the discrete
+// Green's function (cotan Laplacian of `lengths`, zero on the boundary, unit source at center)
+// through each boundary vertex; it sums to 1 and is, up to 2 pi, the arc length of the vertex's
+// share of the unit circle under the disk map sending center to 0. Empty if the Laplacian is not
+// positive definite on the interior (obtuse cotan weights can make it so).
+std::vector<double> harmonic_measure(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                                     int center);
+
 // Copies status, errors, steps and flips of a flow into the map.
 void take_flow(ConformalMap& map, const FlowRun& run);
 

@@ -5,7 +5,9 @@
 // conformal solution, when it exists, keeps every input face straight and positively oriented);
 // if the flow cannot reach its target there, they redo it with Ptolemy flips, take the vertex
 // images from the layout of the flipped triangulation and draw the input faces straight between
-// them: `distortion` and its flipped_faces then describe that drawing.
+// them. Input faces that come out inverted in that drawing are repaired locally (ears reflected
+// into their hole, nearby interior vertices moved to convex combinations of their neighbours,
+// layout/untangle.hpp); `distortion` and its flipped_faces describe the final drawing.
 #pragma once
 
 #include <optional>
@@ -35,6 +37,13 @@ struct ConformalMap {
   int newton_iterations = 0;  // over all flows the map ran
   int flips = 0;
   bool used_flips = false;   // the input triangulation alone did not reach the target
+  // Repairs of the straight drawing (layout/untangle.hpp) when flips left input faces inverted:
+  // interior vertices moved to convex combinations, ear tips reflected into their hole.
+  int untangled_vertices = 0;
+  std::vector<int> ear_tips;  // off their circle by twice the sagitta of the ear's chord
+  // Faces whose image is smaller than 1e-10 of the domain (the map crowds them below what double
+  // precision resolves); the maps report them rather than a meaningless distortion.
+  std::vector<int> crowded_faces;
   int outer_iterations = 0;  // boundary-shape iterations (disk), else 1
   double seconds = 0;
   std::optional<double> modulus;  // the conformal module, where the target has one

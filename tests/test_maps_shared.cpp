@@ -1,0 +1,93 @@
+// Every disk, annulus and multiply connected mesh of ../shared/meshes that is an orientable
+// manifold as stored maps onto its canonical domain with zero flipped faces, its boundaries on
+// their circles; the maze, whose disk map crowds beyond double precision, says so.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+
+#include "ricci/maps/annulus_map.hpp"
+#include "ricci/maps/circle_domain_map.hpp"
+#include "ricci/maps/disk_map.hpp"
+#include "ricci/mesh/io.hpp"
+#include "test_paths.hpp"
+
+namespace ricci {
+namespace {
+
+struct Case {
+  const char* file;
+  const char* target;
+};
+
+bool is_ear_tip(const ConformalMap& map, Vertex v) {
+  return std::find(map.ear_tips.begin(), map.ear_tips.end(), v.idx) != map.ear_tips.end();
+}
+
+class SharedMap : public ::testing::TestWithParam<Case> {};
+
+TEST_P(SharedMap, ZeroFlippedFacesAndRoundBoundaries) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  const Case c = GetParam();
+  const TriangleMesh t = read_mesh(dir / c.file).mesh;
+  const SurfaceMesh m(t);
+  const std::vector<BoundaryLoop> loops = m.boundary_loops();
+  const std::string target = c.target;
+  ConformalMap map;
+  std::vector<Circle> circles;
+  int outer = 0;
+  if (target == "disk") {
+    map = map_to_disk(m, t.positions);
+  } else if (target == "annulus") {
+    const AnnulusMap a = map_to_annulus(m, t.positions);
+    map = a;
+    outer = a.outer_loop;
+    circles.push_back({Vec2::Zero(), a.inner_radius, 1 - a.outer_loop});
+  } else {
+    const CircleDomainMap cd = map_to_circle_domain(m, t.positions);
+    map = cd;
+    outer = cd.outer_loop;
+    circles = cd.circles;
+  }
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  EXPECT_LE(map.max_curvature_error, 1e-10);
+  EXPECT_EQ(map.distortion.flipped_faces, 0);
+  EXPECT_EQ(map.distortion.degenerate_faces, 0);
+  for (const Vec2& p : map.corner_uv) ASSERT_TRUE(std::isfinite(p.x()) && std::isfinite(p.y()));
+  for (Vertex v : loops[static_cast<std::size_t>(outer)].vertices)
+    EXPECT_NEAR(map.vertex_uv[v.idx].norm(), 1.0, 1e-6) << "outer vertex " << v.idx;
+  for (const Circle& circle : circles)
+    for (Vertex v : loops[static_cast<std::size_t>(circle.boundary)].vertices)
+      if (!is_ear_tip(map, v)) {
+        EXPECT_NEAR((map.vertex_uv[v.idx] - circle.center).norm() / circle.radius, 1.0, 1e-6)
+            << "vertex " << v.idx << " of loop " << circle.boundary;
+      }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Meshes, SharedMap,
+    ::testing::Values(Case{"cat_head.obj", "disk"}, Case{"hemisphere.obj", "disk"},
+                      Case{"face.obj", "disk"}, Case{"camelhead.off", "disk"},
+                      Case{"fertility_cut.obj", "disk"}, Case{"annulus.obj", "annulus"},
+                      Case{"annulus_swn.obj", "annulus"}, Case{"lettera.off", "annulus"},
+                      Case{"twoholeexample.off", "circle"}, Case{"halftunnel.off", "circle"},
+                      Case{"eight_open.off", "circle"}, Case{"beetle.obj", "circle"},
+                      Case{"stanford-bunny.obj", "circle"}),
+    [](const ::testing::TestParamInfo<Case>& p) {
+      std::string name = p.param.file;
+      std::replace_if(name.begin(), name.end(), [](char ch) { return !std::isalnum(ch); }, '_');
+      return name;
+    });
+
+TEST(SharedMapCrowding, MazeDiskMapSaysItCrowds) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  const TriangleMesh t = read_mesh(dir / "maze.obj").mesh;
+  const SurfaceMesh m(t);
+  const ConformalMap map = map_to_disk(m, t.positions);
+  ASSERT_NE(map.status, FlowStatus::converged);
+  EXPECT_NE(map.message.find("crowds"), std::string::npos) << map.message;
+  EXPECT_NE(map.message.find("harmonic measure"), std::string::npos) << map.message;
+}
+
+}  // namespace
+}  // namespace ricci
