@@ -32,6 +32,7 @@ demo: build
 bench: build
 	$(BUILD)/bin/bench_io
 	$(BUILD)/bin/bench_flow
+	$(BUILD)/bin/bench_map
 
 # libFuzzer targets, built with clang in their own tree. `make fuzz` runs each for FUZZ_SECONDS
 # (10 minutes); `make test` runs each for 30 s (fuzz-smoke).

@@ -4,17 +4,15 @@
 // per face, and the ratio of the whole solve to the floor: one numeric Cholesky factorization plus
 // one solve of the final Hessian, timed in the same process. Each case runs in a child process so
 // its peak RSS is its own. `bench_flow --max-faces N` skips larger cases.
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "bench_util.hpp"
 #include "ricci/flow/metric_state.hpp"
 #include "ricci/flow/ricci_flow.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
@@ -123,31 +121,22 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     if (static_cast<long>(base_faces[i]) << (2 * c.levels) > max_faces) continue;
-    int fd[2];
-    if (pipe(fd) != 0) return 1;
-    const pid_t pid = fork();
-    if (pid == 0) {
-      close(fd[0]);
-      Row row;
-      try {
-        row = run(c);
-      } catch (const std::exception& e) {
-        std::snprintf(row.status, sizeof row.status, "error");
-        std::fprintf(stderr, "%s: %s\n", c.file, e.what());
-      }
-      if (write(fd[1], &row, sizeof row) != static_cast<ssize_t>(sizeof row)) _exit(1);
-      _exit(0);
-    }
-    close(fd[1]);
-    Row row;
-    const bool got = read(fd[0], &row, sizeof row) == static_cast<ssize_t>(sizeof row);
-    close(fd[0]);
-    int status = 0;
-    rusage usage{};
-    wait4(pid, &status, 0, &usage);
+    bench::ChildUsage usage;
+    const std::optional<Row> got = bench::run_in_child(
+        [&] {
+          Row row;
+          try {
+            row = run(c);
+          } catch (const std::exception& e) {
+            std::snprintf(row.status, sizeof row.status, "error");
+            std::fprintf(stderr, "%s: %s\n", c.file, e.what());
+          }
+          return row;
+        },
+        &usage);
+    Row row = got.value_or(Row{});
     if (!got) std::snprintf(row.status, sizeof row.status, "crashed");
-    const double bytes_per_face =
-        row.faces ? static_cast<double>(usage.ru_maxrss) * 1024.0 / row.faces : 0.0;
+    const double bytes_per_face = row.faces ? usage.peak_mb * 1024.0 * 1024.0 / row.faces : 0.0;
     std::printf("%-8s %-17s %9d %6d %7d %9.3f %8.3f %8.3f %8.3f %9.3f %7.2f %9.0f  %s\n", c.family,
                 c.file, row.faces, row.steps, row.flips, row.flow_s, row.assembly_s, row.factor_s,
                 row.search_s, row.floor_s, row.floor_s > 0 ? row.flow_s / row.floor_s : 0.0,
