@@ -16,7 +16,7 @@ namespace ricci::cli {
 namespace {
 
 struct MapArgs {
-  std::string mesh, to = "auto", corners, out, domain_out, report;
+  std::string mesh, to = "auto", corners, out, domain_out, report, disk_method = "punctured";
   int center = -1, boundary_vertex = -1, outer = -1, max_iter = 100;
   double tol = 1e-10;
   bool no_flips = false, progress = false, quiet = false;
@@ -53,6 +53,10 @@ Action add_map(CLI::App& app) {
   app.add_option("--corners", a->corners, "rectangle: four boundary vertices a,b,c,d, ccw");
   app.add_option("--center", a->center, "disk: the vertex mapped to 0");
   app.add_option("--boundary-vertex", a->boundary_vertex, "disk: the boundary vertex mapped to 1");
+  app.add_option("--disk-method", a->disk_method,
+                 "disk: punctured (one flow on the annulus left by the centre's star; default) or "
+                 "inscribed (every face discretely conformal; slower)")
+      ->check(CLI::IsMember({"punctured", "inscribed"}));
   app.add_option("--outer", a->outer,
                  "annulus, circle-domain: a vertex of the boundary mapped to |z| = 1");
   app.add_option("-o", a->out, "The input mesh with per-corner texture coordinates (.obj)");
@@ -122,6 +126,8 @@ Action add_map(CLI::App& app) {
       static_cast<MapOptions&>(dm) = mo;
       dm.center = a->center;
       dm.boundary_vertex = a->boundary_vertex;
+      dm.method = a->disk_method == "inscribed" ? DiskMethod::inscribed_polygon
+                                                : DiskMethod::punctured_annulus;
       map = map_to_disk(mesh, file.mesh.positions, dm);
     } else if (to == "rectangle") {
       if (a->corners.empty()) throw InvalidInput("--to rectangle needs --corners a,b,c,d");

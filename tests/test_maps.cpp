@@ -112,25 +112,59 @@ TEST(RectangleMap, ModulusInvariantUnderRigidMotionAndScale) {
   EXPECT_EQ(m1.distortion.flipped_faces, 0);
 }
 
-TEST(DiskMap, UnitDiskMapsToItselfUpToRotation) {
-  for (int rings : {4, 8}) {
-    const TriangleMesh d = polar_disk(rings, 6);
-    const SurfaceMesh m(d);
-    DiskMapOptions opt;
-    opt.center = 0;
-    opt.boundary_vertex = m.boundary_loops()[0].vertices[0].idx;
-    const ConformalMap map = map_to_disk(m, d.positions, opt);
-    ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
-    const Vec2 w = map.vertex_uv[opt.boundary_vertex];
-    const Vec2 p(d.positions[opt.boundary_vertex].x(), d.positions[opt.boundary_vertex].y());
-    const double rot = std::atan2(w.y(), w.x()) - std::atan2(p.y(), p.x());
-    for (Vertex v : m.vertices()) {
-      const Vec2 q(d.positions[v.idx].x(), d.positions[v.idx].y());
-      const Vec2 expect(std::cos(rot) * q.x() - std::sin(rot) * q.y(),
-                        std::sin(rot) * q.x() + std::cos(rot) * q.y());
-      EXPECT_NEAR((map.vertex_uv[v.idx] - expect).norm(), 0, 1e-9) << "vertex " << v.idx;
-    }
+// Largest distance between the disk map of the polar unit disk and the identity up to rotation.
+double unit_disk_error(int rings, DiskMethod method) {
+  const TriangleMesh d = polar_disk(rings, 6);
+  const SurfaceMesh m(d);
+  DiskMapOptions opt;
+  opt.method = method;
+  opt.center = 0;
+  opt.boundary_vertex = m.boundary_loops()[0].vertices[0].idx;
+  const ConformalMap map = map_to_disk(m, d.positions, opt);
+  EXPECT_EQ(map.status, FlowStatus::converged) << map.message;
+  EXPECT_EQ(map.distortion.flipped_faces, 0);
+  const Vec2 w = map.vertex_uv[opt.boundary_vertex];
+  const Vec2 p(d.positions[opt.boundary_vertex].x(), d.positions[opt.boundary_vertex].y());
+  const double rot = std::atan2(w.y(), w.x()) - std::atan2(p.y(), p.x());
+  double worst = 0;
+  for (Vertex v : m.vertices()) {
+    const Vec2 q(d.positions[v.idx].x(), d.positions[v.idx].y());
+    const Vec2 expect(std::cos(rot) * q.x() - std::sin(rot) * q.y(),
+                      std::sin(rot) * q.x() + std::cos(rot) * q.y());
+    worst = std::max(worst, (map.vertex_uv[v.idx] - expect).norm());
   }
+  return worst;
+}
+
+TEST(DiskMap, UnitDiskMapsToItselfUpToRotation) {
+  // Inscribed polygon: the polar disk's own metric already has its boundary inscribed in the
+  // circle and is flat, so the map is the identity up to rounding.
+  for (int rings : {4, 8}) EXPECT_LT(unit_disk_error(rings, DiskMethod::inscribed_polygon), 1e-9);
+  // Punctured annulus: the centre's link is a polygon, not a circle, so the map is the identity
+  // only in the limit; the error shrinks with the mesh size.
+  const double coarse = unit_disk_error(4, DiskMethod::punctured_annulus);
+  const double fine = unit_disk_error(8, DiskMethod::punctured_annulus);
+  EXPECT_LT(coarse, 0.03);
+  EXPECT_LT(fine, 0.6 * coarse);
+}
+
+TEST(DiskMap, TheTwoMethodsAgree) {
+  // Two discretizations of one Riemann map (same centre and boundary vertex): they differ by the
+  // treatment of the centre's star only, an O(h) effect that fades away from the centre.
+  const TriangleMesh h = read_mesh(test::data_dir() / "hemisphere.obj").mesh;
+  const SurfaceMesh m(h);
+  DiskMapOptions opt;
+  opt.method = DiskMethod::inscribed_polygon;
+  const ConformalMap a = map_to_disk(m, h.positions, opt);
+  opt.method = DiskMethod::punctured_annulus;
+  const ConformalMap b = map_to_disk(m, h.positions, opt);
+  ASSERT_EQ(a.status, FlowStatus::converged) << a.message;
+  ASSERT_EQ(b.status, FlowStatus::converged) << b.message;
+  double worst = 0;
+  for (Vertex v : m.vertices()) worst = std::max(worst, (a.vertex_uv[v.idx] - b.vertex_uv[v.idx]).norm());
+  EXPECT_LT(worst, 5e-3);
+  EXPECT_NEAR(a.distortion.qc_mean, b.distortion.qc_mean, 1e-3);
+  EXPECT_LT(b.newton_iterations, a.newton_iterations);  // one flow instead of several
 }
 
 TEST(DiskMap, BoundaryOnTheUnitCircleAndNormalization) {

@@ -104,7 +104,12 @@ TEST(Untangle, EarOnARoundHoleIsReflectedIntoTheHole) {
   const SurfaceMesh m(t);
   std::vector<Vec2> uv = planar(t);
   ASSERT_EQ(count_flipped(m, uv), 1);
-  const UntangleResult r = untangle(m, uv, boundary_pinned(m));
+  std::vector<char> pinned = boundary_pinned(m);
+  // As the outer boundary (pinned = 1) the ear stays: its tip may not leave the outer circle.
+  std::vector<Vec2> kept = uv;
+  EXPECT_TRUE(untangle(m, kept, pinned).ear_tips.empty());
+  for (int v : {a, c, d, e, b}) pinned[v] = 2;  // the diamond is a hole
+  const UntangleResult r = untangle(m, uv, pinned);
   ASSERT_EQ(r.ear_tips, std::vector<int>{b});
   EXPECT_EQ(r.flipped_after, 0);
   EXPECT_EQ(r.moved_vertices, 0);

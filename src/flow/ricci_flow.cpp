@@ -139,6 +139,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
 
   SparseCholesky cholesky;
   Eigen::VectorXd res = residual(state, targets, free);
+  int stalled = 0;  // consecutive steps accepted only at lengths below 1/64
   for (int iter = 0;; ++iter) {
     const double err = free.empty() ? 0.0 : res.lpNorm<Eigen::Infinity>();
     r.residual_history.push_back(err);
@@ -241,6 +242,15 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     r.seconds_line_search += lap();
     ++r.newton_iterations;
     if (options.progress) options.progress({iter + 1, err, accepted ? t : 0.0, r.flips});
+    stalled = accepted && t < 1.0 / 64 ? stalled + 1 : 0;
+    if (accepted && options.stall_steps > 0 && stalled >= options.stall_steps) {
+      r.status = FlowStatus::line_search_failed;
+      r.message = fmt::format(
+          "Newton step {}: {} consecutive steps were accepted only at lengths below 1/64 (last "
+          "{:.3g}): the metric is blocked on this triangulation",
+          iter + 1, stalled, t);
+      break;
+    }
     if (!accepted) {
       r.status = FlowStatus::line_search_failed;
       r.message = fmt::format(

@@ -43,7 +43,8 @@ std::vector<int> reflect_ears(const SurfaceMesh& mesh, std::vector<Vec2>& uv,
     if (!pinned[v[0].idx] || !pinned[v[1].idx] || !pinned[v[2].idx]) continue;
     for (int k = 0; k < 3; ++k) {
       const Vertex b = v[k];
-      if (mesh.degree(b) != 2) continue;  // an ear tip has its two boundary edges only
+      // An ear tip has its two boundary edges only, and lies on a hole.
+      if (mesh.degree(b) != 2 || pinned[b.idx] != 2) continue;
       const Vec2 a = uv[v[(k + 2) % 3].idx], c = uv[v[(k + 1) % 3].idx];
       const Vec2 d = c - a;
       const double dd = d.squaredNorm();

@@ -12,6 +12,7 @@
 #include "ricci/error.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/flat_layout.hpp"
+#include "ricci/maps/annulus_map.hpp"
 
 namespace ricci {
 namespace {
@@ -69,6 +70,50 @@ void explain_crowding(ConformalMap& map, const SurfaceMesh& mesh, const EdgeData
       center, crowded.size(), boundary, format_indices(crowded));
 }
 
+// The star of `center` removed, the rest is an annulus; its map onto {r <= |z| <= 1} (the
+// outer loop on the unit circle) with `center` put at 0 is a disk map. Returns false, leaving
+// `map` untouched, when the star touches the boundary (the punctured mesh is then no annulus).
+bool punctured_disk_map(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                        const EdgeData<double>& lengths, const BoundaryLoop& loop, int center,
+                        int anchor, const DiskMapOptions& options, ConformalMap& map) {
+  std::vector<Triangle> faces;
+  faces.reserve(static_cast<std::size_t>(mesh.num_faces()));
+  bool touches = false;
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    if (vs[0].idx == center || vs[1].idx == center || vs[2].idx == center) {
+      for (Vertex v : vs) touches = touches || mesh.is_boundary(v);
+      continue;
+    }
+    faces.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
+  }
+  if (touches) return false;
+  const SurfaceMesh punctured(mesh.num_vertices(), faces);
+  AnnulusMapOptions ao;
+  static_cast<MapOptions&>(ao) = options;
+  ao.outer = loop.vertices[0].idx;
+  const AnnulusMap an = map_to_annulus(punctured, positions, ao);
+  static_cast<ConformalMap&>(map) = an;
+  map.target = "disk";
+  map.modulus.reset();
+  map.ear_tips.clear();
+  map.untangled_vertices = 0;
+  map.crowded_faces.clear();
+  if (map.status != FlowStatus::converged) {
+    explain_crowding(map, mesh, lengths, center);
+    return true;
+  }
+  const Complex w(map.vertex_uv[anchor].x(), map.vertex_uv[anchor].y());
+  const Complex rotation = std::conj(w) / std::abs(w);
+  for (Vertex v : mesh.vertices()) {
+    const Complex z = Complex(map.vertex_uv[v.idx].x(), map.vertex_uv[v.idx].y()) * rotation;
+    map.vertex_uv[v.idx] = Vec2(z.real(), z.imag());
+  }
+  map.vertex_uv[center] = Vec2::Zero();
+  finish(map, mesh, positions);
+  return true;
+}
+
 }  // namespace
 
 ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> positions,
@@ -88,6 +133,18 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
         fmt::format("map_to_disk: vertex {} is not on the boundary (boundary_vertex)", anchor));
 
   ConformalMap map;
+  ConformalMap punctured;
+  const bool fast = options.method == DiskMethod::punctured_annulus &&
+                    punctured_disk_map(mesh, positions, lengths, loop, center, anchor, options,
+                                       punctured);
+  // The punctured map stands unless its straight drawing kept inverted faces; then the exact
+  // method gets its chance and the better drawing is kept.
+  if (fast && (punctured.status != FlowStatus::converged ||
+               punctured.distortion.flipped_faces == 0)) {
+    map = std::move(punctured);
+    map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return map;
+  }
   map.target = "disk";
   const maps_detail::RoundBoundaries round = maps_detail::round_boundaries(
       mesh, lengths, {loop}, {1}, options, options.max_outer_iterations, "map_to_disk", map);
@@ -112,6 +169,9 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
   } else {
     explain_crowding(map, mesh, lengths, center);
   }
+  if (fast && !(map.status == FlowStatus::converged &&
+                map.distortion.flipped_faces < punctured.distortion.flipped_faces))
+    map = std::move(punctured);
   map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return map;
 }

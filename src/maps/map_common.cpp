@@ -97,7 +97,10 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     // A flow that can reach its target on this triangulation does so in a few steps; one that
     // stalls at the triangle inequality is better restarted with flips than pushed on.
     fo.delaunay_flips = false;
-    if (options.allow_flips) fo.max_iterations = std::min(fo.max_iterations, 30);
+    if (options.allow_flips) {
+      fo.max_iterations = std::min(fo.max_iterations, 30);
+      fo.stall_steps = 4;
+    }
     run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
     if (run.result.status == FlowStatus::converged || !options.allow_flips) return run;
     fo.initial_u.clear();  // the failed run's u may be far off
@@ -112,8 +115,18 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
 // Vertex images from the layout of the flow's final triangulation, and the input faces drawn
 // straight between them.
 void finish(ConformalMap& map, const SurfaceMesh& mesh, std::span<const Vec3> positions) {
+  // Boundary vertices are pinned; those of holes (loops drawn clockwise: the surface is on their
+  // left) may have ear tips reflected into the hole.
   std::vector<char> pinned(static_cast<std::size_t>(mesh.num_vertices()), 0);
-  for (Vertex v : mesh.vertices()) pinned[v.idx] = mesh.is_boundary(v) ? 1 : 0;
+  for (const BoundaryLoop& loop : mesh.boundary_loops()) {
+    double area2 = 0;
+    const std::size_t n = loop.vertices.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 a = map.vertex_uv[loop.vertices[i].idx], b = map.vertex_uv[loop.vertices[(i + 1) % n].idx];
+      area2 += a.x() * b.y() - a.y() * b.x();
+    }
+    for (Vertex v : loop.vertices) pinned[v.idx] = area2 < 0 ? 2 : 1;
+  }
   const UntangleResult untangled = untangle(mesh, map.vertex_uv, pinned);
   map.untangled_vertices = untangled.moved_vertices;
   map.ear_tips = untangled.ear_tips;

@@ -3,7 +3,7 @@
 // images then come from another triangulation, and a few input faces drawn straight between them
 // may come out inverted.
 //
-// 1. Ears. A flipped face whose three vertices are pinned, one of them (b) having no other face,
+// 1. Ears. A flipped face whose three vertices are pinned, one of them (b, on a hole) having no other face,
 //    lies across a chord (a, c) of a round hole with b on the arc: its straight image is inside
 //    the hole with the wrong orientation, whatever the metric. b is reflected across the line
 //    (a, c), into the hole; no other face moves. (b then leaves the circle by twice the sagitta.)
@@ -32,8 +32,8 @@ struct UntangleResult {
   int rings = 0;           // k of the last solve (0: none was needed)
 };
 
-// uv: one position per vertex (updated in place); pinned: per vertex, 1 = never moved except as an
-// ear tip (typically the boundary). Throws InvalidInput for wrong sizes. O(F) per round plus one
+// uv: one position per vertex (updated in place); pinned: per vertex, 0 = free, 1 = never moved
+// (the outer boundary), 2 = moved only as the tip of an ear (the boundary of a hole). Throws InvalidInput for wrong sizes. O(F) per round plus one
 // sparse LU of the region's system.
 UntangleResult untangle(const SurfaceMesh& mesh, std::vector<Vec2>& uv,
                         const std::vector<char>& pinned);
