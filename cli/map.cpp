@@ -1,6 +1,9 @@
 #include <fmt/format.h>
 
+#include <complex>
+#include <map>
 #include <sstream>
+#include <tuple>
 
 #include "commands.hpp"
 #include "output.hpp"
@@ -8,6 +11,7 @@
 #include "ricci/maps/annulus_map.hpp"
 #include "ricci/maps/circle_domain_map.hpp"
 #include "ricci/maps/disk_map.hpp"
+#include "ricci/maps/torus_map.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/topology_summary.hpp"
 #include "ricci/mesh/validate.hpp"
@@ -17,7 +21,7 @@ namespace {
 
 struct MapArgs {
   std::string mesh, to = "auto", corners, out, domain_out, report, disk_method = "punctured";
-  int center = -1, boundary_vertex = -1, outer = -1, max_iter = 100;
+  int center = -1, boundary_vertex = -1, outer = -1, max_iter = 100, copies = 1;
   double tol = 1e-10;
   bool no_flips = false, progress = false, quiet = false;
 };
@@ -43,13 +47,44 @@ std::array<int, 4> parse_corners(const std::string& text) {
   return c;
 }
 
+// The fundamental domain of a torus map as a mesh in the plane: one vertex per distinct (input
+// vertex, lattice offset) among the corners, repeated over copies x copies translates by
+// i + j tau_reduced.
+TriangleMesh torus_domain(const TorusMap& map, const SurfaceMesh& mesh, int copies) {
+  std::map<std::tuple<int, int, int>, int> index;
+  TriangleMesh one;
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    Triangle t{};
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t c = 3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k);
+      const auto key = std::tuple{vs[k].idx, map.corner_offset[c][0], map.corner_offset[c][1]};
+      auto [it, fresh] = index.emplace(key, one.num_vertices());
+      if (fresh) one.positions.emplace_back(map.corner_uv[c].x(), map.corner_uv[c].y(), 0.0);
+      t[k] = it->second;
+    }
+    one.triangles.push_back(t);
+  }
+  TriangleMesh out;
+  for (int i = 0; i < copies; ++i)
+    for (int j = 0; j < copies; ++j) {
+      const std::complex<double> shift = double(i) * map.deck1 + double(j) * map.deck2;
+      const int base = out.num_vertices();
+      for (const Vec3& p : one.positions)
+        out.positions.emplace_back(p.x() + shift.real(), p.y() + shift.imag(), 0.0);
+      for (const Triangle& t : one.triangles)
+        out.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    }
+  return out;
+}
+
 }  // namespace
 
 Action add_map(CLI::App& app) {
   auto a = std::make_shared<MapArgs>();
   app.add_option("MESH", a->mesh, "Mesh file")->required();
   app.add_option("--to", a->to,
-                 "auto|disk|rectangle|annulus|circle-domain (default auto: from the topology)");
+                 "auto|disk|rectangle|annulus|circle-domain|torus (default auto: from the topology)");
   app.add_option("--corners", a->corners, "rectangle: four boundary vertices a,b,c,d, ccw");
   app.add_option("--center", a->center, "disk: the vertex mapped to 0");
   app.add_option("--boundary-vertex", a->boundary_vertex, "disk: the boundary vertex mapped to 1");
@@ -62,6 +97,9 @@ Action add_map(CLI::App& app) {
   app.add_option("-o", a->out, "The input mesh with per-corner texture coordinates (.obj)");
   app.add_option("--domain-out", a->domain_out, "The image mesh in the plane (z = 0)");
   app.add_option("--report", a->report, "Write a JSON report");
+  app.add_option("--copies", a->copies,
+                 "torus: --domain-out holds an N x N patch of the universal cover (default 1)")
+      ->check(CLI::Range(1, 64));
   app.add_option("--tol", a->tol, "Curvature tolerance (default 1e-10)");
   app.add_option("--max-iter", a->max_iter, "Maximum Newton steps per flow (default 100)");
   app.add_flag("--no-flips", a->no_flips, "Never fall back to Delaunay flips");
@@ -89,10 +127,12 @@ Action add_map(CLI::App& app) {
         to = "annulus";
       else if (c.genus == 0 && c.boundaries >= 3)
         to = "circle-domain";
+      else if (c.genus == 1 && c.boundaries == 0)
+        to = "torus";
       else
         throw InvalidInput(fmt::format(
-            "ricci map --to auto: {} is not supported yet (so far: genus 0 with boundary; closed "
-            "surfaces and handles come with issue 5)",
+            "ricci map --to auto: {} is not supported yet (so far: genus 0 with boundary, and "
+            "closed genus 1)",
             topology_name(static_cast<int>(c.genus), c.boundaries)));
     }
     MapOptions mo;
@@ -101,25 +141,28 @@ Action add_map(CLI::App& app) {
     mo.allow_flips = !a->no_flips;
     mo.progress = progress_printer("map", a->progress, a->quiet);
     ConformalMap map;
-    std::optional<double> inner_radius;
-    nlohmann::json circles;
+    // Target-specific invariants (merged into the report once the map converged) and, for maps
+    // with a cut, the domain mesh (else the input connectivity at the vertex images).
+    nlohmann::json invariants = nlohmann::json::object();
+    std::optional<TriangleMesh> domain;
     if (to == "circle-domain") {
       CircleDomainOptions cd;
       static_cast<MapOptions&>(cd) = mo;
       cd.outer = a->outer;
       const CircleDomainMap cm = map_to_circle_domain(mesh, file.mesh.positions, cd);
-      circles = nlohmann::json::array();
+      nlohmann::json circles = nlohmann::json::array();
       for (const Circle& c : cm.circles)
         circles.push_back({{"center", {c.center.x(), c.center.y()}},
                            {"radius", c.radius},
                            {"boundary", c.boundary}});
+      invariants["circles"] = circles;
       map = cm;
     } else if (to == "annulus") {
       AnnulusMapOptions am;
       static_cast<MapOptions&>(am) = mo;
       am.outer = a->outer;
       const AnnulusMap an = map_to_annulus(mesh, file.mesh.positions, am);
-      if (an.status == FlowStatus::converged) inner_radius = an.inner_radius;
+      invariants["inner_radius"] = an.inner_radius;
       map = an;
     } else if (to == "disk") {
       DiskMapOptions dm;
@@ -132,10 +175,19 @@ Action add_map(CLI::App& app) {
     } else if (to == "rectangle") {
       if (a->corners.empty()) throw InvalidInput("--to rectangle needs --corners a,b,c,d");
       map = map_to_rectangle(mesh, file.mesh.positions, parse_corners(a->corners), mo);
+    } else if (to == "torus") {
+      const TorusMap tm = map_to_torus(mesh, file.mesh.positions, mo);
+      auto cx = [](std::complex<double> z) { return nlohmann::json{z.real(), z.imag()}; };
+      invariants["periods"] = {cx(tm.period1), cx(tm.period2)};
+      invariants["tau"] = cx(tm.tau);
+      invariants["tau_reduced"] = cx(tm.tau_reduced);
+      invariants["deck_translations"] = {cx(tm.deck1), cx(tm.deck2)};
+      if (tm.status == FlowStatus::converged) domain = torus_domain(tm, mesh, a->copies);
+      map = tm;
     } else {
       throw InvalidInput(fmt::format(
           "--to {}: unknown or not yet supported target (supported: auto, disk, rectangle, "
-          "annulus, circle-domain)",
+          "annulus, circle-domain, torus)",
           to));
     }
 
@@ -181,8 +233,7 @@ Action add_map(CLI::App& app) {
                            {"log_area_std", map.distortion.log_area_std},
                            {"flipped_faces", map.distortion.flipped_faces}};
       if (map.modulus) j["modulus"] = *map.modulus;
-      if (inner_radius) j["inner_radius"] = *inner_radius;
-      if (converged && !circles.is_null()) j["circles"] = circles;
+      if (converged) j.update(invariants);
       write_file_atomic(a->report, j.dump(2) + "\n");
     }
     if (!converged) {
@@ -196,10 +247,12 @@ Action add_map(CLI::App& app) {
       write_mesh(a->out, file.mesh, w);
     }
     if (!a->domain_out.empty()) {
-      TriangleMesh domain = file.mesh;
-      for (std::size_t v = 0; v < domain.positions.size(); ++v)
-        domain.positions[v] = Vec3(map.vertex_uv[v].x(), map.vertex_uv[v].y(), 0.0);
-      write_mesh(a->domain_out, domain);
+      if (!domain) {
+        domain = file.mesh;
+        for (std::size_t v = 0; v < domain->positions.size(); ++v)
+          domain->positions[v] = Vec3(map.vertex_uv[v].x(), map.vertex_uv[v].y(), 0.0);
+      }
+      write_mesh(a->domain_out, *domain);
     }
     if (!a->quiet) {
       fmt::print(

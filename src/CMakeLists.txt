@@ -23,11 +23,14 @@ add_library(ricci STATIC
   flow/ricci_energy.cpp
   layout/flat_layout.cpp
   layout/untangle.cpp
+  topology/shortest_paths.cpp
+  topology/homology.cpp
   quality/distortion.cpp
   maps/map_common.cpp
   maps/disk_map.cpp
   maps/annulus_map.cpp
   maps/circle_domain_map.cpp
+  maps/torus_map.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)

@@ -283,9 +283,12 @@ TEST(CliMap, RefusesBadCornersTopologiesAndOutputs) {
                               " --to rectangle --corners 0,1,2,3");
   EXPECT_EQ(inside.code, 2);
   EXPECT_NE(inside.err.find("not on the boundary"), std::string::npos) << inside.err;
-  const CliRun torus = ricci("map " + quoted(test::data_dir() / "torus.obj"));
+  const CliRun torus = ricci("map " + quoted(test::data_dir() / "torus.obj") + " --to disk");
   EXPECT_EQ(torus.code, 2);
-  EXPECT_NE(torus.err.find("not supported yet"), std::string::npos) << torus.err;
+  EXPECT_NE(torus.err.find("topological disk"), std::string::npos) << torus.err;
+  const CliRun genus2 = ricci("map " + quoted(test::data_dir() / "double-torus.obj"));
+  EXPECT_EQ(genus2.code, 2);
+  EXPECT_NE(genus2.err.find("not supported yet"), std::string::npos) << genus2.err;
   const CliRun uv_ply = ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " -o x.ply");
   EXPECT_EQ(uv_ply.code, 2);
 }
@@ -331,6 +334,30 @@ TEST(CliMap, CircleDomainReportListsCircles) {
   EXPECT_EQ(j["distortion"]["flipped_faces"], 0);
   std::filesystem::remove(in);
   std::filesystem::remove(report);
+}
+
+TEST(CliMap, TorusReportsTauAndWritesCopiesOfTheFundamentalDomain) {
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid());
+  const auto report = tmp / ("ricci_torus_" + tag + ".json");
+  const auto domain = tmp / ("ricci_torus_" + tag + ".obj");
+  const auto in = test::data_dir() / "torus.obj";
+  const CliRun r = ricci("map " + quoted(in) + " --report " + quoted(report) + " --domain-out " +
+                         quoted(domain) + " --copies 3 --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["target"], "torus");
+  ASSERT_EQ(j["tau_reduced"].size(), 2u);
+  const double re = j["tau_reduced"][0], im = j["tau_reduced"][1];
+  EXPECT_LE(std::abs(re), 0.5 + 1e-12);
+  EXPECT_GE(std::hypot(re, im), 1 - 1e-12);
+  EXPECT_EQ(j["periods"].size(), 2u);
+  EXPECT_EQ(j["deck_translations"][1], j["tau_reduced"]);
+  const TriangleMesh d = read_mesh(domain).mesh;
+  const TriangleMesh t = read_mesh(in).mesh;
+  EXPECT_EQ(d.triangles.size(), 9 * t.triangles.size());
+  std::filesystem::remove(report);
+  std::filesystem::remove(domain);
 }
 
 }  // namespace

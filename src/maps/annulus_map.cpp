@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "map_common.hpp"
+#include "ricci/topology/shortest_paths.hpp"
 #include "ricci/error.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/flat_layout.hpp"
@@ -22,7 +23,7 @@ std::vector<Edge> shortest_path(const SurfaceMesh& mesh, const EdgeData<double>&
                                 const BoundaryLoop& from, const BoundaryLoop& to) {
   std::vector<char> goal(static_cast<std::size_t>(mesh.num_vertices()), 0);
   for (Vertex v : to.vertices) goal[v.idx] = 1;
-  const maps_detail::ShortestPaths sp = maps_detail::dijkstra(mesh, lengths, from.vertices, goal);
+  const ShortestPaths sp = shortest_paths(mesh, lengths, from.vertices, goal);
   std::vector<Edge> path;
   for (int v = sp.reached; v >= 0 && sp.via[v] >= 0; v = mesh.tail(Halfedge(sp.via[v])).idx)
     path.push_back(SurfaceMesh::edge(Halfedge(sp.via[v])));
@@ -34,7 +35,7 @@ std::vector<Edge> shortest_path(const SurfaceMesh& mesh, const EdgeData<double>&
 AnnulusMap map_to_annulus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                           const AnnulusMapOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  maps_detail::require_genus0(mesh, 2, 2, "a topological annulus (genus 0, two boundary loops)",
+  maps_detail::require_topology(mesh, 0, 2, 2, "a topological annulus (genus 0, two boundary loops)",
                               "map_to_annulus");
   const EdgeData<double> lengths = edge_lengths(mesh, positions);
   const std::vector<BoundaryLoop> loops = mesh.boundary_loops();

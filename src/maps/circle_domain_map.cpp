@@ -14,7 +14,7 @@ namespace ricci {
 CircleDomainMap map_to_circle_domain(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                                      const CircleDomainOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  maps_detail::require_genus0(mesh, 2, std::numeric_limits<int>::max(),
+  maps_detail::require_topology(mesh, 0, 2, std::numeric_limits<int>::max(),
                               "genus 0 with at least two boundary loops", "map_to_circle_domain");
   const EdgeData<double> lengths = edge_lengths(mesh, positions);
   const std::vector<BoundaryLoop> loops = mesh.boundary_loops();

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "map_common.hpp"
+#include "ricci/topology/shortest_paths.hpp"
 #include "ricci/error.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/flat_layout.hpp"
@@ -26,7 +27,7 @@ using Complex = std::complex<double>;
 constexpr double pi = std::numbers::pi;
 
 void require_disk(const SurfaceMesh& mesh, const char* who) {
-  maps_detail::require_genus0(mesh, 1, 1, "a topological disk (genus 0, one boundary loop)", who);
+  maps_detail::require_topology(mesh, 0, 1, 1, "a topological disk (genus 0, one boundary loop)", who);
 }
 
 std::vector<Vec2> layout_vertices(const FlowResult& r) {
@@ -40,7 +41,7 @@ int farthest_from_boundary(const SurfaceMesh& mesh, const EdgeData<double>& leng
   std::vector<Vertex> boundary;
   for (Vertex v : mesh.vertices())
     if (mesh.is_boundary(v)) boundary.push_back(v);
-  const maps_detail::ShortestPaths sp = maps_detail::dijkstra(mesh, lengths, boundary);
+  const ShortestPaths sp = shortest_paths(mesh, lengths, boundary);
   int best = -1;
   for (Vertex v : mesh.vertices())
     if (!mesh.is_isolated(v) && !mesh.is_boundary(v) &&

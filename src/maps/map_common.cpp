@@ -8,7 +8,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <queue>
 
 #include "ricci/error.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
@@ -213,45 +212,12 @@ void take_flow(ConformalMap& map, const FlowRun& run) {
   map.used_flips = map.used_flips || run.used_flips;
 }
 
-ShortestPaths dijkstra(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                       const std::vector<Vertex>& sources, const std::vector<char>& stop) {
-  ShortestPaths sp;
-  sp.dist.assign(static_cast<std::size_t>(mesh.num_vertices()),
-                 std::numeric_limits<double>::infinity());
-  sp.via.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
-  for (Vertex v : sources) {
-    sp.dist[v.idx] = 0;
-    heap.emplace(0.0, v.idx);
-  }
-  while (!heap.empty()) {
-    const auto [d, v] = heap.top();
-    heap.pop();
-    if (d > sp.dist[v]) continue;
-    if (!stop.empty() && stop[v]) {
-      sp.reached = v;
-      break;
-    }
-    mesh.for_each_outgoing(Vertex(v), [&](Halfedge h) {
-      const int w = mesh.tip(h).idx;
-      const double nd = d + lengths[SurfaceMesh::edge(h)];
-      if (nd < sp.dist[w]) {
-        sp.dist[w] = nd;
-        sp.via[w] = h.idx;
-        heap.emplace(nd, w);
-      }
-    });
-  }
-  return sp;
-}
-
-void require_genus0(const SurfaceMesh& mesh, int min_boundaries, int max_boundaries,
-                    const char* what, const char* who) {
+void require_topology(const SurfaceMesh& mesh, int genus, int min_boundaries, int max_boundaries,
+                      const char* what, const char* who) {
   int components = 0;
   mesh.vertex_components(&components);
   const auto topo = mesh.component_topology();
-  if (components == 1 && topo[0].genus == 0 && topo[0].boundaries >= min_boundaries &&
+  if (components == 1 && topo[0].genus == genus && topo[0].boundaries >= min_boundaries &&
       topo[0].boundaries <= max_boundaries)
     return;
   throw TopologyError(

@@ -21,27 +21,15 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
                   const std::vector<double>& initial_u);
 
-// Throws TopologyError, prefixed by `who`, unless the mesh is one component of genus 0 with
-// between min_boundaries and max_boundaries boundary loops; `what` names the shape wanted.
-void require_genus0(const SurfaceMesh& mesh, int min_boundaries, int max_boundaries,
-                    const char* what, const char* who);
+// Throws TopologyError, prefixed by `who`, unless the mesh is one component of the given genus
+// with between min_boundaries and max_boundaries boundary loops; `what` names the shape wanted.
+void require_topology(const SurfaceMesh& mesh, int genus, int min_boundaries, int max_boundaries,
+                      const char* what, const char* who);
 
 // The boundary loop that goes to the unit circle: the one containing `outer_vertex`, or when that
 // is -1 the longest in `lengths`. Throws InvalidInput if outer_vertex is on no loop.
 int choose_outer_loop(const std::vector<BoundaryLoop>& loops, const EdgeData<double>& lengths,
                       int outer_vertex, const char* who);
-
-// Multi-source Dijkstra over the edges of `mesh` weighted by `lengths`: distance of every vertex
-// from the nearest source, and the halfedge by which it was reached (-1 for sources and
-// unreached vertices). Stops early once a vertex with stop[v] set is settled (stop may be empty);
-// returns that vertex, or -1.
-struct ShortestPaths {
-  std::vector<double> dist;
-  std::vector<int> via;
-  int reached = -1;
-};
-ShortestPaths dijkstra(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                       const std::vector<Vertex>& sources, const std::vector<char>& stop = {});
 
 // Harmonic measure of the boundary seen from interior vertex `center`: the flux of the discrete
 // Green's function (cotan Laplacian of `lengths`, zero on the boundary, unit source at center)

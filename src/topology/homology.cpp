@@ -1,0 +1,76 @@
+#include "ricci/topology/homology.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "../mesh/edge_table.hpp"
+#include "ricci/error.hpp"
+#include "ricci/topology/shortest_paths.hpp"
+
+namespace ricci {
+
+HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& lengths, int root) {
+  if (lengths.size() != static_cast<std::size_t>(mesh.num_edges()))
+    throw InvalidInput(fmt::format("homology_basis: {} lengths for {} edges", lengths.size(),
+                                   mesh.num_edges()));
+  int components = 0;
+  mesh.vertex_components(&components);
+  if (components != 1 || mesh.num_boundary_loops() != 0)
+    throw TopologyError(fmt::format(
+        "homology_basis: needs one closed surface, got {} component(s) with {} boundary loops",
+        components, mesh.num_boundary_loops()));
+  if (root < 0)
+    for (Vertex v : mesh.vertices())
+      if (!mesh.is_isolated(v)) {
+        root = v.idx;
+        break;
+      }
+  if (root < 0 || root >= mesh.num_vertices() || mesh.is_isolated(Vertex(root)))
+    throw InvalidInput(fmt::format("homology_basis: root {} is not a vertex with faces", root));
+
+  HomologyBasis b;
+  b.root = Vertex(root);
+  const ShortestPaths sp = shortest_paths(mesh, lengths, {b.root});
+  std::vector<char> in_tree(static_cast<std::size_t>(mesh.num_edges()), 0);
+  for (Vertex v : mesh.vertices())
+    if (sp.via[v.idx] >= 0) in_tree[SurfaceMesh::edge(Halfedge(sp.via[v.idx])).idx] = 1;
+  auto sigma = [&](Edge e) {
+    const Halfedge h = SurfaceMesh::halfedge(e);
+    return sp.dist[mesh.tail(h).idx] + lengths[e] + sp.dist[mesh.tip(h).idx];
+  };
+  std::vector<int> order;
+  for (Edge e : mesh.edges())
+    if (!in_tree[e.idx]) order.push_back(e.idx);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int c) { return sigma(Edge(a)) > sigma(Edge(c)); });
+  detail::UnionFind faces(mesh.num_faces());
+  for (int ei : order) {
+    const Halfedge h = SurfaceMesh::halfedge(Edge(ei));
+    const int f = mesh.face(h).idx, g = mesh.face(SurfaceMesh::twin(h)).idx;
+    if (faces.find(f) != faces.find(g)) {
+      faces.unite(f, g);  // a cotree edge
+      continue;
+    }
+    b.generators.push_back(Edge(ei));
+  }
+  b.cut = EdgeData<char>(static_cast<std::size_t>(mesh.num_edges()), 0);
+  for (Edge g : b.generators) {
+    const Halfedge h = SurfaceMesh::halfedge(g);
+    std::vector<Halfedge> loop = path_to(mesh, sp, mesh.tail(h));
+    loop.push_back(h);
+    const std::vector<Halfedge> back = path_to(mesh, sp, mesh.tip(h));
+    for (auto it = back.rbegin(); it != back.rend(); ++it) loop.push_back(SurfaceMesh::twin(*it));
+    double len = 0;
+    for (Halfedge x : loop) {
+      b.cut[SurfaceMesh::edge(x)] = 1;
+      len += lengths[SurfaceMesh::edge(x)];
+    }
+    b.loop_lengths.push_back(len);
+    b.loops.push_back(std::move(loop));
+  }
+  return b;
+}
+
+}  // namespace ricci

@@ -1,0 +1,122 @@
+// Tree-cotree homology bases (topology/homology.hpp): 2g loops based at the root, a cut graph
+// that leaves a disk, shortest loops under the metric, and closed 1-forms integrated over them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "fixtures.hpp"
+#include "ricci/error.hpp"
+#include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/mesh/io.hpp"
+#include "ricci/topology/homology.hpp"
+#include "ricci/topology/shortest_paths.hpp"
+#include "test_paths.hpp"
+
+namespace ricci {
+namespace {
+
+// Checks the loops are closed paths through the root and that cutting along the cut graph leaves
+// one disk: faces connected across uncut edges, and V' - E' + F = 1 for the cut surface.
+void expect_valid_basis(const SurfaceMesh& m, const HomologyBasis& b, int genus) {
+  ASSERT_EQ(static_cast<int>(b.loops.size()), 2 * genus);
+  for (const auto& loop : b.loops) {
+    ASSERT_FALSE(loop.empty());
+    EXPECT_EQ(m.tail(loop.front()), b.root);
+    EXPECT_EQ(m.tip(loop.back()), b.root);
+    for (std::size_t i = 0; i + 1 < loop.size(); ++i) EXPECT_EQ(m.tip(loop[i]), m.tail(loop[i + 1]));
+  }
+  // Faces connected across uncut edges.
+  std::vector<int> seen(static_cast<std::size_t>(m.num_faces()), 0), stack = {0};
+  seen[0] = 1;
+  int reached = 1;
+  while (!stack.empty()) {
+    const Face f(stack.back());
+    stack.pop_back();
+    const Halfedge h0 = m.halfedge(f);
+    for (Halfedge h : {h0, m.next(h0), m.next(m.next(h0))}) {
+      if (b.cut[SurfaceMesh::edge(h)]) continue;
+      const Face g = m.face(SurfaceMesh::twin(h));
+      if (!seen[g.idx]) {
+        seen[g.idx] = 1;
+        ++reached;
+        stack.push_back(g.idx);
+      }
+    }
+  }
+  EXPECT_EQ(reached, m.num_faces());
+  // Euler characteristic of the cut surface: each cut edge is doubled; a vertex of the cut graph
+  // of degree d there becomes d copies (d >= 1), others stay one.
+  int cut_edges = 0;
+  std::vector<int> degree(static_cast<std::size_t>(m.num_vertices()), 0);
+  for (Edge e : m.edges())
+    if (b.cut[e]) {
+      ++cut_edges;
+      const Halfedge h = SurfaceMesh::halfedge(e);
+      ++degree[m.tail(h).idx];
+      ++degree[m.tip(h).idx];
+    }
+  int vertices = 0;
+  for (Vertex v : m.vertices()) vertices += std::max(1, degree[v.idx]);
+  EXPECT_EQ(vertices - (m.num_edges() + cut_edges) + m.num_faces(), 1);
+}
+
+TEST(Homology, TorusHasTwoLoopsAndTheShortestIsAMeridian) {
+  const int n = 40, m = 20;
+  const double R = 2, r = 1;
+  const TriangleMesh t = test::torus(n, m, R, r);
+  const SurfaceMesh mesh(t);
+  const HomologyBasis b = homology_basis(mesh, edge_lengths(mesh, t.positions));
+  expect_valid_basis(mesh, b, 1);
+  // Through vertex 0 (on the outer equator) the shortest non-contractible loop is the meridian
+  // polygon: m chords of the tube circle.
+  const double meridian = m * 2 * r * std::sin(std::numbers::pi / m);
+  EXPECT_NEAR(*std::min_element(b.loop_lengths.begin(), b.loop_lengths.end()), meridian, 1e-9);
+}
+
+TEST(Homology, DoubleTorusHasFourLoops) {
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  const SurfaceMesh mesh(t);
+  expect_valid_basis(mesh, homology_basis(mesh, edge_lengths(mesh, t.positions)), 2);
+}
+
+TEST(Homology, SphereHasNone) {
+  const TriangleMesh t = test::tetrahedron();
+  const SurfaceMesh mesh(t);
+  const HomologyBasis b = homology_basis(mesh, edge_lengths(mesh, t.positions));
+  EXPECT_TRUE(b.loops.empty());
+}
+
+TEST(Homology, ExactOneFormsHaveZeroPeriods) {
+  // omega(h) = f(tip) - f(tail) is exact: its integral over any closed loop vanishes.
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  const SurfaceMesh mesh(t);
+  const HomologyBasis b = homology_basis(mesh, edge_lengths(mesh, t.positions));
+  auto f = [&](Vertex v) { return std::sin(3 * t.positions[v.idx].x()) + t.positions[v.idx].y(); };
+  for (const auto& loop : b.loops)
+    EXPECT_NEAR(integrate<double>(loop, [&](Halfedge h) { return f(mesh.tip(h)) - f(mesh.tail(h)); }),
+                0, 1e-12);
+}
+
+TEST(Homology, RefusesSurfacesWithBoundary) {
+  const TriangleMesh t = test::grid(3, 3);
+  const SurfaceMesh mesh(t);
+  EXPECT_THROW(homology_basis(mesh, edge_lengths(mesh, t.positions)), TopologyError);
+}
+
+TEST(ShortestPaths, PathToFollowsTheTree) {
+  const TriangleMesh t = test::grid(5, 5);
+  const SurfaceMesh mesh(t);
+  const EdgeData<double> l = edge_lengths(mesh, t.positions);
+  const ShortestPaths sp = shortest_paths(mesh, l, {Vertex(0)});
+  const std::vector<Halfedge> p = path_to(mesh, sp, Vertex(35));  // the far corner (5, 5)
+  double len = 0;
+  for (Halfedge h : p) len += l[SurfaceMesh::edge(h)];
+  EXPECT_NEAR(len, sp.dist[35], 1e-15);
+  EXPECT_NEAR(len, std::sqrt(2.0), 1e-12);  // along the diagonals of the grid
+  EXPECT_EQ(mesh.tail(p.front()).idx, 0);
+  EXPECT_EQ(mesh.tip(p.back()).idx, 35);
+}
+
+}  // namespace
+}  // namespace ricci
