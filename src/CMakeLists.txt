@@ -25,6 +25,7 @@ add_library(ricci STATIC
   layout/untangle.cpp
   topology/shortest_paths.cpp
   topology/homology.cpp
+  topology/surface_word.cpp
   quality/distortion.cpp
   maps/map_common.cpp
   maps/disk_map.cpp

@@ -1,0 +1,38 @@
+// Words in the fundamental group of a closed orientable surface, and their normal form.
+//
+// A word is a sequence of signed letters: +(i + 1) for generator x_i, -(i + 1) for its inverse.
+// The fundamental group of a closed genus-g surface has one relation: the boundary word of a
+// fundamental polygon, in which each of the 2g generators appears once with each sign.
+//
+// canonical_basis rewrites such a relation W into the canonical one
+//     [a_1, b_1] [a_2, b_2] ... [a_g, b_g],   [a, b] = a b a^-1 b^-1,
+// by the cut-and-paste of the classification of surfaces (Massey, Algebraic Topology: An
+// Introduction, ch. 1 section 8), written as automorphisms of the free group: rotated so that
+// it starts with a letter x linked with some y,  W = x A y B x^-1 C y^-1 D,  the substitution
+//     a = A^-1 B^-1 C^-1 x A,   b = y B A
+// gives  a b a^-1 b^-1 D C B A = K^-1 W K  with K = C B A. The commutator is set aside, the
+// generators already set aside are conjugated by K (and by any rotation of the rest) so that the
+// product stays a conjugate of W, and D C B A, which no longer contains x or y, is treated the
+// same way until nothing is left. Every a_i, b_i is returned as a word in the original letters.
+#pragma once
+
+#include <vector>
+
+namespace ricci {
+
+using Word = std::vector<int>;
+
+Word inverse(const Word& w);
+Word concat(std::initializer_list<Word> parts);
+Word free_reduce(const Word& w);  // cancels adjacent x x^-1 (not cyclically)
+
+struct CanonicalBasis {
+  std::vector<Word> a, b;  // g words each, in the original letters
+};
+
+// Precondition: W is the relation of a closed orientable surface (each letter once with each
+// sign). Throws InvalidInput otherwise. The product of the commutators, expanded and freely
+// reduced, is a cyclic conjugate of W.
+CanonicalBasis canonical_basis(const Word& relation);
+
+}  // namespace ricci
