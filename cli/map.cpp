@@ -11,6 +11,7 @@
 #include "ricci/maps/annulus_map.hpp"
 #include "ricci/maps/circle_domain_map.hpp"
 #include "ricci/maps/disk_map.hpp"
+#include "ricci/maps/hyperbolic_map.hpp"
 #include "ricci/maps/torus_map.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/topology_summary.hpp"
@@ -84,7 +85,8 @@ Action add_map(CLI::App& app) {
   auto a = std::make_shared<MapArgs>();
   app.add_option("MESH", a->mesh, "Mesh file")->required();
   app.add_option("--to", a->to,
-                 "auto|disk|rectangle|annulus|circle-domain|torus (default auto: from the topology)");
+                 "auto|disk|rectangle|annulus|circle-domain|torus|hyperbolic (default auto: from the "
+                 "topology)");
   app.add_option("--corners", a->corners, "rectangle: four boundary vertices a,b,c,d, ccw");
   app.add_option("--center", a->center, "disk: the vertex mapped to 0");
   app.add_option("--boundary-vertex", a->boundary_vertex, "disk: the boundary vertex mapped to 1");
@@ -129,6 +131,8 @@ Action add_map(CLI::App& app) {
         to = "circle-domain";
       else if (c.genus == 1 && c.boundaries == 0)
         to = "torus";
+      else if (c.genus >= 2 && c.boundaries == 0)
+        to = "hyperbolic";
       else
         throw InvalidInput(fmt::format(
             "ricci map --to auto: {} is not supported yet (so far: genus 0 with boundary, and "
@@ -145,6 +149,7 @@ Action add_map(CLI::App& app) {
     // with a cut, the domain mesh (else the input connectivity at the vertex images).
     nlohmann::json invariants = nlohmann::json::object();
     std::optional<TriangleMesh> domain;
+    std::string relation_problem;  // hyperbolic: a group relation that does not hold
     if (to == "circle-domain") {
       CircleDomainOptions cd;
       static_cast<MapOptions&>(cd) = mo;
@@ -184,16 +189,36 @@ Action add_map(CLI::App& app) {
       invariants["deck_translations"] = {cx(tm.deck1), cx(tm.deck2)};
       if (tm.status == FlowStatus::converged) domain = torus_domain(tm, mesh, a->copies);
       map = tm;
+    } else if (to == "hyperbolic") {
+      const HyperbolicMap hm = map_to_hyperbolic(mesh, file.mesh.positions, mo);
+      nlohmann::json gens = nlohmann::json::array();
+      auto cx = [](std::complex<double> z) { return nlohmann::json{z.real(), z.imag()}; };
+      for (const Mobius& g : hm.generators)
+        gens.push_back({{cx(g(0, 0)), cx(g(0, 1))}, {cx(g(1, 0)), cx(g(1, 1))}});
+      invariants["fuchsian_generators"] = gens;
+      invariants["relation_error"] = hm.relation_error;
+      invariants["canonical_generators"] = hm.canonical;
+      if (!hm.canonical) invariants["relation"] = hm.relation;
+      if (hm.status == FlowStatus::converged && hm.relation_error > 1e-8)
+        relation_problem = fmt::format(
+            "the Fuchsian relation holds only to {:.3g} (holonomies along long loops amplify "
+            "rounding); the generators are unreliable",
+            hm.relation_error);
+      invariants["hyperbolic_area"] = hm.hyperbolic_area;
+      invariants["systole"] = hm.systole;
+      invariants["genus"] = hm.genus;
+      invariants["domain_sides"] = hm.domain_sides;
+      map = hm;
     } else {
       throw InvalidInput(fmt::format(
           "--to {}: unknown or not yet supported target (supported: auto, disk, rectangle, "
-          "annulus, circle-domain, torus)",
+          "annulus, circle-domain, torus, hyperbolic)",
           to));
     }
 
     const bool converged = map.status == FlowStatus::converged;
-    const bool clean =
-        converged && map.distortion.flipped_faces == 0 && map.crowded_faces.empty();
+    const bool clean = converged && map.distortion.flipped_faces == 0 &&
+                       map.crowded_faces.empty() && relation_problem.empty();
     std::string status = to_string(map.status), message = map.message;
     if (converged && map.distortion.flipped_faces > 0) {
       status = "flipped_faces";
@@ -202,6 +227,9 @@ Action add_map(CLI::App& app) {
           "repair of {} vertices",
           map.distortion.flipped_faces, map.flips,
           map.untangled_vertices + map.ear_tips.size());
+    } else if (converged && !relation_problem.empty()) {
+      status = "relation_error";
+      message = relation_problem;
     } else if (converged && !map.crowded_faces.empty()) {
       status = "crowding";
       message = fmt::format(

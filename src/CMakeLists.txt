@@ -23,6 +23,7 @@ add_library(ricci STATIC
   flow/ricci_energy.cpp
   layout/flat_layout.cpp
   layout/untangle.cpp
+  layout/hyperbolic_layout.cpp
   topology/shortest_paths.cpp
   topology/homology.cpp
   topology/surface_word.cpp
@@ -32,6 +33,7 @@ add_library(ricci STATIC
   maps/annulus_map.cpp
   maps/circle_domain_map.cpp
   maps/torus_map.cpp
+  maps/hyperbolic_map.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "fixtures.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/validate.hpp"
 #include "test_paths.hpp"
@@ -286,9 +287,16 @@ TEST(CliMap, RefusesBadCornersTopologiesAndOutputs) {
   const CliRun torus = ricci("map " + quoted(test::data_dir() / "torus.obj") + " --to disk");
   EXPECT_EQ(torus.code, 2);
   EXPECT_NE(torus.err.find("topological disk"), std::string::npos) << torus.err;
-  const CliRun genus2 = ricci("map " + quoted(test::data_dir() / "double-torus.obj"));
-  EXPECT_EQ(genus2.code, 2);
-  EXPECT_NE(genus2.err.find("not supported yet"), std::string::npos) << genus2.err;
+  // A torus with a hole: handles with boundaries are not mapped yet.
+  TriangleMesh holed = test::torus(12, 8);
+  holed.triangles.pop_back();
+  const auto holed_path =
+      std::filesystem::temp_directory_path() / ("ricci_holed_" + std::to_string(::getpid()) + ".obj");
+  write_mesh(holed_path, holed);
+  const CliRun handle = ricci("map " + quoted(holed_path));
+  EXPECT_EQ(handle.code, 2);
+  EXPECT_NE(handle.err.find("not supported yet"), std::string::npos) << handle.err;
+  std::filesystem::remove(holed_path);
   const CliRun uv_ply = ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " -o x.ply");
   EXPECT_EQ(uv_ply.code, 2);
 }

@@ -305,6 +305,12 @@ FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, 
   check_targets(mesh, targets, geometry);
   const bool any_fixed = std::any_of(targets.fixed.raw().begin(), targets.fixed.raw().end(),
                                      [](char f) { return f != 0; });
+  if (geometry == Geometry::hyperbolic && !any_fixed) {
+    // The Euclidean input lengths, scaled to the target area, are the hyperbolic start: the
+    // discrete conformal class then does not depend on the input's scale.
+    return newton_flow(mesh, initial_lengths(mesh, lengths, geometry, targets), geometry, scheme,
+                       targets, options);
+  }
   if (geometry != Geometry::spherical || !options.spherical_start || any_fixed || !is_closed(mesh))
     return newton_flow(mesh, lengths, geometry, scheme, targets, options);
 

@@ -144,17 +144,23 @@ void finish(ConformalMap& map, const SurfaceMesh& mesh, std::span<const Vec3> po
     if (!(longest >= 1e-10 * size)) map.crowded_faces.push_back(f.idx);
   }
   map.corner_uv.resize(3 * static_cast<std::size_t>(mesh.num_faces()));
-  TriangleMesh input;
-  input.positions.assign(positions.begin(), positions.begin() + mesh.num_vertices());
-  input.triangles.resize(static_cast<std::size_t>(mesh.num_faces()));
   for (Face f : mesh.faces()) {
     const auto vs = mesh.face_vertices(f);
-    for (int k = 0; k < 3; ++k) {
-      input.triangles[f.idx][k] = vs[k].idx;
-      map.corner_uv[3 * f.idx + k] = map.vertex_uv[vs[k].idx];
-    }
+    for (int k = 0; k < 3; ++k) map.corner_uv[3 * f.idx + k] = map.vertex_uv[vs[k].idx];
   }
-  map.distortion = measure_distortion(input, map.corner_uv);
+  map.distortion = input_distortion(mesh, positions, map.corner_uv);
+}
+
+Distortion input_distortion(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                            std::span<const Vec2> corner_uv) {
+  TriangleMesh input;
+  input.positions.assign(positions.begin(), positions.begin() + mesh.num_vertices());
+  input.triangles.reserve(static_cast<std::size_t>(mesh.num_faces()));
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    input.triangles.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
+  }
+  return measure_distortion(input, corner_uv);
 }
 
 std::vector<double> harmonic_measure(const SurfaceMesh& mesh, const EdgeData<double>& lengths,

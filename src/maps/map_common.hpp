@@ -42,6 +42,10 @@ std::vector<double> harmonic_measure(const SurfaceMesh& mesh, const EdgeData<dou
 // Copies status, errors, steps and flips of a flow into the map.
 void take_flow(ConformalMap& map, const FlowRun& run);
 
+// Distortion of the input faces (mesh with positions) drawn at corner_uv (3 per face).
+Distortion input_distortion(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                            std::span<const Vec2> corner_uv);
+
 // Corner images of the input faces from map.vertex_uv, and their distortion.
 void finish(ConformalMap& map, const SurfaceMesh& mesh, std::span<const Vec3> positions);
 

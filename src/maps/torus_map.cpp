@@ -163,13 +163,7 @@ TorusMap map_to_torus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
       }
     }
   }
-  TriangleMesh input;
-  input.positions.assign(positions.begin(), positions.begin() + mesh.num_vertices());
-  for (Face f : mesh.faces()) {
-    const auto vs = mesh.face_vertices(f);
-    input.triangles.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
-  }
-  map.distortion = measure_distortion(input, map.corner_uv);
+  map.distortion = maps_detail::input_distortion(mesh, positions, map.corner_uv);
   map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return map;
 }

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "../mesh/edge_table.hpp"
@@ -43,8 +44,14 @@ HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& le
   std::vector<int> order;
   for (Edge e : mesh.edges())
     if (!in_tree[e.idx]) order.push_back(e.idx);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int c) { return sigma(Edge(a)) > sigma(Edge(c)); });
+  // Longest first; lengths equal to 1e-11 of the mean edge length count as ties, broken by edge
+  // index, so the basis does not depend on rounding (rigid motions, scalings).
+  double mean = 0;
+  for (double l : lengths.raw()) mean += l;
+  const double quantum = 1e-11 * (mean > 0 ? mean / static_cast<double>(lengths.size()) : 1.0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int c) {
+    return std::llround(sigma(Edge(a)) / quantum) > std::llround(sigma(Edge(c)) / quantum);
+  });
   detail::UnionFind faces(mesh.num_faces());
   for (int ei : order) {
     const Halfedge h = SurfaceMesh::halfedge(Edge(ei));
@@ -71,6 +78,32 @@ HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& le
     b.loops.push_back(std::move(loop));
   }
   return b;
+}
+
+std::vector<int> boundary_word(const SurfaceMesh& mesh, const HomologyBasis& basis) {
+  std::vector<int> letter(static_cast<std::size_t>(mesh.num_edges()), 0);
+  for (std::size_t i = 0; i < basis.generators.size(); ++i)
+    letter[basis.generators[i].idx] = static_cast<int>(i) + 1;
+  Halfedge start;
+  for (Halfedge h : mesh.halfedges())
+    if (basis.cut[SurfaceMesh::edge(h)] && !mesh.is_boundary(h)) {
+      start = h;
+      break;
+    }
+  std::vector<int> word;
+  if (!start.valid()) return word;
+  Halfedge h = start;
+  const int limit = 2 * mesh.num_halfedges();
+  for (int steps = 0; steps < limit; ++steps) {
+    const int l = letter[SurfaceMesh::edge(h).idx];
+    if (l) word.push_back(h == SurfaceMesh::halfedge(SurfaceMesh::edge(h)) ? l : -l);
+    // The next boundary side: rotate about tip(h) through the faces of the disk until a cut edge.
+    Halfedge x = mesh.next(h);
+    while (!basis.cut[SurfaceMesh::edge(x)]) x = mesh.next(SurfaceMesh::twin(x));
+    h = x;
+    if (h == start) break;
+  }
+  return word;
 }
 
 }  // namespace ricci

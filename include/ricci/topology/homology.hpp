@@ -35,6 +35,12 @@ struct HomologyBasis {
 HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                              int root = -1);
 
+// The relation of the fundamental group in the basis's generators: walking once around the
+// boundary of the disk cut open along the cut graph (the disk on the left), the sides that are
+// generator edges, +(i + 1) where the walk runs along halfedge(generators[i]), -(i + 1) along its
+// twin. Each generator appears once with each sign (4g letters).
+std::vector<int> boundary_word(const SurfaceMesh& mesh, const HomologyBasis& basis);
+
 // Sum over the loop's halfedges of a per-halfedge quantity (a 1-form: value(twin h) =
 // -value(h)), e.g. the period of a closed 1-form along a loop.
 template <class T, class F>

@@ -1,0 +1,59 @@
+// Isometric embedding in the Poincare disk of a hyperbolic (H2) metric given by edge lengths on a
+// triangulation, possibly cut: triangles are developed across the uncut edges of a breadth-first
+// dual spanning tree rooted at a central face (the middle of the dual tree's longest path, so
+// developed points stay far from the ideal boundary, where the disk model loses precision).
+//
+// Each triangle's third vertex c, from a known oriented edge (a, b), is placed in the frame
+//     F_{a,b}(z) = T_a(e^{i theta} z),   T_a(z) = (z + a) / (1 + conj(a) z),
+//     theta = arg T_a^{-1}(b),
+// which maps 0 to a and the positive real axis to the geodesic ray from a through b, at
+//     c = F_{a,b}(tanh(l_ac / 2) e^{i alpha}),
+// alpha the angle at a (hyperbolic cosine law, geometry/triangle.hpp) and tanh(d / 2) the
+// Euclidean radius of the hyperbolic distance d from 0. The frame is recomputed from the two
+// placed points for every triangle, so errors do not compound through stored transformations.
+// F_{a,b} is also returned as an SU(1,1) matrix for the side pairings of a cut (frame()).
+#pragma once
+
+#include <Eigen/Core>
+#include <complex>
+
+#include "ricci/mesh/surface_mesh.hpp"
+
+namespace ricci {
+
+// An orientation-preserving isometry of the Poincare disk z -> (p z + q) / (conj(q) z + conj(p)),
+// as the SU(1,1) matrix [[p, q], [conj(q), conj(p)]] (|p|^2 - |q|^2 = 1).
+using Mobius = Eigen::Matrix2cd;
+// The same in long double, for products of many isometries (holonomies, group relations).
+using MobiusL = Eigen::Matrix<std::complex<long double>, 2, 2>;
+
+std::complex<double> act(const Mobius& m, std::complex<double> z);
+
+// F_{a,b}: 0 -> a, the positive real axis -> the geodesic ray from a through b (a != b, |a|,
+// |b| < 1).
+Mobius frame(std::complex<double> a, std::complex<double> b);
+
+struct HyperbolicLayout {
+  CornerData<Vec2> corner;  // Poincare-disk position of corner 3f + k
+  VertexData<Vec2> vertex;  // of each vertex's first placed corner; (0, 0) without faces
+  double max_mismatch = 0;  // largest disagreement of two corners joined across an uncut edge
+  int root_face = 0;
+};
+
+// Precondition: one connected surface whose faces are valid hyperbolic triangles. Throws
+// InvalidInput for a wrong number of lengths or an invalid face (naming it). O(F).
+HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                                   const EdgeData<char>& cut = {});
+
+// Holonomy of a closed halfedge path based at vertex `base` (its first halfedge leaves base, its
+// last returns there): the faces just left of the path are developed one after the other (at each
+// vertex turning clockwise from the incoming edge to the outgoing one; at the base, from and back
+// to the face of mesh.halfedge(base)), starting from the frame of that face with its corner at
+// base in 0; the result is the isometry carrying the first copy of that face onto the last.
+// Loops compose: holonomy(l1 l2) = holonomy(l1) holonomy(l2). Throws InvalidInput if a face on
+// the way is no hyperbolic triangle.
+// Computed in long double.
+MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Vertex base,
+                 const std::vector<Halfedge>& loop);
+
+}  // namespace ricci

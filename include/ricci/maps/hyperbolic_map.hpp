@@ -1,0 +1,50 @@
+// Hyperbolic uniformization of a closed surface of genus g >= 2: its conformal metric of constant
+// curvature -1, a fundamental domain in the Poincare disk and the Fuchsian group that tiles the
+// disk with it (Jin, Kim, Luo, Gu, "Discrete surface Ricci flow", 2008; Zeng, Jin, Luo, Gu,
+// "Computing canonical homotopy class representative using hyperbolic structure", 2009; DESIGN.md
+// section 4).
+//
+// 1. Vertex scaling flow in H2 to Kbar = 0 at every vertex (input triangulation first, then
+//    hyperbolic Ptolemy flips): all curvature is in the faces, area = -2 pi chi = 4 pi (g - 1).
+// 2. Tree-cotree homology basis on the flow's triangulation (topology/homology.hpp); the surface
+//    cut along its loops is a disk, developed into the Poincare disk (layout/hyperbolic_layout.hpp).
+// 3. Side pairings: for a cut edge (a, b) with copies (p_a, p_b) on one side of the domain and
+//    (q_a, q_b) on the other, the isometry F_{p_a,p_b} F_{q_a,q_b}^-1 carries one copy onto the
+//    other; those of the 2g generator edges are the Fuchsian generators x_i of the loops.
+// 4. The boundary word of the cut disk is the surface relation in the x_i; its normal form
+//    (topology/surface_word.hpp) gives canonical a_i, b_i as words in the x_i, and their matrices.
+//    relation_error = min over s = +-1 of the largest entry of
+//        a_1 b_1 a_1^-1 b_1^-1 ... a_g b_g a_g^-1 b_g^-1 - s I.
+//    The holonomies are developed along the faces beside each loop (layout/hyperbolic_layout's
+//    holonomy, in local frames composed as matrices), with the loops rooted at a central vertex
+//    so the matrices stay small; the flow is polished to 1e-12 for the same reason.
+// 5. Every generator is hyperbolic (|trace| > 2); its translation length is 2 acosh(|tr| / 2).
+//    systole: the least translation length over the reduced words of length <= 3 in the a_i,
+//    b_i and their inverses: a closed geodesic's length, independent of the basis.
+#pragma once
+
+#include "ricci/layout/hyperbolic_layout.hpp"
+#include "ricci/maps/conformal_map.hpp"
+
+namespace ricci {
+
+struct HyperbolicMap : ConformalMap {
+  int genus = 0;
+  // canonical: a_1, b_1, ..., a_g, b_g in SU(1,1) with relation prod [a_i, b_i] = +-1.
+  // Otherwise (the canonical words' matrices too large to check the relation in double
+  // precision) the 2g loop holonomies x_i, whose relation is `relation` (letters +-(i + 1)).
+  bool canonical = true;
+  std::vector<Mobius> generators;
+  std::vector<int> relation;
+  double relation_error = 0;  // largest entry of (relation product) -+ I
+  double hyperbolic_area = 0;
+  double systole = 0;
+  int domain_sides = 0;  // sides of the fundamental domain (edges of the cut graph, doubled)
+};
+
+// Precondition: one closed component of genus >= 2; throws TopologyError otherwise.
+// vertex_uv / corner_uv: Poincare-disk positions in the fundamental domain.
+HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                                const MapOptions& options = {});
+
+}  // namespace ricci

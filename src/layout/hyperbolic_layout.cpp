@@ -1,0 +1,196 @@
+#include "ricci/layout/hyperbolic_layout.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "ricci/error.hpp"
+#include "ricci/geometry/triangle.hpp"
+
+namespace ricci {
+namespace {
+
+using Complex = std::complex<double>;
+
+Complex to_complex(const Vec2& p) { return {p.x(), p.y()}; }
+
+// Breadth-first distances over the faces, across uncut edges, and the parent of each face.
+std::vector<int> bfs(const SurfaceMesh& mesh, const EdgeData<char>& cut, int root,
+                     std::vector<int>& parent) {
+  std::vector<int> depth(static_cast<std::size_t>(mesh.num_faces()), -1), queue{root};
+  parent.assign(static_cast<std::size_t>(mesh.num_faces()), -1);
+  depth[root] = 0;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const Halfedge h0 = mesh.halfedge(Face(queue[q]));
+    for (Halfedge h : {h0, mesh.next(h0), mesh.next(mesh.next(h0))}) {
+      const Halfedge t = SurfaceMesh::twin(h);
+      if (mesh.is_boundary(t) || (cut.size() != 0 && cut[SurfaceMesh::edge(h)])) continue;
+      const int g = mesh.face(t).idx;
+      if (depth[g] >= 0) continue;
+      depth[g] = depth[queue[q]] + 1;
+      parent[g] = queue[q];
+      queue.push_back(g);
+    }
+  }
+  return depth;
+}
+
+}  // namespace
+
+Complex act(const Mobius& m, Complex z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); }
+
+Mobius frame(Complex a, Complex b) {
+  const Complex w = (b - a) / (1.0 - std::conj(a) * b);  // T_a^{-1}(b)
+  const double theta = std::arg(w);
+  const double s = 1 / std::sqrt(1 - std::norm(a));
+  Mobius T;
+  T << s, s * a, s * std::conj(a), s;
+  Mobius R;
+  R << std::polar(1.0, theta / 2), 0, 0, std::polar(1.0, -theta / 2);
+  return T * R;
+}
+
+HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                                   const EdgeData<char>& cut) {
+  if (static_cast<int>(lengths.size()) != mesh.num_edges())
+    throw InvalidInput(fmt::format("layout_hyperbolic: {} lengths for {} edges", lengths.size(),
+                                   mesh.num_edges()));
+  HyperbolicLayout out;
+  out.corner = CornerData<Vec2>(static_cast<std::size_t>(mesh.num_corners()), Vec2::Zero());
+  out.vertex = VertexData<Vec2>(static_cast<std::size_t>(mesh.num_vertices()), Vec2::Zero());
+  if (mesh.num_faces() == 0) return out;
+  // The root: the middle of a longest path of the dual tree (two sweeps).
+  std::vector<int> parent;
+  std::vector<int> d0 = bfs(mesh, cut, 0, parent);
+  const int far1 = static_cast<int>(std::max_element(d0.begin(), d0.end()) - d0.begin());
+  std::vector<int> d1 = bfs(mesh, cut, far1, parent);
+  int mid = static_cast<int>(std::max_element(d1.begin(), d1.end()) - d1.begin());
+  for (int steps = d1[mid] / 2; steps > 0; --steps) mid = parent[mid];
+  out.root_face = mid;
+
+  std::vector<char> placed_vertex(static_cast<std::size_t>(mesh.num_vertices()), 0);
+  auto length = [&](Halfedge h) { return lengths[SurfaceMesh::edge(h)]; };
+  auto record = [&](Halfedge h, Complex p) {
+    out.corner[mesh.corner(h)] = Vec2(p.real(), p.imag());
+    const Vertex v = mesh.tail(h);
+    if (!placed_vertex[v.idx]) {
+      placed_vertex[v.idx] = 1;
+      out.vertex[v] = Vec2(p.real(), p.imag());
+    }
+  };
+  // The third corner of the face of h from a = tail(h), b = tip(h), on the left of a -> b.
+  auto apex = [&](Halfedge h, Complex a, Complex b) {
+    const Halfedge hn = mesh.next(h), hp = mesh.next(hn);
+    const Lengths3 l = {length(h), length(hn), length(hp)};  // opposite apex, a, b
+    if (!is_valid_triangle(Geometry::hyperbolic, l))
+      throw InvalidInput(fmt::format("layout_hyperbolic: face {} is no hyperbolic triangle",
+                                     mesh.face(h).idx));
+    const Angles3 t = triangle_angles(Geometry::hyperbolic, l);  // t[1] at a
+    return act(frame(a, b), std::polar(std::tanh(length(hp) / 2), t[1]));
+  };
+
+  std::vector<char> placed_face(static_cast<std::size_t>(mesh.num_faces()), 0);
+  const Halfedge h0 = mesh.halfedge(Face(mid));
+  const Complex a(0, 0), b(std::tanh(length(h0) / 2), 0);
+  record(h0, a);
+  record(mesh.next(h0), b);
+  record(mesh.next(mesh.next(h0)), apex(h0, a, b));
+  placed_face[mid] = 1;
+  std::vector<int> queue{mid};
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    Halfedge h = mesh.halfedge(Face(queue[q]));
+    for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
+      const Halfedge t = SurfaceMesh::twin(h);
+      if (mesh.is_boundary(t) || (cut.size() != 0 && cut[SurfaceMesh::edge(h)])) continue;
+      const Face g = mesh.face(t);
+      const Complex pa = to_complex(out.corner[mesh.corner(h)]);
+      const Complex pb = to_complex(out.corner[mesh.corner(mesh.next(h))]);
+      if (placed_face[g.idx]) {
+        out.max_mismatch =
+            std::max({out.max_mismatch, std::abs(to_complex(out.corner[mesh.corner(t)]) - pb),
+                      std::abs(to_complex(out.corner[mesh.corner(mesh.next(t))]) - pa)});
+        continue;
+      }
+      record(t, pb);
+      record(mesh.next(t), pa);
+      record(mesh.next(mesh.next(t)), apex(t, pb, pa));
+      placed_face[g.idx] = 1;
+      queue.push_back(g.idx);
+    }
+  }
+  return out;
+}
+
+MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Vertex base,
+                 const std::vector<Halfedge>& loop) {
+  using L = long double;
+  using CL = std::complex<L>;
+  // frame() in long double.
+  auto frame_l = [](CL a, CL b) {
+    const CL w = (b - a) / (L(1) - std::conj(a) * b);
+    const L theta = std::arg(w);
+    const L s = 1 / std::sqrt(1 - std::norm(a));
+    MobiusL T, R;
+    T << s, s * a, s * std::conj(a), s;
+    R << std::polar(L(1), theta / 2), CL(0), CL(0), std::polar(L(1), -theta / 2);
+    return MobiusL(T * R);
+  };
+  auto half = [&](Halfedge h) { return std::tanh(static_cast<L>(lengths[SurfaceMesh::edge(h)]) / 2); };
+  auto length = [&](Halfedge h) { return lengths[SurfaceMesh::edge(h)]; };
+  // The developed face is tracked by one of its halfedges h and the isometry F from its canonical
+  // placement (tail(h) at 0, tip(h) on the positive real axis) to the current copy. Every step is
+  // computed in canonical coordinates near 0 and composed into F, so no point is ever developed
+  // near the ideal boundary, where the disk model loses precision.
+  struct Placed {
+    Halfedge h;
+    MobiusL F;
+  };
+  auto apex = [&](Halfedge h) {  // the third corner in the canonical placement of h
+    const Halfedge hn = mesh.next(h), hp = mesh.next(hn);
+    const Lengths3 l = {length(h), length(hn), length(hp)};
+    if (!is_valid_triangle(Geometry::hyperbolic, l))
+      throw InvalidInput(
+          fmt::format("holonomy: face {} is no hyperbolic triangle", mesh.face(h).idx));
+    const Angles3 t = triangle_angles(Geometry::hyperbolic, l);
+    // The angle in long double from the long double half-angle law would be better still; the
+    // double angle is accurate to 1e-16 relative, below the metric's own error.
+    return std::polar(half(hp), static_cast<L>(t[1]));
+  };
+  auto normalize = [&](const Placed& q, Halfedge want) {
+    if (want == q.h) return q;
+    const CL a(0, 0), b(half(q.h), 0), c = apex(q.h);
+    if (want == mesh.next(q.h)) return Placed{want, MobiusL(q.F * frame_l(b, c))};
+    return Placed{want, MobiusL(q.F * frame_l(c, a))};
+  };
+  // Into the face across q.h: its twin runs tip -> tail.
+  auto cross = [&](const Placed& q) {
+    const CL a(0, 0), b(half(q.h), 0);
+    return Placed{SurfaceMesh::twin(q.h), MobiusL(q.F * frame_l(b, a))};
+  };
+  // Clockwise about a vertex from outgoing halfedge `from` (of the current face) to `to`:
+  // crossing each outgoing halfedge y enters face(twin(y)), whose halfedge out of the vertex is
+  // next(twin(y)).
+  auto turn = [&](Placed q, Halfedge from, Halfedge to) {
+    q = normalize(q, from);
+    Halfedge y = from;
+    int guard = 0;
+    while (y != to) {
+      q = cross(q);
+      y = mesh.next(SurfaceMesh::twin(y));
+      q = normalize(q, y);
+      if (++guard > mesh.num_halfedges()) throw InvalidInput("holonomy: turning never ends");
+    }
+    return q;
+  };
+  const Halfedge y0 = mesh.halfedge(base);
+  Placed p{y0, MobiusL::Identity()};
+  Halfedge out = y0;
+  for (Halfedge h : loop) {
+    p = turn(p, out, h);
+    out = mesh.next(h);  // along h: the outgoing halfedge at its tip in face(h)
+  }
+  p = turn(p, out, y0);
+  return p.F;
+}
+
+}  // namespace ricci

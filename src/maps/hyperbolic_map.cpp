@@ -1,0 +1,186 @@
+#include "ricci/maps/hyperbolic_map.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "map_common.hpp"
+#include "ricci/error.hpp"
+#include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/topology/homology.hpp"
+#include "ricci/topology/shortest_paths.hpp"
+#include "ricci/topology/surface_word.hpp"
+
+namespace ricci {
+namespace {
+
+using Complex = std::complex<double>;
+
+
+template <class M>
+M inverse_su11(const M& m) {
+  M r;
+  r << m(1, 1), -m(0, 1), -m(1, 0), m(0, 0);
+  return r;
+}
+
+MobiusL evaluate(const Word& w, const std::vector<MobiusL>& x) {
+  MobiusL m = MobiusL::Identity();
+  for (int l : w) {
+    const MobiusL& g = x[static_cast<std::size_t>(std::abs(l) - 1)];
+    m = m * (l > 0 ? g : inverse_su11(g));
+  }
+  return m;
+}
+
+double distance_to_identity(const MobiusL& m) {
+  const long double plus = (m - MobiusL::Identity()).cwiseAbs().maxCoeff();
+  const long double minus = (m + MobiusL::Identity()).cwiseAbs().maxCoeff();
+  return static_cast<double>(std::min(plus, minus));
+}
+
+Mobius to_double(const MobiusL& m) { return m.cast<std::complex<double>>(); }
+
+FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                           const MapOptions& options, bool& used_flips) {
+  const CurvatureTargets targets = flat_targets(mesh, false);  // Kbar = 0 at every vertex
+  FlowOptions fo;
+  // The holonomies integrate the metric along long paths: polish the curvature well below the
+  // usual tolerance so that the group relation holds to about 1e-10.
+  fo.tolerance = std::min(options.tolerance, 1e-12);
+  fo.max_iterations = options.max_iterations;
+  fo.progress = options.progress;
+  fo.delaunay_flips = false;
+  if (options.allow_flips) {
+    fo.max_iterations = std::min(fo.max_iterations, 30);
+    fo.stall_steps = 4;
+  }
+  used_flips = false;
+  FlowResult r = ricci_flow(mesh, lengths, Geometry::hyperbolic, Scheme::yamabe, targets, fo);
+  if (r.status == FlowStatus::converged || !options.allow_flips) return r;
+  fo.delaunay_flips = true;
+  fo.max_iterations = options.max_iterations;
+  fo.stall_steps = 0;
+  used_flips = true;
+  return ricci_flow(mesh, lengths, Geometry::hyperbolic, Scheme::yamabe, targets, fo);
+}
+
+}  // namespace
+
+HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                                const MapOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  int components = 0;
+  mesh.vertex_components(&components);
+  const auto topo = mesh.component_topology();
+  if (components != 1 || topo[0].boundaries != 0 || topo[0].genus < 2)
+    throw TopologyError(fmt::format(
+        "map_to_hyperbolic: needs one closed surface of genus >= 2, got {} component(s){}",
+        components,
+        components == 0 ? std::string()
+                        : fmt::format(", the first of genus {} with {} boundary loops",
+                                      topo[0].genus, topo[0].boundaries)));
+  const EdgeData<double> lengths = edge_lengths(mesh, positions);
+  HyperbolicMap map;
+  map.target = "hyperbolic";
+  map.genus = topo[0].genus;
+  map.outer_iterations = 1;
+  maps_detail::FlowRun run;
+  run.result = hyperbolic_flow(mesh, lengths, options, run.used_flips);
+  maps_detail::take_flow(map, run);
+  if (map.status != FlowStatus::converged) {
+    map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return map;
+  }
+  map.hyperbolic_area = run.result.area;
+  const SurfaceMesh& tri = run.result.triangulation;
+  // Root the loops at a central vertex (the middle of a longest shortest path, by two sweeps):
+  // the holonomies are then short, their matrices small, and the relation well conditioned.
+  int root = 0;
+  {
+    const ShortestPaths s1 = shortest_paths(tri, run.result.lengths, {Vertex(0)});
+    const auto far1 = static_cast<int>(std::max_element(s1.dist.begin(), s1.dist.end()) - s1.dist.begin());
+    const ShortestPaths s2 = shortest_paths(tri, run.result.lengths, {Vertex(far1)});
+    const auto far2 = static_cast<int>(std::max_element(s2.dist.begin(), s2.dist.end()) - s2.dist.begin());
+    root = far2;
+    for (Halfedge h : path_to(tri, s2, Vertex(far2)))
+      if (s2.dist[tri.tip(h).idx] <= s2.dist[far2] / 2) root = tri.tip(h).idx;
+  }
+  const HomologyBasis basis = homology_basis(tri, run.result.lengths, root);
+  const HyperbolicLayout lay = layout_hyperbolic(tri, run.result.lengths, basis.cut);
+  for (Edge e : tri.edges()) map.domain_sides += 2 * basis.cut[e];
+
+  // The Fuchsian generator of each homology loop: its holonomy.
+  std::vector<MobiusL> x;
+  for (const auto& loop : basis.loops)
+    x.push_back(holonomy(tri, run.result.lengths, basis.root, loop));
+  const Word relation = boundary_word(tri, basis);
+  const CanonicalBasis canonical = canonical_basis(relation);
+  std::vector<MobiusL> canonical_gens;
+  for (std::size_t i = 0; i < canonical.a.size(); ++i) {
+    canonical_gens.push_back(evaluate(canonical.a[i], x));
+    canonical_gens.push_back(evaluate(canonical.b[i], x));
+  }
+  MobiusL product = MobiusL::Identity();
+  for (std::size_t i = 0; i + 1 < canonical_gens.size(); i += 2) {
+    const MobiusL& a = canonical_gens[i];
+    const MobiusL& b = canonical_gens[i + 1];
+    product = product * a * b * inverse_su11(a) * inverse_su11(b);
+  }
+  const double canonical_error = distance_to_identity(product);
+  const double loop_error = distance_to_identity(evaluate(relation, x));
+  // The canonical words can be long, and their matrices then too large for the relation to be
+  // checked in double precision; the loop generators with their own relation are kept instead.
+  if (std::isfinite(canonical_error) && canonical_error <= std::max(1e-8, 10 * loop_error)) {
+    map.canonical = true;
+    for (const MobiusL& g : canonical_gens) map.generators.push_back(to_double(g));
+    map.relation_error = canonical_error;
+  } else {
+    map.canonical = false;
+    for (const MobiusL& g : x) map.generators.push_back(to_double(g));
+    map.relation = relation;
+    map.relation_error =
+        std::isfinite(loop_error) ? loop_error : std::numeric_limits<double>::max();
+  }
+
+  // Systole over reduced words of length <= 3 in the canonical generators and their inverses.
+  std::vector<Mobius> letters;
+  for (const Mobius& g : map.generators) {
+    letters.push_back(g);
+    letters.push_back(inverse_su11(g));
+  }
+  map.systole = std::numeric_limits<double>::infinity();
+  auto consider = [&](const Mobius& m) {
+    const double tr = std::abs(m.trace().real());
+    if (tr > 2) map.systole = std::min(map.systole, 2 * std::acosh(tr / 2));
+  };
+  const std::size_t n = letters.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    consider(letters[i]);
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == (i ^ 1)) continue;  // g g^-1
+      const Mobius ij = letters[i] * letters[j];
+      consider(ij);
+      for (std::size_t k = 0; k < n; ++k)
+        if (k != (j ^ 1)) consider(ij * letters[k]);
+    }
+  }
+
+  // The fundamental domain: corners from the layout of the flow's triangulation; on the input
+  // triangulation when no flip was needed.
+  if (!map.used_flips) {
+    map.corner_uv.resize(3 * static_cast<std::size_t>(mesh.num_faces()));
+    for (Face f : mesh.faces())
+      for (int k = 0; k < 3; ++k)
+        map.corner_uv[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)] =
+            lay.corner[Corner(3 * f.idx + k)];
+    map.vertex_uv = lay.vertex.raw();
+    map.distortion = maps_detail::input_distortion(mesh, positions, map.corner_uv);
+  }
+  map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return map;
+}
+
+}  // namespace ricci

@@ -1,0 +1,98 @@
+// Hyperbolic uniformization (maps/hyperbolic_map.hpp): area 4 pi (g - 1), the Fuchsian relation,
+// hyperbolic generators, invariance of traces and systole, on the shipped double torus and every
+// closed genus >= 2 mesh of ../shared/meshes.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <numbers>
+
+#include "fixtures.hpp"
+#include "ricci/error.hpp"
+#include "ricci/maps/hyperbolic_map.hpp"
+#include "ricci/mesh/io.hpp"
+#include "ricci/mesh/subdivide.hpp"
+#include "test_paths.hpp"
+
+namespace ricci {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+void expect_uniformized(const HyperbolicMap& map, int genus, double relation_tolerance) {
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  EXPECT_EQ(map.genus, genus);
+  EXPECT_NEAR(map.hyperbolic_area / (4 * pi * (genus - 1)), 1, 1e-8);
+  EXPECT_LE(map.relation_error, relation_tolerance);
+  ASSERT_EQ(static_cast<int>(map.generators.size()), 2 * genus);
+  for (const Mobius& g : map.generators) {
+    EXPECT_NEAR(std::abs(g.determinant() - 1.0), 0, 1e-12 * g.cwiseAbs2().maxCoeff());
+    EXPECT_GT(std::abs(g.trace().real()), 2);  // hyperbolic
+  }
+  EXPECT_GT(map.systole, 0);
+}
+
+TEST(HyperbolicMap, DoubleTorusUniformizes) {
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  const SurfaceMesh m(t);
+  const HyperbolicMap map = map_to_hyperbolic(m, t.positions);
+  expect_uniformized(map, 2, 1e-8);
+  EXPECT_TRUE(map.canonical);
+  EXPECT_EQ(map.distortion.flipped_faces, 0);
+  for (const Vec2& p : map.corner_uv) EXPECT_LT(p.norm(), 1.0);  // inside the Poincare disk
+}
+
+TEST(HyperbolicMap, TracesAndSystoleInvariantUnderRigidMotionAndScale) {
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  const SurfaceMesh m(t);
+  TriangleMesh moved = t;
+  const Eigen::Matrix3d rot =
+      Eigen::AngleAxisd(1.1, Eigen::Vector3d(-1, 2, 0.5).normalized()).toRotationMatrix();
+  for (Vec3& p : moved.positions) p = 0.37 * (rot * p) + Vec3(3, 1, -2);
+  const HyperbolicMap a = map_to_hyperbolic(m, t.positions);
+  const HyperbolicMap b = map_to_hyperbolic(m, moved.positions);
+  ASSERT_EQ(a.generators.size(), b.generators.size());
+  for (std::size_t i = 0; i < a.generators.size(); ++i)
+    EXPECT_NEAR(std::abs(a.generators[i].trace()), std::abs(b.generators[i].trace()),
+                1e-9 * std::abs(a.generators[i].trace()));
+  EXPECT_NEAR(a.systole, b.systole, 1e-9);
+}
+
+TEST(HyperbolicMap, SystoleAgreesAcrossTriangulations) {
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  const TriangleMesh fine = subdivide_midpoint(t);
+  const HyperbolicMap a = map_to_hyperbolic(SurfaceMesh(t), t.positions);
+  const HyperbolicMap b = map_to_hyperbolic(SurfaceMesh(fine), fine.positions);
+  ASSERT_EQ(a.status, FlowStatus::converged);
+  ASSERT_EQ(b.status, FlowStatus::converged);
+  EXPECT_NEAR(a.systole / b.systole, 1, 1e-2);
+}
+
+TEST(HyperbolicMap, RefusesOtherTopologies) {
+  const TriangleMesh t = test::torus(12, 8);
+  EXPECT_THROW(map_to_hyperbolic(SurfaceMesh(t), t.positions), TopologyError);
+}
+
+TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  struct Case {
+    const char* file;
+    int genus;
+    double relation;  // measured: botijo reaches 3.7e-8 (the CLI then exits 1), adis16480 9e-4
+  };
+  for (const Case& c : {Case{"hyperbolic_convergence_model.obj", 2, 1e-8},
+                        Case{"double-torus.obj", 2, 1e-8}, Case{"3holes.off", 3, 1e-8},
+                        Case{"fertility.off", 4, 1e-8}, Case{"botijo.off", 5, 1e-7},
+                        Case{"adis16480.stl", 24, 5e-3}}) {
+    SCOPED_TRACE(c.file);
+    const TriangleMesh t = read_mesh(dir / c.file).mesh;
+    const SurfaceMesh m(t);
+    const HyperbolicMap map = map_to_hyperbolic(m, t.positions);
+    expect_uniformized(map, c.genus, c.relation);
+    if (!map.used_flips) {
+      EXPECT_EQ(map.distortion.flipped_faces, 0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ricci
