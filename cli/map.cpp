@@ -22,7 +22,7 @@ namespace {
 
 struct MapArgs {
   std::string mesh, to = "auto", corners, out, domain_out, report, disk_method = "punctured";
-  int center = -1, boundary_vertex = -1, outer = -1, max_iter = 100, copies = 1;
+  int center = -1, boundary_vertex = -1, outer = -1, max_iter = 100, copies = 0;
   double tol = 1e-10;
   bool no_flips = false, progress = false, quiet = false;
 };
@@ -79,6 +79,53 @@ TriangleMesh torus_domain(const TorusMap& map, const SurfaceMesh& mesh, int copi
   return out;
 }
 
+// The fundamental domain of a hyperbolic map in the Poincare disk (corners of one vertex with
+// equal images welded) and its images under every reduced word of length <= depth in the
+// generators.
+TriangleMesh hyperbolic_domain(const HyperbolicMap& map, const SurfaceMesh& mesh, int depth) {
+  std::map<std::tuple<int, double, double>, int> index;
+  TriangleMesh one;
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    Triangle t{};
+    for (int k = 0; k < 3; ++k) {
+      const Vec2& p = map.corner_uv[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)];
+      auto [it, fresh] = index.emplace(std::tuple{vs[k].idx, p.x(), p.y()}, one.num_vertices());
+      if (fresh) one.positions.emplace_back(p.x(), p.y(), 0.0);
+      t[k] = it->second;
+    }
+    one.triangles.push_back(t);
+  }
+  std::vector<Mobius> letters;
+  for (const Mobius& g : map.generators) {
+    letters.push_back(g);
+    Mobius inv;
+    inv << g(1, 1), -g(0, 1), -g(1, 0), g(0, 0);
+    letters.push_back(inv);
+  }
+  // Breadth-first over reduced words: (element, last letter).
+  std::vector<std::pair<Mobius, int>> level{{Mobius::Identity(), -1}}, all = level;
+  for (int d = 1; d <= depth; ++d) {
+    std::vector<std::pair<Mobius, int>> next;
+    for (const auto& [m, last] : level)
+      for (int l = 0; l < static_cast<int>(letters.size()); ++l)
+        if (last < 0 || l != (last ^ 1)) next.emplace_back(m * letters[static_cast<std::size_t>(l)], l);
+    all.insert(all.end(), next.begin(), next.end());
+    level = std::move(next);
+  }
+  TriangleMesh out;
+  for (const auto& [m, last] : all) {
+    const int base = out.num_vertices();
+    for (const Vec3& p : one.positions) {
+      const std::complex<double> z = act(m, {p.x(), p.y()});
+      out.positions.emplace_back(z.real(), z.imag(), 0.0);
+    }
+    for (const Triangle& t : one.triangles)
+      out.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  }
+  return out;
+}
+
 }  // namespace
 
 Action add_map(CLI::App& app) {
@@ -100,8 +147,10 @@ Action add_map(CLI::App& app) {
   app.add_option("--domain-out", a->domain_out, "The image mesh in the plane (z = 0)");
   app.add_option("--report", a->report, "Write a JSON report");
   app.add_option("--copies", a->copies,
-                 "torus: --domain-out holds an N x N patch of the universal cover (default 1)")
-      ->check(CLI::Range(1, 64));
+                 "--domain-out holds copies of the fundamental domain: torus, an N x N patch of the "
+                 "universal cover (default 1); hyperbolic, its images under the words of length <= N "
+                 "(at most 3) in the generators (default 0)")
+      ->check(CLI::Range(0, 64));
   app.add_option("--tol", a->tol, "Curvature tolerance (default 1e-10)");
   app.add_option("--max-iter", a->max_iter, "Maximum Newton steps per flow (default 100)");
   app.add_flag("--no-flips", a->no_flips, "Never fall back to Delaunay flips");
@@ -187,7 +236,7 @@ Action add_map(CLI::App& app) {
       invariants["tau"] = cx(tm.tau);
       invariants["tau_reduced"] = cx(tm.tau_reduced);
       invariants["deck_translations"] = {cx(tm.deck1), cx(tm.deck2)};
-      if (tm.status == FlowStatus::converged) domain = torus_domain(tm, mesh, a->copies);
+      if (tm.status == FlowStatus::converged) domain = torus_domain(tm, mesh, std::max(1, a->copies));
       map = tm;
     } else if (to == "hyperbolic") {
       const HyperbolicMap hm = map_to_hyperbolic(mesh, file.mesh.positions, mo);
@@ -208,6 +257,8 @@ Action add_map(CLI::App& app) {
       invariants["systole"] = hm.systole;
       invariants["genus"] = hm.genus;
       invariants["domain_sides"] = hm.domain_sides;
+      if (hm.status == FlowStatus::converged)
+        domain = hyperbolic_domain(hm, mesh, std::min(a->copies, 3));
       map = hm;
     } else {
       throw InvalidInput(fmt::format(

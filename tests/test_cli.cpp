@@ -368,5 +368,28 @@ TEST(CliMap, TorusReportsTauAndWritesCopiesOfTheFundamentalDomain) {
   std::filesystem::remove(domain);
 }
 
+TEST(CliMap, HyperbolicReportsTheFuchsianGroupAndWritesTiles) {
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid());
+  const auto report = tmp / ("ricci_hyp_" + tag + ".json");
+  const auto domain = tmp / ("ricci_hyp_" + tag + ".obj");
+  const auto in = test::data_dir() / "double-torus.obj";
+  const CliRun r = ricci("map " + quoted(in) + " --report " + quoted(report) + " --domain-out " +
+                         quoted(domain) + " --copies 1 --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["target"], "hyperbolic");
+  EXPECT_EQ(j["genus"], 2);
+  ASSERT_EQ(j["fuchsian_generators"].size(), 4u);
+  EXPECT_LE(j["relation_error"].get<double>(), 1e-8);
+  EXPECT_NEAR(j["hyperbolic_area"].get<double>(), 4 * 3.14159265358979323846, 1e-8);
+  // The domain and its images under the 8 letters; every vertex inside the unit disk.
+  const TriangleMesh d = read_mesh(domain).mesh;
+  EXPECT_EQ(d.triangles.size(), 9 * read_mesh(in).mesh.triangles.size());
+  for (const Vec3& p : d.positions) EXPECT_LT(std::hypot(p.x(), p.y()), 1.0);
+  std::filesystem::remove(report);
+  std::filesystem::remove(domain);
+}
+
 }  // namespace
 }  // namespace ricci

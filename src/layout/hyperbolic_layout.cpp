@@ -51,7 +51,7 @@ Mobius frame(Complex a, Complex b) {
 }
 
 HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                                   const EdgeData<char>& cut) {
+                                   const EdgeData<char>& cut, Halfedge root) {
   if (static_cast<int>(lengths.size()) != mesh.num_edges())
     throw InvalidInput(fmt::format("layout_hyperbolic: {} lengths for {} edges", lengths.size(),
                                    mesh.num_edges()));
@@ -66,6 +66,7 @@ HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<doubl
   std::vector<int> d1 = bfs(mesh, cut, far1, parent);
   int mid = static_cast<int>(std::max_element(d1.begin(), d1.end()) - d1.begin());
   for (int steps = d1[mid] / 2; steps > 0; --steps) mid = parent[mid];
+  if (root.valid()) mid = mesh.face(root).idx;
   out.root_face = mid;
 
   std::vector<char> placed_vertex(static_cast<std::size_t>(mesh.num_vertices()), 0);
@@ -90,7 +91,7 @@ HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<doubl
   };
 
   std::vector<char> placed_face(static_cast<std::size_t>(mesh.num_faces()), 0);
-  const Halfedge h0 = mesh.halfedge(Face(mid));
+  const Halfedge h0 = root.valid() ? root : mesh.halfedge(Face(mid));
   const Complex a(0, 0), b(std::tanh(length(h0) / 2), 0);
   record(h0, a);
   record(mesh.next(h0), b);

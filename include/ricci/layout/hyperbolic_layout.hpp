@@ -42,8 +42,11 @@ struct HyperbolicLayout {
 
 // Precondition: one connected surface whose faces are valid hyperbolic triangles. Throws
 // InvalidInput for a wrong number of lengths or an invalid face (naming it). O(F).
+// root: when valid, the layout starts from face(root) with tail(root) at 0 and tip(root) on the
+// positive real axis (the frame of holonomy() for base = tail(root) = the vertex whose
+// mesh.halfedge is root), instead of from the central face.
 HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                                   const EdgeData<char>& cut = {});
+                                   const EdgeData<char>& cut = {}, Halfedge root = Halfedge());
 
 // Holonomy of a closed halfedge path based at vertex `base` (its first halfedge leaves base, its
 // last returns there): the faces just left of the path are developed one after the other (at each
