@@ -10,6 +10,7 @@
 #include "ricci/error.hpp"
 #include "ricci/maps/annulus_map.hpp"
 #include "ricci/maps/circle_domain_map.hpp"
+#include "ricci/maps/cone_map.hpp"
 #include "ricci/maps/disk_map.hpp"
 #include "ricci/maps/hyperbolic_map.hpp"
 #include "ricci/maps/torus_map.hpp"
@@ -21,7 +22,8 @@ namespace ricci::cli {
 namespace {
 
 struct MapArgs {
-  std::string mesh, to = "auto", corners, out, domain_out, report, disk_method = "punctured";
+  std::string mesh, to = "auto", corners, out, domain_out, report, disk_method = "punctured",
+      cones;
   int center = -1, boundary_vertex = -1, outer = -1, max_iter = 100, copies = 0;
   double tol = 1e-10;
   bool no_flips = false, progress = false, quiet = false;
@@ -146,6 +148,9 @@ Action add_map(CLI::App& app) {
   app.add_option("-o", a->out, "The input mesh with per-corner texture coordinates (.obj)");
   app.add_option("--domain-out", a->domain_out, "The image mesh in the plane (z = 0)");
   app.add_option("--report", a->report, "Write a JSON report");
+  app.add_option("--cones", a->cones,
+                 "Flat metric with cone singularities: a file of lines 'vertex angle' (radians); "
+                 "closed surfaces (Gauss-Bonnet checked) and disks");
   app.add_option("--copies", a->copies,
                  "--domain-out holds copies of the fundamental domain: torus, an N x N patch of the "
                  "universal cover (default 1); hyperbolic, its images under the words of length <= N "
@@ -166,6 +171,11 @@ Action add_map(CLI::App& app) {
     const SurfaceMesh mesh(file.mesh);
 
     std::string to = a->to;
+    if (!a->cones.empty()) {
+      if (to != "auto" && to != "cones")
+        throw InvalidInput(fmt::format("--cones makes a flat cone metric; it does not go with --to {}", to));
+      to = "cones";
+    }
     if (to == "auto") {
       const TopologySummary t = summarize_topology(file.mesh);
       if (t.components != 1)
@@ -238,6 +248,18 @@ Action add_map(CLI::App& app) {
       invariants["deck_translations"] = {cx(tm.deck1), cx(tm.deck2)};
       if (tm.status == FlowStatus::converged) domain = torus_domain(tm, mesh, std::max(1, a->copies));
       map = tm;
+    } else if (to == "cones") {
+      if (a->cones.empty()) throw InvalidInput("--to cones needs --cones FILE");
+      const std::vector<Cone> cones = read_cones(a->cones);
+      const ConeMap cm = map_with_cones(mesh, file.mesh.positions, cones, mo);
+      nlohmann::json list = nlohmann::json::array();
+      for (std::size_t i = 0; i < cones.size(); ++i)
+        list.push_back({{"vertex", cones[i].vertex},
+                        {"angle", cones[i].angle},
+                        {"laid_out", i < cm.laid_out.size() ? cm.laid_out[i] : 0.0}});
+      invariants["cones"] = list;
+      invariants["max_cone_error"] = cm.max_cone_error;
+      map = cm;
     } else if (to == "hyperbolic") {
       const HyperbolicMap hm = map_to_hyperbolic(mesh, file.mesh.positions, mo);
       nlohmann::json gens = nlohmann::json::array();
@@ -269,7 +291,8 @@ Action add_map(CLI::App& app) {
 
     const bool converged = map.status == FlowStatus::converged;
     const bool clean = converged && map.distortion.flipped_faces == 0 &&
-                       map.crowded_faces.empty() && relation_problem.empty();
+                       map.crowded_faces.empty() && relation_problem.empty() &&
+                       !map.corner_uv.empty();
     std::string status = to_string(map.status), message = map.message;
     if (converged && map.distortion.flipped_faces > 0) {
       status = "flipped_faces";
@@ -278,6 +301,8 @@ Action add_map(CLI::App& app) {
           "repair of {} vertices",
           map.distortion.flipped_faces, map.flips,
           map.untangled_vertices + map.ear_tips.size());
+    } else if (converged && map.corner_uv.empty()) {
+      status = "uv_unavailable";
     } else if (converged && !relation_problem.empty()) {
       status = "relation_error";
       message = relation_problem;

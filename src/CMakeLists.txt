@@ -34,6 +34,7 @@ add_library(ricci STATIC
   maps/circle_domain_map.cpp
   maps/torus_map.cpp
   maps/hyperbolic_map.cpp
+  maps/cone_map.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)

@@ -391,5 +391,35 @@ TEST(CliMap, HyperbolicReportsTheFuchsianGroupAndWritesTiles) {
   std::filesystem::remove(domain);
 }
 
+TEST(CliMap, ConesFileGivesTheRequestedAnglesOrARefusalNamingTheSum) {
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid());
+  const auto cones = tmp / ("ricci_cones_" + tag + ".txt");
+  const auto report = tmp / ("ricci_cones_" + tag + ".json");
+  const auto in = test::data_dir() / "spot_lowres.obj";
+  {
+    std::ofstream out(cones);
+    out << "10 3.141592653589793\n200 1.5707963267948966\n400 4.71238898038469\n600 "
+           "3.141592653589793\n";
+  }
+  const CliRun ok = ricci("map " + quoted(in) + " --cones " + quoted(cones) + " --report " +
+                          quoted(report) + " --quiet");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["target"], "cones");
+  ASSERT_EQ(j["cones"].size(), 4u);
+  for (const auto& c : j["cones"])
+    EXPECT_NEAR(c["laid_out"].get<double>(), c["angle"].get<double>(), 1e-9);
+  {
+    std::ofstream out(cones);
+    out << "10 3.141592653589793\n";
+  }
+  const CliRun bad = ricci("map " + quoted(in) + " --cones " + quoted(cones));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("Gauss-Bonnet"), std::string::npos) << bad.err;
+  std::filesystem::remove(cones);
+  std::filesystem::remove(report);
+}
+
 }  // namespace
 }  // namespace ricci
