@@ -190,8 +190,8 @@ Action add_map(CLI::App& app) {
         to = "circle-domain";
       else if (c.genus == 1 && c.boundaries == 0)
         to = "torus";
-      else if (c.genus >= 2 && c.boundaries == 0)
-        to = "hyperbolic";
+      else if (c.genus >= 2 || (c.genus == 1 && c.boundaries >= 1))
+        to = "hyperbolic";  // negative Euler characteristic; with boundaries through the double
       else
         throw InvalidInput(fmt::format(
             "ricci map --to auto: {} is not supported yet (so far: genus 0 with boundary, and "
@@ -279,6 +279,10 @@ Action add_map(CLI::App& app) {
       invariants["systole"] = hm.systole;
       invariants["genus"] = hm.genus;
       invariants["domain_sides"] = hm.domain_sides;
+      if (hm.doubled) {
+        invariants["doubled"] = true;
+        invariants["boundary_lengths"] = hm.boundary_lengths;
+      }
       if (hm.status == FlowStatus::converged)
         domain = hyperbolic_domain(hm, mesh, std::min(a->copies, 3));
       map = hm;

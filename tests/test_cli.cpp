@@ -287,16 +287,21 @@ TEST(CliMap, RefusesBadCornersTopologiesAndOutputs) {
   const CliRun torus = ricci("map " + quoted(test::data_dir() / "torus.obj") + " --to disk");
   EXPECT_EQ(torus.code, 2);
   EXPECT_NE(torus.err.find("topological disk"), std::string::npos) << torus.err;
-  // A torus with a hole: handles with boundaries are not mapped yet.
+  // A torus with a hole maps by --to auto to a hyperbolic surface with geodesic boundary.
   TriangleMesh holed = test::torus(12, 8);
   holed.triangles.pop_back();
   const auto holed_path =
       std::filesystem::temp_directory_path() / ("ricci_holed_" + std::to_string(::getpid()) + ".obj");
   write_mesh(holed_path, holed);
-  const CliRun handle = ricci("map " + quoted(holed_path));
-  EXPECT_EQ(handle.code, 2);
-  EXPECT_NE(handle.err.find("not supported yet"), std::string::npos) << handle.err;
+  const std::filesystem::path holed_report = holed_path.string() + ".json";
+  const CliRun handle = ricci("map " + quoted(holed_path) + " --quiet --report " + quoted(holed_report));
+  EXPECT_EQ(handle.code, 0) << handle.err;
+  const auto hj = nlohmann::json::parse(slurp(holed_report));
+  EXPECT_EQ(hj["target"], "hyperbolic");  // genus 1 with a boundary: chi = -1
+  EXPECT_EQ(hj["boundary_lengths"].size(), 1u);
+  EXPECT_NEAR(hj["hyperbolic_area"].get<double>(), 2 * 3.14159265358979323846, 1e-8);
   std::filesystem::remove(holed_path);
+  std::filesystem::remove(holed_report);
   const CliRun uv_ply = ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " -o x.ply");
   EXPECT_EQ(uv_ply.code, 2);
 }

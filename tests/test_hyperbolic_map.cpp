@@ -67,9 +67,51 @@ TEST(HyperbolicMap, SystoleAgreesAcrossTriangulations) {
   EXPECT_NEAR(a.systole / b.systole, 1, 1e-2);
 }
 
-TEST(HyperbolicMap, RefusesOtherTopologies) {
+TEST(HyperbolicMap, RefusesNonNegativeEulerCharacteristic) {
   const TriangleMesh t = test::torus(12, 8);
   EXPECT_THROW(map_to_hyperbolic(SurfaceMesh(t), t.positions), TopologyError);
+}
+
+TEST(HyperbolicMap, SurfacesWithBoundaryGetGeodesicBoundariesThroughTheDouble) {
+  // A planar square with two square holes symmetric under the half-turn: a pair of pants
+  // (chi = -1). Its hyperbolic metric has area 2 pi and the two holes equal geodesic lengths.
+  TriangleMesh m = test::grid(12, 12);
+  std::vector<Triangle> kept;
+  for (const Triangle& t : m.triangles) {
+    const Vec3 c = (m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3;
+    const bool hole1 = c.x() > 0.25 && c.x() < 0.42 && c.y() > 0.25 && c.y() < 0.42;
+    const bool hole2 = c.x() > 0.58 && c.x() < 0.75 && c.y() > 0.58 && c.y() < 0.75;
+    if (!hole1 && !hole2) kept.push_back(t);
+  }
+  m.triangles = kept;
+  const SurfaceMesh mesh(m);
+  const HyperbolicMap map = map_to_hyperbolic(mesh, m.positions);
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  EXPECT_TRUE(map.doubled);
+  EXPECT_NEAR(map.hyperbolic_area, 2 * pi, 1e-8);
+  EXPECT_LE(map.relation_error, 1e-8);
+  ASSERT_EQ(map.boundary_lengths.size(), 3u);
+  const std::vector<BoundaryLoop> loops = mesh.boundary_loops();
+  std::vector<double> holes;
+  for (std::size_t k = 0; k < loops.size(); ++k) {
+    EXPECT_GT(map.boundary_lengths[k], 0);
+    if (loops[k].vertices.size() < 40) holes.push_back(map.boundary_lengths[k]);
+  }
+  ASSERT_EQ(holes.size(), 2u);
+  EXPECT_NEAR(holes[0], holes[1], 1e-8);
+  // The two input faces on each of the two chords split for the double (interior edges between
+  // boundary vertices) are drawn from corners of different split faces and may fold; no other.
+  EXPECT_LE(map.distortion.flipped_faces, 4);
+}
+
+TEST(HyperbolicMap, PuncturedTorusHasAreaTwoPi) {
+  TriangleMesh t = test::torus(24, 12);
+  t.triangles.pop_back();
+  const HyperbolicMap map = map_to_hyperbolic(SurfaceMesh(t), t.positions);
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  EXPECT_EQ(map.genus, 1);
+  EXPECT_NEAR(map.hyperbolic_area, 2 * pi, 1e-8);
+  EXPECT_EQ(map.boundary_lengths.size(), 1u);
 }
 
 TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -69,23 +70,15 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& leng
 
 }  // namespace
 
-HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> positions,
-                                const MapOptions& options) {
+namespace {
+
+HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                                const MapOptions& options, int genus) {
   const auto start = std::chrono::steady_clock::now();
-  int components = 0;
-  mesh.vertex_components(&components);
-  const auto topo = mesh.component_topology();
-  if (components != 1 || topo[0].boundaries != 0 || topo[0].genus < 2)
-    throw TopologyError(fmt::format(
-        "map_to_hyperbolic: needs one closed surface of genus >= 2, got {} component(s){}",
-        components,
-        components == 0 ? std::string()
-                        : fmt::format(", the first of genus {} with {} boundary loops",
-                                      topo[0].genus, topo[0].boundaries)));
   const EdgeData<double> lengths = edge_lengths(mesh, positions);
   HyperbolicMap map;
   map.target = "hyperbolic";
-  map.genus = topo[0].genus;
+  map.genus = genus;
   map.outer_iterations = 1;
   maps_detail::FlowRun run;
   run.result = hyperbolic_flow(mesh, lengths, options, run.used_flips);
@@ -95,6 +88,7 @@ HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     return map;
   }
   map.hyperbolic_area = run.result.area;
+  map.flow_lengths = run.result.lengths.raw();
   const SurfaceMesh& tri = run.result.triangulation;
   // Root the loops at a central vertex (the middle of a longest shortest path, by two sweeps):
   // the holonomies are then short, their matrices small, and the relation well conditioned.
@@ -246,6 +240,145 @@ HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       map.vertex_uv[mesh.face_vertices(f)[static_cast<std::size_t>(k)].idx] =
           map.corner_uv[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)];
   map.distortion = maps_detail::input_distortion(mesh, positions, map.corner_uv);
+  map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return map;
+}
+
+}  // namespace
+
+HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                                const MapOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  int components = 0;
+  mesh.vertex_components(&components);
+  const auto topo = mesh.component_topology();
+  const int chi = components == 1 ? topo[0].euler : 0;
+  if (components != 1 || chi >= 0)
+    throw TopologyError(fmt::format(
+        "map_to_hyperbolic: needs one surface of negative Euler characteristic (closed of genus "
+        ">= 2, or with boundary and chi < 0), got {} component(s){}",
+        components,
+        components == 0 ? std::string()
+                        : fmt::format(", the first of genus {} with {} boundary loops",
+                                      topo[0].genus, topo[0].boundaries)));
+  if (topo[0].boundaries == 0) return closed_hyperbolic(mesh, positions, options, topo[0].genus);
+
+  // With boundary: the double (a mirrored copy glued along the boundary) is closed, of genus
+  // 2g + b - 1; its uniformization is symmetric under the reflection, which fixes the glued
+  // loops pointwise, so they are geodesics and each half is the surface with geodesic boundary.
+  // Interior edges joining two boundary vertices would appear twice in the double: they are
+  // split at their midpoints first (the surface, a union of flat triangles, is unchanged).
+  std::vector<Vec3> split_positions(positions.begin(), positions.begin() + mesh.num_vertices());
+  std::vector<Triangle> split_faces;
+  std::vector<int> origin;  // input face of each split face
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    split_faces.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
+    origin.push_back(f.idx);
+  }
+  for (int round = 0;; ++round) {
+    const SurfaceMesh cur(static_cast<int>(split_positions.size()), split_faces);
+    Edge chord;
+    for (Edge e : cur.edges()) {
+      const Halfedge h = SurfaceMesh::halfedge(e);
+      if (!cur.is_boundary(e) && cur.is_boundary(cur.tail(h)) && cur.is_boundary(cur.tip(h))) {
+        chord = e;
+        break;
+      }
+    }
+    if (!chord.valid() || round > mesh.num_edges()) break;
+    const Halfedge h = SurfaceMesh::halfedge(chord);
+    const int a = cur.tail(h).idx, b = cur.tip(h).idx;
+    const int m = static_cast<int>(split_positions.size());
+    split_positions.push_back((split_positions[static_cast<std::size_t>(a)] +
+                               split_positions[static_cast<std::size_t>(b)]) / 2);
+    for (const Face f : {cur.face(h), cur.face(SurfaceMesh::twin(h))}) {
+      Triangle& t = split_faces[static_cast<std::size_t>(f.idx)];
+      // Rotate t so that it reads (x, y, c) with {x, y} = {a, b}.
+      while (!((t[0] == a && t[1] == b) || (t[0] == b && t[1] == a))) t = {t[1], t[2], t[0]};
+      const Triangle second = {m, t[1], t[2]};
+      t = {t[0], m, t[2]};
+      split_faces.push_back(second);
+      origin.push_back(origin[static_cast<std::size_t>(f.idx)]);
+    }
+  }
+  const SurfaceMesh split(static_cast<int>(split_positions.size()), split_faces);
+  const int nv = split.num_vertices();
+  std::vector<int> twin_vertex(static_cast<std::size_t>(nv), -1);
+  std::vector<Vec3> doubled = split_positions;
+  for (Vertex v : split.vertices())
+    if (!split.is_boundary(v) && !split.is_isolated(v)) {
+      twin_vertex[v.idx] = static_cast<int>(doubled.size());
+      doubled.push_back(split_positions[static_cast<std::size_t>(v.idx)]);
+    } else {
+      twin_vertex[v.idx] = v.idx;
+    }
+  std::vector<Triangle> faces;
+  for (Face f : split.faces()) {
+    const auto vs = split.face_vertices(f);
+    faces.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
+  }
+  for (Face f : split.faces()) {
+    const auto vs = split.face_vertices(f);
+    faces.push_back({twin_vertex[vs[0].idx], twin_vertex[vs[2].idx], twin_vertex[vs[1].idx]});
+  }
+  const SurfaceMesh dmesh(static_cast<int>(doubled.size()), faces);
+  const int dgenus = 2 * topo[0].genus + topo[0].boundaries - 1;
+  HyperbolicMap map = closed_hyperbolic(dmesh, doubled, options, dgenus);
+  map.doubled = true;
+  map.genus = topo[0].genus;
+  map.hyperbolic_area /= 2;
+  // Geodesic boundary lengths: translation lengths of the boundary loops' holonomies in the
+  // double (on its own triangulation: only when the flow needed no flips).
+  if (map.status == FlowStatus::converged && !map.used_flips && !map.flow_lengths.empty()) {
+    EdgeData<double> dl(map.flow_lengths.size(), 0.0);
+    dl.raw() = map.flow_lengths;
+    for (const BoundaryLoop& loop : mesh.boundary_loops()) {
+      // The loop's halfedges in the double, with the original faces on their left.
+      std::vector<Halfedge> path;
+      bool twinned = false;
+      for (Halfedge h : loop.halfedges) {
+        // The interior halfedge of the original side.
+        const Halfedge t = mesh.is_boundary(h) ? SurfaceMesh::twin(h) : h;
+        twinned = t != h;
+        const Vertex a = mesh.tail(t), b = mesh.tip(t);
+        Halfedge found;
+        dmesh.for_each_outgoing(a, [&](Halfedge x) {
+          if (dmesh.tip(x) == b && !found.valid() &&
+              dmesh.face(x).idx < split.num_faces())
+            found = x;
+        });
+        path.push_back(found);
+      }
+      if (twinned) std::reverse(path.begin(), path.end());  // t runs against the loop
+      if (std::any_of(path.begin(), path.end(), [](Halfedge x) { return !x.valid(); })) continue;
+      const MobiusL m = holonomy(dmesh, dl, dmesh.tail(path.front()), path);
+      const double tr = static_cast<double>(std::abs(m.trace().real()));
+      map.boundary_lengths.push_back(tr > 2 ? 2 * std::acosh(tr / 2) : 0.0);
+    }
+  }
+  // The original half: its faces and vertices come first in the double; each input corner is
+  // taken from a split face of its input face holding the same vertex.
+  if (map.status == FlowStatus::converged) {
+    std::vector<Vec2> corners(3 * static_cast<std::size_t>(mesh.num_faces()), Vec2::Zero());
+    for (std::size_t sf = 0; sf < split_faces.size(); ++sf) {
+      const Face f(origin[sf]);
+      const auto vs = mesh.face_vertices(f);
+      for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+          if (split_faces[sf][static_cast<std::size_t>(j)] == vs[static_cast<std::size_t>(k)].idx &&
+              (sf < static_cast<std::size_t>(mesh.num_faces()) ||
+               corners[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)] == Vec2::Zero()))
+            corners[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)] =
+                map.corner_uv[3 * sf + static_cast<std::size_t>(j)];
+    }
+    map.corner_uv = std::move(corners);
+  } else {
+    map.corner_uv.clear();
+  }
+  map.vertex_uv.resize(static_cast<std::size_t>(mesh.num_vertices()));
+  if (!map.corner_uv.empty() && map.status == FlowStatus::converged)
+    map.distortion = maps_detail::input_distortion(mesh, positions, map.corner_uv);
   map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return map;
 }

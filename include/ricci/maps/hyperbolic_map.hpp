@@ -40,9 +40,16 @@ struct HyperbolicMap : ConformalMap {
   double hyperbolic_area = 0;
   double systole = 0;
   int domain_sides = 0;  // sides of the fundamental domain (edges of the cut graph, doubled)
+  // Surfaces with boundary are uniformized through their double (closed, genus 2g + b - 1):
+  // generators, relation and systole are the double's; the area is the surface's own, and each
+  // boundary loop, a geodesic, has the length boundary_lengths[k] (boundary_loops() order).
+  bool doubled = false;
+  std::vector<double> boundary_lengths;
+  std::vector<double> flow_lengths;  // final edge lengths of the flow (its triangulation)
 };
 
-// Precondition: one closed component of genus >= 2; throws TopologyError otherwise.
+// Precondition: one component with negative Euler characteristic (closed of genus >= 2, or with
+// boundary); throws TopologyError otherwise.
 // vertex_uv / corner_uv: Poincare-disk positions in the fundamental domain.
 HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                                 const MapOptions& options = {});
