@@ -49,4 +49,19 @@ inline TriangleMesh tetrahedron() {
   return mesh;
 }
 
+// The unit square (12 x 12 grid) with two square holes swapped by the half-turn about its
+// centre: genus 0 with three boundaries (a pair of pants).
+inline TriangleMesh square_with_two_holes() {
+  TriangleMesh m = grid(12, 12);
+  std::vector<Triangle> kept;
+  for (const Triangle& t : m.triangles) {
+    const Vec3 c = (m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3;
+    const bool hole1 = c.x() > 0.25 && c.x() < 0.42 && c.y() > 0.25 && c.y() < 0.42;
+    const bool hole2 = c.x() > 0.58 && c.x() < 0.75 && c.y() > 0.58 && c.y() < 0.75;
+    if (!hole1 && !hole2) kept.push_back(t);
+  }
+  m.triangles = kept;
+  return m;
+}
+
 }  // namespace ricci::test

@@ -316,15 +316,7 @@ namespace {
 
 TEST(CliMap, CircleDomainReportListsCircles) {
   // A planar square with two square holes, written as OBJ: genus 0 with three boundaries.
-  TriangleMesh m = test::grid(12, 12);
-  std::vector<Triangle> kept;
-  for (const Triangle& t : m.triangles) {
-    const Vec3 c = (m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3;
-    const bool hole1 = c.x() > 0.25 && c.x() < 0.42 && c.y() > 0.25 && c.y() < 0.42;
-    const bool hole2 = c.x() > 0.58 && c.x() < 0.75 && c.y() > 0.58 && c.y() < 0.75;
-    if (!hole1 && !hole2) kept.push_back(t);
-  }
-  m.triangles = kept;
+  const TriangleMesh m = test::square_with_two_holes();
   const auto tmp = std::filesystem::temp_directory_path();
   const std::string tag = std::to_string(::getpid());
   const auto in = tmp / ("ricci_holes_" + tag + ".obj");

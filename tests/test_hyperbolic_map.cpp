@@ -75,15 +75,7 @@ TEST(HyperbolicMap, RefusesNonNegativeEulerCharacteristic) {
 TEST(HyperbolicMap, SurfacesWithBoundaryGetGeodesicBoundariesThroughTheDouble) {
   // A planar square with two square holes symmetric under the half-turn: a pair of pants
   // (chi = -1). Its hyperbolic metric has area 2 pi and the two holes equal geodesic lengths.
-  TriangleMesh m = test::grid(12, 12);
-  std::vector<Triangle> kept;
-  for (const Triangle& t : m.triangles) {
-    const Vec3 c = (m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3;
-    const bool hole1 = c.x() > 0.25 && c.x() < 0.42 && c.y() > 0.25 && c.y() < 0.42;
-    const bool hole2 = c.x() > 0.58 && c.x() < 0.75 && c.y() > 0.58 && c.y() < 0.75;
-    if (!hole1 && !hole2) kept.push_back(t);
-  }
-  m.triangles = kept;
+  const TriangleMesh m = test::square_with_two_holes();
   const SurfaceMesh mesh(m);
   const HyperbolicMap map = map_to_hyperbolic(mesh, m.positions);
   ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
