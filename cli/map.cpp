@@ -188,10 +188,10 @@ Action add_map(CLI::App& app) {
         to = "annulus";
       else if (c.genus == 0 && c.boundaries >= 3)
         to = "circle-domain";
-      else if (c.genus == 1 && c.boundaries == 0)
-        to = "torus";
-      else if (c.genus >= 2 || (c.genus == 1 && c.boundaries >= 1))
-        to = "hyperbolic";  // negative Euler characteristic; with boundaries through the double
+      else if (c.genus == 1)
+        to = "torus";  // with holes: a flat torus with round holes
+      else if (c.genus >= 2)
+        to = "hyperbolic";  // with boundaries through the double: geodesic boundaries
       else
         throw InvalidInput(fmt::format(
             "ricci map --to auto: {} is not supported yet (so far: genus 0 with boundary, and "
@@ -246,6 +246,14 @@ Action add_map(CLI::App& app) {
       invariants["tau"] = cx(tm.tau);
       invariants["tau_reduced"] = cx(tm.tau_reduced);
       invariants["deck_translations"] = {cx(tm.deck1), cx(tm.deck2)};
+      if (!tm.holes.empty()) {
+        nlohmann::json circles = nlohmann::json::array();
+        for (const Circle& c : tm.holes)
+          circles.push_back({{"center", {c.center.x(), c.center.y()}},
+                             {"radius", c.radius},
+                             {"boundary", c.boundary}});
+        invariants["circles"] = circles;
+      }
       if (tm.status == FlowStatus::converged) domain = torus_domain(tm, mesh, std::max(1, a->copies));
       map = tm;
     } else if (to == "cones") {

@@ -287,9 +287,9 @@ TEST(CliMap, RefusesBadCornersTopologiesAndOutputs) {
   const CliRun torus = ricci("map " + quoted(test::data_dir() / "torus.obj") + " --to disk");
   EXPECT_EQ(torus.code, 2);
   EXPECT_NE(torus.err.find("topological disk"), std::string::npos) << torus.err;
-  // A torus with a hole maps by --to auto to a hyperbolic surface with geodesic boundary.
-  TriangleMesh holed = test::torus(12, 8);
-  holed.triangles.pop_back();
+  // A torus with a hole maps by --to auto to a flat torus with a round hole.
+  TriangleMesh holed = test::torus(24, 12);
+  std::erase_if(holed.triangles, [](const Triangle& t) { return t[0] == 40 || t[1] == 40 || t[2] == 40; });
   const auto holed_path =
       std::filesystem::temp_directory_path() / ("ricci_holed_" + std::to_string(::getpid()) + ".obj");
   write_mesh(holed_path, holed);
@@ -297,9 +297,15 @@ TEST(CliMap, RefusesBadCornersTopologiesAndOutputs) {
   const CliRun handle = ricci("map " + quoted(holed_path) + " --quiet --report " + quoted(holed_report));
   EXPECT_EQ(handle.code, 0) << handle.err;
   const auto hj = nlohmann::json::parse(slurp(holed_report));
-  EXPECT_EQ(hj["target"], "hyperbolic");  // genus 1 with a boundary: chi = -1
-  EXPECT_EQ(hj["boundary_lengths"].size(), 1u);
-  EXPECT_NEAR(hj["hyperbolic_area"].get<double>(), 2 * 3.14159265358979323846, 1e-8);
+  EXPECT_EQ(hj["target"], "torus");  // genus 1 with a hole: a flat torus with a round hole
+  EXPECT_EQ(hj["circles"].size(), 1u);
+  EXPECT_EQ(hj["tau_reduced"].size(), 2u);
+  const CliRun hyp = ricci("map " + quoted(holed_path) + " --to hyperbolic --quiet --report " +
+                           quoted(holed_report));
+  EXPECT_EQ(hyp.code, 0) << hyp.err;
+  const auto hh = nlohmann::json::parse(slurp(holed_report));
+  EXPECT_EQ(hh["boundary_lengths"].size(), 1u);  // chi = -1: also hyperbolic, geodesic boundary
+  EXPECT_NEAR(hh["hyperbolic_area"].get<double>(), 2 * 3.14159265358979323846, 1e-8);
   std::filesystem::remove(holed_path);
   std::filesystem::remove(holed_report);
   const CliRun uv_ply = ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " -o x.ply");

@@ -23,6 +23,7 @@ using Complex = std::complex<double>;
 void expect_seams_are_deck_translations(const TorusMap& map, const SurfaceMesh& mesh) {
   const Complex tau = map.tau_reduced;
   for (Edge e : mesh.edges()) {
+    if (mesh.is_boundary(e)) continue;
     const Halfedge h = SurfaceMesh::halfedge(e);
     for (Halfedge x : {h, SurfaceMesh::twin(h)}) {
       // Corner of tail(x) in face(x) and in the face across.
@@ -101,7 +102,37 @@ TEST(TorusMap, TwoTriangulationsOfOneTorusAgree) {
   EXPECT_NEAR(std::abs(a.tau_reduced - b.tau_reduced) / std::abs(a.tau_reduced), 0, 1e-2);
 }
 
-TEST(TorusMap, RefusesOtherTopologies) {
+TEST(TorusMap, TorusWithHolesHasRoundHolesAndInvariantTau) {
+  // A torus of revolution with two holes cut out (faces removed around two vertices).
+  TriangleMesh t = test::torus(48, 24, 2, 1);
+  std::vector<Triangle> kept;
+  for (const Triangle& f : t.triangles) {
+    bool near = false;
+    for (int v : f) near = near || v == 5 * 48 + 10 || v == 15 * 48 + 30;
+    if (!near) kept.push_back(f);
+  }
+  t.triangles = kept;
+  const SurfaceMesh m(t);
+  const TorusMap map = map_to_torus(m, t.positions);
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  EXPECT_EQ(map.distortion.flipped_faces, 0);
+  ASSERT_EQ(map.holes.size(), 2u);
+  for (std::size_t k = 0; k < map.holes.size(); ++k) {
+    EXPECT_GT(map.holes[k].radius, 0);
+    for (const Vec2& p : map.hole_points[k])
+      EXPECT_NEAR((p - map.holes[k].center).norm() / map.holes[k].radius, 1, 1e-6);
+  }
+  expect_seams_are_deck_translations(map, m);
+  TriangleMesh scaled = t;
+  for (Vec3& p : scaled.positions) p *= 2.5;
+  const TorusMap b = map_to_torus(m, scaled.positions);
+  ASSERT_EQ(b.status, FlowStatus::converged);
+  EXPECT_NEAR(std::abs(map.tau_reduced - b.tau_reduced), 0, 1e-9);
+  // Small holes barely change the modulus of the torus of revolution (i sqrt 3).
+  EXPECT_NEAR(map.tau_reduced.imag(), std::sqrt(3.0), 0.05);
+}
+
+TEST(TorusMap, RefusesOtherGenera) {
   const TriangleMesh t = test::tetrahedron();
   EXPECT_THROW(map_to_torus(SurfaceMesh(t), t.positions), TopologyError);
 }

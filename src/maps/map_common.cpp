@@ -324,6 +324,7 @@ RoundBoundaries round_boundaries(const SurfaceMesh& mesh, const EdgeData<double>
     }
   }
   out.layout = layout_flat(run.result.triangulation, run.result.lengths).vertex.raw();
+  out.flow = run;
   // Each circle's centre, from every edge of its loop: at distance sqrt(R^2 - (l/2)^2) to the
   // left of the edge for the outer loop, to the right for a hole.
   for (std::size_t k = 0; k < loops.size(); ++k) {

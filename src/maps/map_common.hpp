@@ -59,6 +59,7 @@ struct RoundBoundaries {
   std::vector<Vec2> layout;  // vertex positions of the final flat metric
   std::vector<Vec2> center;  // per loop, in the layout
   std::vector<double> radius;
+  FlowRun flow;  // the last flow (its triangulation, lengths and whether flips were used)
 };
 RoundBoundaries round_boundaries(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                                  const std::vector<BoundaryLoop>& loops,

@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <Eigen/Dense>
+#include <limits>
 #include <queue>
 
 #include "map_common.hpp"
@@ -67,14 +69,32 @@ Complex reduce_modulus(Complex tau) {
 TorusMap map_to_torus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                       const MapOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  maps_detail::require_topology(mesh, 1, 0, 0, "a closed surface of genus 1 (a torus)", "map_to_torus");
+  maps_detail::require_topology(mesh, 1, 0, std::numeric_limits<int>::max(),
+                                "a surface of genus 1 (a torus, possibly with holes)",
+                                "map_to_torus");
   const EdgeData<double> lengths = edge_lengths(mesh, positions);
+  const std::vector<BoundaryLoop> loops = mesh.boundary_loops();
   TorusMap map;
   map.target = "torus";
   map.outer_iterations = 1;
-  const maps_detail::FlowRun run =
-      maps_detail::flat_flow(mesh, lengths, flat_targets(mesh, false), options, false, {});
-  maps_detail::take_flow(map, run);
+  maps_detail::FlowRun run;
+  if (loops.empty()) {
+    run = maps_detail::flat_flow(mesh, lengths, flat_targets(mesh, false), options, false, {});
+    maps_detail::take_flow(map, run);
+  } else {
+    // Holes: the flow with time-varying boundary curvature that makes every boundary loop a
+    // polygon inscribed in a circle, the holes' turning negative (as for circle domains).
+    const maps_detail::RoundBoundaries round = maps_detail::round_boundaries(
+        mesh, lengths, loops, std::vector<int>(loops.size(), -1), options, 200, "map_to_torus",
+        map);
+    run = round.flow;
+    if (map.status == FlowStatus::converged && run.used_flips) {
+      map.status = FlowStatus::solver_failed;
+      map.message =
+          "map_to_torus: the holed torus needed Delaunay flips; periods with holes are computed "
+          "on the input triangulation only (not yet with flips)";
+    }
+  }
   if (map.status != FlowStatus::converged) {
     map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return map;
@@ -84,12 +104,71 @@ TorusMap map_to_torus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
   auto omega = [&](Halfedge h) {
     return to_complex(lay.corner[tri.corner(tri.next(h))]) - to_complex(lay.corner[tri.corner(h)]);
   };
-  const HomologyBasis basis = homology_basis(tri, run.result.lengths);
-  if (basis.loops.size() != 2)
+  // Homology loops: of the torus itself, or with holes of the torus with each hole capped by a
+  // cone over its boundary whose edges are too long for any shortest loop (so the loops stay on
+  // the surface), and the cut graph restricted to the surface.
+  std::vector<std::vector<Halfedge>> loop_paths;
+  EdgeData<char> input_cut(static_cast<std::size_t>(mesh.num_edges()), 0);
+  if (loops.empty()) {
+    const HomologyBasis basis = homology_basis(tri, run.result.lengths);
+    loop_paths = basis.loops;
+    const HomologyBasis own = homology_basis(mesh, lengths);
+    input_cut = own.cut;
+  } else {
+    TriangleMesh capped;
+    capped.positions.assign(positions.begin(), positions.begin() + mesh.num_vertices());
+    for (Face f : mesh.faces()) {
+      const auto vs = mesh.face_vertices(f);
+      capped.triangles.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
+    }
+    for (const BoundaryLoop& loop : loops) {
+      const int c = capped.num_vertices();
+      capped.positions.push_back(positions[static_cast<std::size_t>(loop.vertices[0].idx)]);
+      for (Halfedge h : loop.halfedges) {
+        const Halfedge hb = mesh.is_boundary(h) ? h : SurfaceMesh::twin(h);
+        capped.triangles.push_back({mesh.tail(hb).idx, mesh.tip(hb).idx, c});
+      }
+    }
+    const SurfaceMesh cm(capped);
+    EdgeData<double> cl = edge_lengths(cm, capped.positions);
+    double longest = 0;
+    for (double l : lengths.raw()) longest = std::max(longest, l);
+    for (Edge e : cm.edges()) {
+      const Halfedge h = SurfaceMesh::halfedge(e);
+      if (cm.tail(h).idx >= mesh.num_vertices() || cm.tip(h).idx >= mesh.num_vertices())
+        cl[e] = 1e6 * longest * static_cast<double>(mesh.num_edges());
+    }
+    const HomologyBasis basis = homology_basis(cm, cl);
+    auto on_mesh = [&](const SurfaceMesh& target, Vertex a, Vertex b) {
+      Halfedge found;
+      target.for_each_outgoing(a, [&](Halfedge x) {
+        if (!found.valid() && target.tip(x) == b) found = x;
+      });
+      return found;
+    };
+    for (const auto& loop : basis.loops) {
+      std::vector<Halfedge> path;
+      for (Halfedge h : loop) {
+        if (cm.tail(h).idx >= mesh.num_vertices() || cm.tip(h).idx >= mesh.num_vertices())
+          throw SolverError("map_to_torus: a homology loop crosses a hole");
+        path.push_back(on_mesh(tri, cm.tail(h), cm.tip(h)));
+      }
+      loop_paths.push_back(std::move(path));
+    }
+    for (Edge e : cm.edges())
+      if (basis.cut[e]) {
+        const Halfedge h = SurfaceMesh::halfedge(e);
+        if (cm.tail(h).idx < mesh.num_vertices() && cm.tip(h).idx < mesh.num_vertices()) {
+          const Halfedge x = on_mesh(mesh, cm.tail(h), cm.tip(h));
+          if (x.valid()) input_cut[SurfaceMesh::edge(x)] = 1;
+        }
+      }
+  }
+  if (loop_paths.size() != 2)
     throw SolverError(fmt::format("map_to_torus: {} homology loops for a torus",
-                                  basis.loops.size()));
-  Complex w1 = integrate<Complex>(basis.loops[0], omega);
-  Complex w2 = integrate<Complex>(basis.loops[1], omega);
+                                  loop_paths.size()));
+  Complex w1 = integrate<Complex>(loop_paths[0], omega);
+  Complex w2 = integrate<Complex>(loop_paths[1], omega);
   if ((w2 / w1).imag() < 0) w2 = -w2;
   map.period1 = w1;
   map.period2 = w2;
@@ -99,7 +178,6 @@ TorusMap map_to_torus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
   map.deck2 = map.tau_reduced;
 
   // Fundamental domain on the input triangulation.
-  const HomologyBasis cut = homology_basis(mesh, lengths);
   const auto nf = static_cast<std::size_t>(mesh.num_faces());
   std::vector<Complex> corner(3 * nf);
   map.corner_offset.assign(3 * nf, {0, 0});
@@ -133,7 +211,7 @@ TorusMap map_to_torus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
     const Halfedge h0 = mesh.halfedge(f);
     for (Halfedge h : {h0, mesh.next(h0), mesh.next(mesh.next(h0))}) {
       const Halfedge t = SurfaceMesh::twin(h);
-      if (cut.cut[SurfaceMesh::edge(h)] || mesh.is_boundary(t)) continue;
+      if (input_cut[SurfaceMesh::edge(h)] || mesh.is_boundary(t)) continue;
       const Face g = mesh.face(t);
       if (placed[g.idx]) continue;
       // The shared edge's corners carry over; the third vertex takes its nearest lift.
@@ -162,6 +240,51 @@ TorusMap map_to_torus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
         map.vertex_uv[vs[k].idx] = map.corner_uv[3 * f.idx + k];
       }
     }
+  }
+  // The holes: each loop developed from its first vertex's corner along the 1-form, in UV
+  // units, and the circle through it (least squares; the points lie on it to the tolerance).
+  for (std::size_t k = 0; k < loops.size(); ++k) {
+    const BoundaryLoop& loop = loops[k];
+    std::vector<Complex> pts;
+    Complex z;
+    for (Face f : mesh.faces()) {
+      const auto vs = mesh.face_vertices(f);
+      for (int j = 0; j < 3; ++j)
+        if (vs[static_cast<std::size_t>(j)] == loop.vertices[0] && pts.empty()) {
+          const Vec2 c = map.corner_uv[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(j)];
+          z = Complex(c.x(), c.y()) * w1;
+          pts.push_back(z);
+        }
+    }
+    for (std::size_t i = 0; i + 1 < loop.halfedges.size(); ++i) {
+      const Halfedge h = loop.halfedges[i];
+      const Halfedge hi = mesh.is_boundary(h) ? SurfaceMesh::twin(h) : h;  // interior side
+      Halfedge on_tri;
+      tri.for_each_outgoing(mesh.tail(h), [&](Halfedge x) {
+        if (!on_tri.valid() && tri.tip(x) == mesh.tip(h) && !tri.is_boundary(x)) on_tri = x;
+      });
+      (void)hi;
+      z += omega(on_tri);
+      pts.push_back(z);
+    }
+    // Kasa fit: minimize sum (|p|^2 + D x + E y + F)^2.
+    Eigen::MatrixXd A(static_cast<Eigen::Index>(pts.size()), 3);
+    Eigen::VectorXd rhs(static_cast<Eigen::Index>(pts.size()));
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Complex q = pts[i] / w1;
+      A(static_cast<Eigen::Index>(i), 0) = q.real();
+      A(static_cast<Eigen::Index>(i), 1) = q.imag();
+      A(static_cast<Eigen::Index>(i), 2) = 1;
+      rhs[static_cast<Eigen::Index>(i)] = -std::norm(q);
+    }
+    const Eigen::Vector3d sol = A.colPivHouseholderQr().solve(rhs);
+    Circle c;
+    c.center = Vec2(-sol[0] / 2, -sol[1] / 2);
+    c.radius = std::sqrt(std::max(0.0, c.center.squaredNorm() - sol[2]));
+    c.boundary = static_cast<int>(k);
+    map.holes.push_back(c);
+    map.hole_points.push_back({});
+    for (const Complex& p : pts) map.hole_points.back().push_back(Vec2((p / w1).real(), (p / w1).imag()));
   }
   map.distortion = maps_detail::input_distortion(mesh, positions, map.corner_uv);
   map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -22,6 +22,7 @@
 
 #include <complex>
 
+#include "ricci/maps/circle_domain_map.hpp"
 #include "ricci/maps/conformal_map.hpp"
 
 namespace ricci {
@@ -34,9 +35,16 @@ struct TorusMap : ConformalMap {
   // Per corner (3 per face): the lattice offset (m, n) of the corner's lift, so corners with equal
   // vertex and offset share one image; used to weld the fundamental domain.
   std::vector<std::array<int, 2>> corner_offset;
+  // With holes: each boundary loop is a round circle of the flat torus (UV units; its centre in
+  // the fundamental domain), and its vertices developed along it.
+  std::vector<Circle> holes;
+  std::vector<std::vector<Vec2>> hole_points;
 };
 
-// Precondition: one closed component of genus 1; throws TopologyError otherwise.
+// Holes (genus 1 with boundaries): the flow also rounds every boundary loop (a polygon inscribed
+// in a circle, as for circle domains), the homology loops are those of the torus with the holes
+// capped (kept off the caps), and each hole is reported as a circle of the flat torus.
+// Precondition: one component of genus 1; throws TopologyError otherwise.
 TorusMap map_to_torus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                       const MapOptions& options = {});
 
