@@ -13,6 +13,7 @@
 #include "ricci/maps/cone_map.hpp"
 #include "ricci/maps/disk_map.hpp"
 #include "ricci/maps/hyperbolic_map.hpp"
+#include "ricci/maps/sphere_map.hpp"
 #include "ricci/maps/torus_map.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/topology_summary.hpp"
@@ -134,8 +135,8 @@ Action add_map(CLI::App& app) {
   auto a = std::make_shared<MapArgs>();
   app.add_option("MESH", a->mesh, "Mesh file")->required();
   app.add_option("--to", a->to,
-                 "auto|disk|rectangle|annulus|circle-domain|torus|hyperbolic (default auto: from the "
-                 "topology)");
+                 "auto|disk|rectangle|annulus|circle-domain|sphere|torus|hyperbolic (default auto: "
+                 "from the topology)");
   app.add_option("--corners", a->corners, "rectangle: four boundary vertices a,b,c,d, ccw");
   app.add_option("--center", a->center, "disk: the vertex mapped to 0");
   app.add_option("--boundary-vertex", a->boundary_vertex, "disk: the boundary vertex mapped to 1");
@@ -146,7 +147,8 @@ Action add_map(CLI::App& app) {
   app.add_option("--outer", a->outer,
                  "annulus, circle-domain: a vertex of the boundary mapped to |z| = 1");
   app.add_option("-o", a->out, "The input mesh with per-corner texture coordinates (.obj)");
-  app.add_option("--domain-out", a->domain_out, "The image mesh in the plane (z = 0)");
+  app.add_option("--domain-out", a->domain_out,
+                 "The image mesh in the plane (z = 0); on the unit sphere for --to sphere");
   app.add_option("--report", a->report, "Write a JSON report");
   app.add_option("--cones", a->cones,
                  "Flat metric with cone singularities: a file of lines 'vertex angle' (radians); "
@@ -182,7 +184,9 @@ Action add_map(CLI::App& app) {
         throw TopologyError(fmt::format(
             "ricci map: the mesh has {} components; map them one by one", t.components));
       const auto& c = t.per_component[0];
-      if (c.genus == 0 && c.boundaries == 1)
+      if (c.genus == 0 && c.boundaries == 0)
+        to = "sphere";
+      else if (c.genus == 0 && c.boundaries == 1)
         to = "disk";
       else if (c.genus == 0 && c.boundaries == 2)
         to = "annulus";
@@ -239,6 +243,20 @@ Action add_map(CLI::App& app) {
     } else if (to == "rectangle") {
       if (a->corners.empty()) throw InvalidInput("--to rectangle needs --corners a,b,c,d");
       map = map_to_rectangle(mesh, file.mesh.positions, parse_corners(a->corners), mo);
+    } else if (to == "sphere") {
+      SphereMapOptions sm;
+      static_cast<MapOptions&>(sm) = mo;
+      const SphereMap sp = map_to_sphere(mesh, file.mesh.positions, sm);
+      invariants["centroid"] = {sp.centroid.x(), sp.centroid.y(), sp.centroid.z()};
+      invariants["sphere_method"] = to_string(sp.method);
+      if (sp.pole >= 0) invariants["pole"] = sp.pole;
+      invariants["centering_iterations"] = sp.centering_iterations;
+      invariants["layout_mismatch"] = sp.layout_mismatch;
+      if (sp.status == FlowStatus::converged) {
+        domain = file.mesh;  // vertex i of the image is input vertex i, on the unit sphere
+        domain->positions = sp.vertex_sphere;
+      }
+      map = sp;
     } else if (to == "torus") {
       const TorusMap tm = map_to_torus(mesh, file.mesh.positions, mo);
       auto cx = [](std::complex<double> z) { return nlohmann::json{z.real(), z.imag()}; };
@@ -297,7 +315,7 @@ Action add_map(CLI::App& app) {
     } else {
       throw InvalidInput(fmt::format(
           "--to {}: unknown or not yet supported target (supported: auto, disk, rectangle, "
-          "annulus, circle-domain, torus, hyperbolic)",
+          "annulus, circle-domain, sphere, torus, hyperbolic)",
           to));
     }
 

@@ -22,6 +22,7 @@ add_library(ricci STATIC
   flow/ricci_flow.cpp
   flow/ricci_energy.cpp
   layout/flat_layout.cpp
+  layout/sphere_layout.cpp
   layout/untangle.cpp
   layout/hyperbolic_layout.cpp
   topology/shortest_paths.cpp
@@ -32,6 +33,7 @@ add_library(ricci STATIC
   maps/disk_map.cpp
   maps/annulus_map.cpp
   maps/circle_domain_map.cpp
+  maps/sphere_map.cpp
   maps/torus_map.cpp
   maps/hyperbolic_map.cpp
   maps/cone_map.cpp
