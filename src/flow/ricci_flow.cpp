@@ -68,8 +68,14 @@ EdgeData<double> initial_lengths(const SurfaceMesh& mesh, const EdgeData<double>
                            euclidean[SurfaceMesh::edge(h2)]});
   }
   if (!(target_area > 0) || !(area > 0)) return euclidean;
+  // Scaled by s to the target area, then converted so that the discrete conformal class is the
+  // Euclidean one: vertex scaling acts on l (E2), sinh(l / 2) (H2) and sin(l / 2) (S2) alike, so
+  // the start keeps every length cross ratio when sinh(l_H / 2) = s l / 2, sin(l_S / 2) = s l / 2.
+  const double s = std::sqrt(target_area / area);
   EdgeData<double> out = euclidean;
-  for (double& l : out.raw()) l *= std::sqrt(target_area / area);
+  for (double& l : out.raw())
+    l = geometry == Geometry::hyperbolic ? 2 * std::asinh(s * l / 2)
+                                         : 2 * std::asin(std::min(1.0, s * l / 2));
   return out;
 }
 

@@ -87,10 +87,13 @@ struct FlowResult {
          seconds_line_search = 0;
 };
 
-// A start for H2 and S2 flows from a Euclidean metric: the Euclidean lengths scaled so that the
-// total area equals the area Gauss-Bonnet gives a metric with these targets
-// (sum Kbar - 2 pi chi in H2, 2 pi chi - sum Kbar in S2). Unchanged in E2, when some u is fixed,
-// or when that area is not positive (check_targets then refuses the targets).
+// A start for H2 and S2 flows from a Euclidean metric in the same discrete conformal class: the
+// Euclidean lengths l scaled by s so that their total area equals the area Gauss-Bonnet gives a
+// metric with these targets (sum Kbar - 2 pi chi in H2, 2 pi chi - sum Kbar in S2), then
+// l_H = 2 asinh(s l / 2), l_S = 2 asin(min(1, s l / 2)) (vertex scaling acts on l, sinh(l / 2)
+// and sin(l / 2) alike, so every length cross ratio is kept). Used by ricci_flow for every H2
+// flow without fixed u and for the S2 start. Unchanged in E2, when some u is fixed, or when that
+// area is not positive (check_targets then refuses the targets).
 EdgeData<double> initial_lengths(const SurfaceMesh& mesh, const EdgeData<double>& euclidean,
                                  Geometry geometry, const CurvatureTargets& targets);
 
