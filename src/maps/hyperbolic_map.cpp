@@ -45,7 +45,7 @@ double distance_to_identity(const MobiusL& m) {
 Mobius to_double(const MobiusL& m) { return m.cast<std::complex<double>>(); }
 
 FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                           const MapOptions& options, bool& used_flips) {
+                           const MapOptions& options, bool& used_flips, int& discarded) {
   const CurvatureTargets targets = flat_targets(mesh, false);  // Kbar = 0 at every vertex
   FlowOptions fo;
   // The holonomies integrate the metric along long paths: polish the curvature well below the
@@ -61,6 +61,7 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& leng
   used_flips = false;
   FlowResult r = ricci_flow(mesh, lengths, Geometry::hyperbolic, Scheme::yamabe, targets, fo);
   if (r.status == FlowStatus::converged || !options.allow_flips) return r;
+  discarded = r.newton_iterations;
   fo.delaunay_flips = true;
   fo.max_iterations = options.max_iterations;
   fo.stall_steps = 0;
@@ -81,7 +82,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   map.genus = genus;
   map.outer_iterations = 1;
   maps_detail::FlowRun run;
-  run.result = hyperbolic_flow(mesh, lengths, options, run.used_flips);
+  run.result = hyperbolic_flow(mesh, lengths, options, run.used_flips, run.discarded_iterations);
   maps_detail::take_flow(map, run);
   if (map.status != FlowStatus::converged) {
     map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

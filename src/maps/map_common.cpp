@@ -102,6 +102,7 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     }
     run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
     if (run.result.status == FlowStatus::converged || !options.allow_flips) return run;
+    run.discarded_iterations = run.result.newton_iterations;
     fo.initial_u.clear();  // the failed run's u may be far off
   }
   fo.delaunay_flips = true;
@@ -213,7 +214,7 @@ void take_flow(ConformalMap& map, const FlowRun& run) {
   map.status = run.result.status;
   map.message = run.result.message;
   map.max_curvature_error = run.result.max_curvature_error;
-  map.newton_iterations += run.result.newton_iterations;
+  map.newton_iterations += run.result.newton_iterations + run.discarded_iterations;
   map.flips = run.result.flips;
   map.used_flips = map.used_flips || run.used_flips;
 }

@@ -12,6 +12,7 @@ namespace ricci::maps_detail {
 struct FlowRun {
   FlowResult result;
   bool used_flips = false;
+  int discarded_iterations = 0;  // Newton steps of a failed attempt on the input triangulation
 };
 
 // Vertex scaling in E2 to `targets`, on the input triangulation first (at most 30 steps when a
