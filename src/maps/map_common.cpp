@@ -107,6 +107,7 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   }
   fo.delaunay_flips = true;
   fo.max_iterations = options.max_iterations;
+  fo.stall_steps = 0;  // with flips there is no fallback left: let it crawl
   run.used_flips = true;
   run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
   return run;
