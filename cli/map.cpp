@@ -295,6 +295,12 @@ Action add_map(CLI::App& app) {
       invariants["fuchsian_generators"] = gens;
       invariants["relation_error"] = hm.relation_error;
       invariants["canonical_generators"] = hm.canonical;
+      if (!hm.polygon.empty()) {
+        nlohmann::json poly = nlohmann::json::array();
+        for (const Vec2& p : hm.polygon) poly.push_back({p.x(), p.y()});
+        invariants["fundamental_polygon"] = poly;
+        invariants["polygon_angle_sum"] = hm.polygon_angle_sum;
+      }
       if (!hm.canonical) invariants["relation"] = hm.relation;
       if (hm.status == FlowStatus::converged && hm.relation_error > 1e-8)
         relation_problem = fmt::format(

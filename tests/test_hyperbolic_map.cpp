@@ -38,6 +38,11 @@ TEST(HyperbolicMap, DoubleTorusUniformizes) {
   expect_uniformized(map, 2, 1e-8);
   EXPECT_TRUE(map.canonical);
   EXPECT_EQ(map.distortion.flipped_faces, 0);
+  // The canonical octagon: one vertex cycle, so its interior angles sum to 2 pi and its area
+  // (8 - 2) pi - 2 pi is the surface's 4 pi.
+  ASSERT_EQ(map.polygon.size(), 8u);
+  EXPECT_NEAR(map.polygon_angle_sum, 2 * pi, 1e-9);
+  for (const Vec2& p : map.polygon) EXPECT_LT(p.norm(), 1.0);
   for (const Vec2& p : map.corner_uv) EXPECT_LT(p.norm(), 1.0);  // inside the Poincare disk
 }
 
@@ -122,6 +127,10 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
     const SurfaceMesh m(t);
     const HyperbolicMap map = map_to_hyperbolic(m, t.positions);
     expect_uniformized(map, c.genus, c.relation);
+    if (map.canonical) {
+      EXPECT_EQ(map.polygon.size(), static_cast<std::size_t>(4 * c.genus));
+      EXPECT_NEAR(map.polygon_angle_sum, 2 * pi, 1e-8);
+    }
     if (!map.used_flips) {
       EXPECT_EQ(map.distortion.flipped_faces, 0);
     }

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "map_common.hpp"
 #include "ricci/error.hpp"
@@ -135,6 +136,37 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     map.canonical = true;
     for (const MobiusL& g : canonical_gens) map.generators.push_back(to_double(g));
     map.relation_error = canonical_error;
+    // The canonical polygon: the images of the base point (the root, at 0 in this frame) under
+    // the prefixes of a_1 b_1 a_1^-1 b_1^-1 ..., joined by geodesics. Its interior angles, from
+    // the geodesic directions at each corner, sum to 2 pi when it is a fundamental polygon (one
+    // vertex cycle), and then its area (4g - 2) pi - 2 pi is 4 pi (g - 1).
+    MobiusL prefix = MobiusL::Identity();
+    std::vector<std::complex<long double>> corners;
+    for (std::size_t i = 0; i + 1 < canonical_gens.size(); i += 2) {
+      const MobiusL& a = canonical_gens[i];
+      const MobiusL& b = canonical_gens[i + 1];
+      for (const MobiusL& m : {a, b, inverse_su11(a), inverse_su11(b)}) {
+        corners.push_back(prefix(0, 1) / prefix(1, 1));  // prefix applied to 0
+        prefix = prefix * m;
+      }
+    }
+    const std::size_t n = corners.size();
+    long double angle_sum = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::complex<long double> p = corners[k];
+      // Move p to 0: directions of the geodesics to the neighbours become straight rays.
+      auto to_origin = [&](std::complex<long double> z) {
+        return (z - p) / (static_cast<long double>(1) - std::conj(p) * z);
+      };
+      const std::complex<long double> prev = to_origin(corners[(k + n - 1) % n]);
+      const std::complex<long double> next = to_origin(corners[(k + 1) % n]);
+      long double turn = std::arg(prev / next);  // from the next side to the previous, ccw
+      if (turn < 0) turn += 2 * std::numbers::pi_v<long double>;
+      angle_sum += turn;
+    }
+    for (const auto& c : corners)
+      map.polygon.push_back(Vec2(static_cast<double>(c.real()), static_cast<double>(c.imag())));
+    map.polygon_angle_sum = static_cast<double>(angle_sum);
   } else {
     map.canonical = false;
     for (const MobiusL& g : x) map.generators.push_back(to_double(g));

@@ -37,6 +37,10 @@ struct HyperbolicMap : ConformalMap {
   std::vector<Mobius> generators;
   std::vector<int> relation;
   double relation_error = 0;  // largest entry of (relation product) -+ I
+  // With canonical generators: the canonical 4g-gon, the images of the root (at 0) under the
+  // prefixes of the relation, and its interior angle sum (2 pi for a fundamental polygon).
+  std::vector<Vec2> polygon;
+  double polygon_angle_sum = 0;
   double hyperbolic_area = 0;
   double systole = 0;
   int domain_sides = 0;  // sides of the fundamental domain (edges of the cut graph, doubled)
