@@ -152,10 +152,12 @@ MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Verte
     if (!is_valid_triangle(Geometry::hyperbolic, l))
       throw InvalidInput(
           fmt::format("holonomy: face {} is no hyperbolic triangle", mesh.face(h).idx));
-    const Angles3 t = triangle_angles(Geometry::hyperbolic, l);
-    // The angle in long double from the long double half-angle law would be better still; the
-    // double angle is accurate to 1e-16 relative, below the metric's own error.
-    return std::polar(half(hp), static_cast<L>(t[1]));
+    // The angle at tail(h), opposite l[1], by the hyperbolic half-angle law in long double:
+    // tan^2(alpha / 2) = sinh(s - b) sinh(s - c) / (sinh(s) sinh(s - a)).
+    const L A = l[1], B = l[0], C = l[2], S = (A + B + C) / 2;
+    const L alpha = 2 * std::atan(std::sqrt(std::sinh(S - B) * std::sinh(S - C) /
+                                            (std::sinh(S) * std::sinh(S - A))));
+    return std::polar(half(hp), alpha);
   };
   auto normalize = [&](const Placed& q, Halfedge want) {
     if (want == q.h) return q;
