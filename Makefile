@@ -27,7 +27,14 @@ demo: build
 	@mkdir -p demo-out
 	$(BUILD)/bin/ricci flow $(DEMO_MESH) --target flat --fixed-boundary --progress \
 	  --metric-out demo-out/cat_head.metric --report demo-out/cat_head.flow.json
-	@echo 'demo: flat metric in demo-out/cat_head.metric, report in demo-out/cat_head.flow.json'
+	$(BUILD)/bin/ricci map $(DEMO_MESH) --to disk --progress -o demo-out/cat_head_disk.obj \
+	  --domain-out demo-out/cat_head_disk_domain.obj --report demo-out/cat_head_disk.json
+	$(BUILD)/bin/ricci map tests/data/torus.obj --progress -o demo-out/torus_uv.obj \
+	  --domain-out demo-out/torus_cover.obj --copies 2 --report demo-out/torus.json
+	$(BUILD)/bin/ricci map tests/data/double-torus.obj --progress -o demo-out/double_torus_uv.obj \
+	  --domain-out demo-out/double_torus_tiles.obj --copies 1 --report demo-out/double_torus.json
+	@echo 'demo: flat metric and disk map of cat_head, flat torus of torus.obj, Fuchsian group of'
+	@echo '      double-torus.obj: meshes with UVs, domains and JSON reports in demo-out/'
 
 bench: build
 	$(BUILD)/bin/bench_io
