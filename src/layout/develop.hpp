@@ -20,10 +20,11 @@ namespace ricci::layout_detail {
 //   start(h) -> std::pair<Point, Point>: where tail(h) and tip(h) go, h the first halfedge of a
 //     component's first face (components are developed in face order);
 //   apex(h, a, b) -> Point: the third corner of h's face, with tail(h) at a and tip(h) at b.
-// Edges marked in `cut` (empty: none) are not crossed. O(F) calls.
+// Edges marked in `cut` (empty: none) are not crossed. When `first` is valid, its face is the
+// root of the first component and start() receives it. O(F) calls.
 template <class Layout, class Start, class Apex>
 void develop(const SurfaceMesh& mesh, const EdgeData<char>& cut, Start&& start, Apex&& apex,
-             Layout& out) {
+             Layout& out, Halfedge first = Halfedge()) {
   using Point = std::decay_t<decltype(out.vertex.raw()[0])>;
   const int nf = mesh.num_faces();
   const bool has_cut = cut.size() != 0;
@@ -44,10 +45,11 @@ void develop(const SurfaceMesh& mesh, const EdgeData<char>& cut, Start&& start, 
     }
   };
   std::vector<int> queue;
-  for (int root = 0; root < nf; ++root) {
+  for (int r = first.valid() ? -1 : 0; r < nf; ++r) {
+    const int root = r < 0 ? mesh.face(first).idx : r;
     if (placed_face[root]) continue;
     ++out.components;
-    const Halfedge h0 = mesh.halfedge(Face(root));
+    const Halfedge h0 = r < 0 ? first : mesh.halfedge(Face(root));
     const auto [a, b] = start(h0);
     record(h0, a);
     record(mesh.next(h0), b);

@@ -6,6 +6,7 @@
 
 #include "ricci/error.hpp"
 #include "ricci/geometry/triangle.hpp"
+#include "develop.hpp"
 
 namespace ricci {
 namespace {
@@ -69,56 +70,22 @@ HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<doubl
   if (root.valid()) mid = mesh.face(root).idx;
   out.root_face = mid;
 
-  std::vector<char> placed_vertex(static_cast<std::size_t>(mesh.num_vertices()), 0);
   auto length = [&](Halfedge h) { return lengths[SurfaceMesh::edge(h)]; };
-  auto record = [&](Halfedge h, Complex p) {
-    out.corner[mesh.corner(h)] = Vec2(p.real(), p.imag());
-    const Vertex v = mesh.tail(h);
-    if (!placed_vertex[v.idx]) {
-      placed_vertex[v.idx] = 1;
-      out.vertex[v] = Vec2(p.real(), p.imag());
-    }
-  };
+  auto start = [&](Halfedge h) { return std::pair{Vec2(0, 0), Vec2(std::tanh(length(h) / 2), 0)}; };
   // The third corner of the face of h from a = tail(h), b = tip(h), on the left of a -> b.
-  auto apex = [&](Halfedge h, Complex a, Complex b) {
+  auto apex = [&](Halfedge h, const Vec2& a, const Vec2& b) {
     const Halfedge hn = mesh.next(h), hp = mesh.next(hn);
     const Lengths3 l = {length(h), length(hn), length(hp)};  // opposite apex, a, b
     if (!is_valid_triangle(Geometry::hyperbolic, l))
       throw InvalidInput(fmt::format("layout_hyperbolic: face {} is no hyperbolic triangle",
                                      mesh.face(h).idx));
     const Angles3 t = triangle_angles(Geometry::hyperbolic, l);  // t[1] at a
-    return act(frame(a, b), std::polar(std::tanh(length(hp) / 2), t[1]));
+    const Complex c = act(frame(to_complex(a), to_complex(b)),
+                          std::polar(std::tanh(length(hp) / 2), t[1]));
+    return Vec2(c.real(), c.imag());
   };
-
-  std::vector<char> placed_face(static_cast<std::size_t>(mesh.num_faces()), 0);
-  const Halfedge h0 = root.valid() ? root : mesh.halfedge(Face(mid));
-  const Complex a(0, 0), b(std::tanh(length(h0) / 2), 0);
-  record(h0, a);
-  record(mesh.next(h0), b);
-  record(mesh.next(mesh.next(h0)), apex(h0, a, b));
-  placed_face[mid] = 1;
-  std::vector<int> queue{mid};
-  for (std::size_t q = 0; q < queue.size(); ++q) {
-    Halfedge h = mesh.halfedge(Face(queue[q]));
-    for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
-      const Halfedge t = SurfaceMesh::twin(h);
-      if (mesh.is_boundary(t) || (cut.size() != 0 && cut[SurfaceMesh::edge(h)])) continue;
-      const Face g = mesh.face(t);
-      const Complex pa = to_complex(out.corner[mesh.corner(h)]);
-      const Complex pb = to_complex(out.corner[mesh.corner(mesh.next(h))]);
-      if (placed_face[g.idx]) {
-        out.max_mismatch =
-            std::max({out.max_mismatch, std::abs(to_complex(out.corner[mesh.corner(t)]) - pb),
-                      std::abs(to_complex(out.corner[mesh.corner(mesh.next(t))]) - pa)});
-        continue;
-      }
-      record(t, pb);
-      record(mesh.next(t), pa);
-      record(mesh.next(mesh.next(t)), apex(t, pb, pa));
-      placed_face[g.idx] = 1;
-      queue.push_back(g.idx);
-    }
-  }
+  layout_detail::develop(mesh, cut, start, apex, out,
+                         root.valid() ? root : mesh.halfedge(Face(mid)));
   return out;
 }
 

@@ -37,6 +37,7 @@ struct HyperbolicLayout {
   CornerData<Vec2> corner;  // Poincare-disk position of corner 3f + k
   VertexData<Vec2> vertex;  // of each vertex's first placed corner; (0, 0) without faces
   double max_mismatch = 0;  // largest disagreement of two corners joined across an uncut edge
+  int components = 0;
   int root_face = 0;
 };
 
