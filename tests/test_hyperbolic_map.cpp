@@ -116,11 +116,11 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
   struct Case {
     const char* file;
     int genus;
-    double relation;  // measured: botijo reaches 3.7e-8 (the CLI then exits 1), adis16480 9e-4
+    double relation;  // measured: botijo 6.6e-9, adis16480 (genus 24, CAD needles) 5e-4
   };
   for (const Case& c : {Case{"hyperbolic_convergence_model.obj", 2, 1e-8},
                         Case{"double-torus.obj", 2, 1e-8}, Case{"3holes.off", 3, 1e-8},
-                        Case{"fertility.off", 4, 1e-8}, Case{"botijo.off", 5, 1e-7},
+                        Case{"fertility.off", 4, 1e-8}, Case{"botijo.off", 5, 1e-8},
                         Case{"adis16480.stl", 24, 5e-3}}) {
     SCOPED_TRACE(c.file);
     const TriangleMesh t = read_mesh(dir / c.file).mesh;

@@ -92,29 +92,54 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   map.hyperbolic_area = run.result.area;
   map.flow_lengths = run.result.lengths.raw();
   const SurfaceMesh& tri = run.result.triangulation;
-  // Root the loops at a central vertex (the middle of a longest shortest path, by two sweeps):
-  // the holonomies are then short, their matrices small, and the relation well conditioned.
-  int root = 0;
+  // Root the loops at a central vertex: along a longest shortest path (two sweeps), at 1/2 of
+  // its length, else at 0.35, 0.65, 0.2, 0.8, keeping the root whose loop holonomies satisfy
+  // their relation best (the matrices' sizes, and so the rounding the relation amplifies,
+  // depend on where the loops are based; on botijo 3.6e-8 at 1/2, 6.6e-9 at 0.35).
+  std::vector<int> roots;
   {
-    const ShortestPaths s1 = shortest_paths(tri, run.result.lengths, {Vertex(0)});
-    const auto far1 = static_cast<int>(std::max_element(s1.dist.begin(), s1.dist.end()) - s1.dist.begin());
+    // The farthest vertex reached (unreferenced vertices are never reached).
+    auto farthest = [](const ShortestPaths& sp) {
+      int best = -1;
+      for (std::size_t v = 0; v < sp.dist.size(); ++v)
+        if (std::isfinite(sp.dist[v]) && (best < 0 || sp.dist[v] > sp.dist[static_cast<std::size_t>(best)]))
+          best = static_cast<int>(v);
+      return best;
+    };
+    int start_vertex = 0;
+    while (tri.is_isolated(Vertex(start_vertex))) ++start_vertex;
+    const ShortestPaths s1 = shortest_paths(tri, run.result.lengths, {Vertex(start_vertex)});
+    const int far1 = farthest(s1);
     const ShortestPaths s2 = shortest_paths(tri, run.result.lengths, {Vertex(far1)});
-    const auto far2 = static_cast<int>(std::max_element(s2.dist.begin(), s2.dist.end()) - s2.dist.begin());
-    root = far2;
-    for (Halfedge h : path_to(tri, s2, Vertex(far2)))
-      if (s2.dist[tri.tip(h).idx] <= s2.dist[far2] / 2) root = tri.tip(h).idx;
+    const int far2 = farthest(s2);
+    const std::vector<Halfedge> diameter = path_to(tri, s2, Vertex(far2));
+    for (double fraction : {0.5, 0.35, 0.65, 0.2, 0.8}) {
+      int r = far1;
+      for (Halfedge h : diameter)
+        if (s2.dist[tri.tip(h).idx] <= s2.dist[far2] * fraction) r = tri.tip(h).idx;
+      if (std::find(roots.begin(), roots.end(), r) == roots.end()) roots.push_back(r);
+    }
   }
-  const HomologyBasis basis = homology_basis(tri, run.result.lengths, root);
+  HomologyBasis basis;
+  std::vector<MobiusL> x;
+  double best_loop_error = std::numeric_limits<double>::infinity();
+  for (int r : roots) {
+    HomologyBasis b = homology_basis(tri, run.result.lengths, r);
+    std::vector<MobiusL> xr;
+    for (const auto& loop : b.loops) xr.push_back(holonomy(tri, run.result.lengths, b.root, loop));
+    const double e = distance_to_identity(evaluate(boundary_word(tri, b), xr));
+    if (!(e < best_loop_error) && std::isfinite(best_loop_error)) continue;
+    best_loop_error = e;
+    basis = std::move(b);
+    x = std::move(xr);
+    if (best_loop_error <= 1e-10) break;
+  }
   // The domain is laid out in the frame of the holonomies (the root vertex at 0, its halfedge
   // along the real axis), so the generators act on its coordinates.
   const HyperbolicLayout lay =
       layout_hyperbolic(tri, run.result.lengths, basis.cut, tri.halfedge(basis.root));
   for (Edge e : tri.edges()) map.domain_sides += 2 * basis.cut[e];
 
-  // The Fuchsian generator of each homology loop: its holonomy.
-  std::vector<MobiusL> x;
-  for (const auto& loop : basis.loops)
-    x.push_back(holonomy(tri, run.result.lengths, basis.root, loop));
   const Word relation = boundary_word(tri, basis);
   const CanonicalBasis canonical = canonical_basis(relation);
   std::vector<MobiusL> canonical_gens;
