@@ -102,9 +102,7 @@ TriangleMesh hyperbolic_domain(const HyperbolicMap& map, const SurfaceMesh& mesh
   std::vector<Mobius> letters;
   for (const Mobius& g : map.generators) {
     letters.push_back(g);
-    Mobius inv;
-    inv << g(1, 1), -g(0, 1), -g(1, 0), g(0, 0);
-    letters.push_back(inv);
+    letters.push_back(inverse_det1(g));
   }
   // Breadth-first over reduced words: (element, last letter).
   std::vector<std::pair<Mobius, int>> level{{Mobius::Identity(), -1}}, all = level;

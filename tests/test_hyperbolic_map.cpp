@@ -96,9 +96,24 @@ TEST(HyperbolicMap, SurfacesWithBoundaryGetGeodesicBoundariesThroughTheDouble) {
   }
   ASSERT_EQ(holes.size(), 2u);
   EXPECT_NEAR(holes[0], holes[1], 1e-8);
-  // The two input faces on each of the two chords split for the double (interior edges between
-  // boundary vertices) are drawn from corners of different split faces and may fold; no other.
-  EXPECT_LE(map.distortion.flipped_faces, 4);
+  // Faces on the chords split for the double are reassembled from their pieces. Only an ear (a
+  // face whose three vertices are consecutive on one boundary) may come out inverted: on a
+  // geodesic boundary its three vertices lie on one geodesic, a circular arc in the disk, so
+  // its straight drawing is a sliver inverted by at most the arc's sagitta (area below 1e-3 of
+  // the squared edge; measured 1.7e-4 here).
+  int inverted = 0;
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    const Vec2 a = map.corner_uv[3 * f.idx], b = map.corner_uv[3 * f.idx + 1],
+               c = map.corner_uv[3 * f.idx + 2];
+    const double area2 = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+    if (area2 > 0) continue;
+    ++inverted;
+    for (Vertex v : vs) EXPECT_TRUE(mesh.is_boundary(v)) << "face " << f.idx;
+    EXPECT_LT(std::abs(area2), 1e-3 * (b - a).squaredNorm()) << "face " << f.idx;
+  }
+  EXPECT_EQ(inverted, map.distortion.flipped_faces);
+  EXPECT_LE(inverted, 2);  // this mesh has two ears on its outer boundary
 }
 
 TEST(HyperbolicMap, PuncturedTorusHasAreaTwoPi) {

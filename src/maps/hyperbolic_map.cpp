@@ -21,18 +21,11 @@ namespace {
 using Complex = std::complex<double>;
 
 
-template <class M>
-M inverse_su11(const M& m) {
-  M r;
-  r << m(1, 1), -m(0, 1), -m(1, 0), m(0, 0);
-  return r;
-}
-
 MobiusL evaluate(const Word& w, const std::vector<MobiusL>& x) {
   MobiusL m = MobiusL::Identity();
   for (int l : w) {
     const MobiusL& g = x[static_cast<std::size_t>(std::abs(l) - 1)];
-    m = m * (l > 0 ? g : inverse_su11(g));
+    m = m * (l > 0 ? g : inverse_det1(g));
   }
   return m;
 }
@@ -151,7 +144,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   for (std::size_t i = 0; i + 1 < canonical_gens.size(); i += 2) {
     const MobiusL& a = canonical_gens[i];
     const MobiusL& b = canonical_gens[i + 1];
-    product = product * a * b * inverse_su11(a) * inverse_su11(b);
+    product = product * a * b * inverse_det1(a) * inverse_det1(b);
   }
   const double canonical_error = distance_to_identity(product);
   const double loop_error = distance_to_identity(evaluate(relation, x));
@@ -170,7 +163,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     for (std::size_t i = 0; i + 1 < canonical_gens.size(); i += 2) {
       const MobiusL& a = canonical_gens[i];
       const MobiusL& b = canonical_gens[i + 1];
-      for (const MobiusL& m : {a, b, inverse_su11(a), inverse_su11(b)}) {
+      for (const MobiusL& m : {a, b, inverse_det1(a), inverse_det1(b)}) {
         corners.push_back(prefix(0, 1) / prefix(1, 1));  // prefix applied to 0
         prefix = prefix * m;
       }
@@ -204,7 +197,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   std::vector<Mobius> letters;
   for (const Mobius& g : map.generators) {
     letters.push_back(g);
-    letters.push_back(inverse_su11(g));
+    letters.push_back(inverse_det1(g));
   }
   map.systole = std::numeric_limits<double>::infinity();
   auto consider = [&](const Mobius& m) {
@@ -415,20 +408,59 @@ HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       map.boundary_lengths.push_back(tr > 2 ? 2 * std::acosh(tr / 2) : 0.0);
     }
   }
-  // The original half: its faces and vertices come first in the double; each input corner is
-  // taken from a split face of its input face holding the same vertex.
+  // The original half: its faces and vertices come first in the double. An input face split
+  // along chords is the union of its split faces, which the cut of the domain may have laid out
+  // in different copies: each is brought next to the first by the isometry matching their shared
+  // edge, and the input corners are read from the pieces so assembled.
   if (map.status == FlowStatus::converged) {
-    std::vector<Vec2> corners(3 * static_cast<std::size_t>(mesh.num_faces()), Vec2::Zero());
-    for (std::size_t sf = 0; sf < split_faces.size(); ++sf) {
-      const Face f(origin[sf]);
+    const auto nf = static_cast<std::size_t>(mesh.num_faces());
+    std::vector<std::vector<std::size_t>> pieces(nf);
+    for (std::size_t sf = 0; sf < split_faces.size(); ++sf)
+      pieces[static_cast<std::size_t>(origin[sf])].push_back(sf);
+    auto at = [&](std::size_t sf, int j) {
+      const Vec2& p = map.corner_uv[3 * sf + static_cast<std::size_t>(j)];
+      return Complex(p.x(), p.y());
+    };
+    std::vector<Vec2> corners(3 * nf, Vec2::Zero());
+    for (Face f : mesh.faces()) {
+      const std::vector<std::size_t>& list = pieces[static_cast<std::size_t>(f.idx)];
+      // Placed corners: vertex -> position, grown piece by piece across shared edges.
+      std::vector<std::pair<int, Complex>> placed;
+      auto find = [&](int v) -> const Complex* {
+        for (const auto& [w, z] : placed)
+          if (w == v) return &z;
+        return nullptr;
+      };
+      std::vector<char> done(list.size(), 0);
+      for (int j = 0; j < 3; ++j) placed.emplace_back(split_faces[list[0]][static_cast<std::size_t>(j)], at(list[0], j));
+      done[0] = 1;
+      for (bool progress = true; progress;) {
+        progress = false;
+        for (std::size_t i = 1; i < list.size(); ++i) {
+          if (done[i]) continue;
+          const Triangle& t = split_faces[list[i]];
+          int shared[2], slot[2], n = 0;
+          for (int j = 0; j < 3 && n < 2; ++j)
+            if (find(t[static_cast<std::size_t>(j)])) {
+              shared[n] = t[static_cast<std::size_t>(j)];
+              slot[n++] = j;
+            }
+          if (n < 2) continue;
+          const Mobius A = frame(*find(shared[0]), *find(shared[1])) *
+                           inverse_det1(frame(at(list[i], slot[0]), at(list[i], slot[1])));
+          for (int j = 0; j < 3; ++j)
+            if (!find(t[static_cast<std::size_t>(j)]))
+              placed.emplace_back(t[static_cast<std::size_t>(j)], act(A, at(list[i], j)));
+          done[i] = 1;
+          progress = true;
+        }
+      }
       const auto vs = mesh.face_vertices(f);
-      for (int k = 0; k < 3; ++k)
-        for (int j = 0; j < 3; ++j)
-          if (split_faces[sf][static_cast<std::size_t>(j)] == vs[static_cast<std::size_t>(k)].idx &&
-              (sf < static_cast<std::size_t>(mesh.num_faces()) ||
-               corners[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)] == Vec2::Zero()))
-            corners[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)] =
-                map.corner_uv[3 * sf + static_cast<std::size_t>(j)];
+      for (int k = 0; k < 3; ++k) {
+        const Complex z = *find(vs[static_cast<std::size_t>(k)].idx);
+        corners[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)] =
+            Vec2(z.real(), z.imag());
+      }
     }
     map.corner_uv = std::move(corners);
   } else {

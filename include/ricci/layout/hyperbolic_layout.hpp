@@ -29,6 +29,14 @@ using MobiusL = Eigen::Matrix<std::complex<long double>, 2, 2>;
 
 std::complex<double> act(const Mobius& m, std::complex<double> z);
 
+// The inverse of a matrix of determinant 1, [[d, -b], [-c, a]] (exact: no division).
+template <class M>
+M inverse_det1(const M& m) {
+  M r;
+  r << m(1, 1), -m(0, 1), -m(1, 0), m(0, 0);
+  return r;
+}
+
 // F_{a,b}: 0 -> a, the positive real axis -> the geodesic ray from a through b (a != b, |a|,
 // |b| < 1).
 Mobius frame(std::complex<double> a, std::complex<double> b);
