@@ -298,7 +298,16 @@ Action add_map(CLI::App& app) {
         for (const Vec2& p : hm.polygon) poly.push_back({p.x(), p.y()});
         invariants["fundamental_polygon"] = poly;
         invariants["polygon_angle_sum"] = hm.polygon_angle_sum;
+        nlohmann::json pairings = nlohmann::json::array();
+        for (std::size_t k = 0; k < hm.polygon_pairings.size(); ++k) {
+          const Mobius& t = hm.polygon_pairings[k];
+          pairings.push_back({{"side", k},
+                              {"glued_to", hm.polygon_partner[k]},
+                              {"isometry", {{cx(t(0, 0)), cx(t(0, 1))}, {cx(t(1, 0)), cx(t(1, 1))}}}});
+        }
+        invariants["side_pairings"] = pairings;
       }
+      invariants["domain"] = hm.domain;
       if (!hm.canonical) invariants["relation"] = hm.relation;
       if (hm.status == FlowStatus::converged && hm.relation_error > 1e-8)
         relation_problem = fmt::format(

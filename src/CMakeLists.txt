@@ -25,9 +25,11 @@ add_library(ricci STATIC
   layout/sphere_layout.cpp
   layout/untangle.cpp
   layout/hyperbolic_layout.cpp
+  layout/fundamental_polygon.cpp
   topology/shortest_paths.cpp
   topology/homology.cpp
   topology/surface_word.cpp
+  topology/fundamental_domain.cpp
   quality/distortion.cpp
   maps/map_common.cpp
   maps/disk_map.cpp

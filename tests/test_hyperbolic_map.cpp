@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 #include <numbers>
+#include <optional>
+#include <random>
 
 #include "fixtures.hpp"
 #include "ricci/error.hpp"
@@ -44,6 +46,126 @@ TEST(HyperbolicMap, DoubleTorusUniformizes) {
   EXPECT_NEAR(map.polygon_angle_sum, 2 * pi, 1e-9);
   for (const Vec2& p : map.polygon) EXPECT_LT(p.norm(), 1.0);
   for (const Vec2& p : map.corner_uv) EXPECT_LT(p.norm(), 1.0);  // inside the Poincare disk
+}
+
+std::complex<double> act_on(const Mobius& m, const Vec2& p) {
+  const std::complex<double> z(p.x(), p.y());
+  return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1));
+}
+
+Vec2 klein(const Vec2& p) { return 2 * p / (1 + p.squaredNorm()); }
+
+bool inside(const std::vector<Vec2>& polygon, const Vec2& x) {  // crossing number
+  bool in = false;
+  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    const Vec2 a = klein(polygon[i]), b = klein(polygon[j]);
+    if ((a.y() > x.y()) != (b.y() > x.y()) &&
+        x.x() < (b.x() - a.x()) * (x.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
+  }
+  return in;
+}
+
+// The fundamental domain is the canonical octagon: every face has its centroid inside, the side
+// pairings carry paired sides onto each other, and the two copies of every seam edge are related
+// by a side pairing (or two, near the corners).
+TEST(HyperbolicMap, DoubleTorusDomainIsTheCanonicalOctagon) {
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  const SurfaceMesh m(t);
+  const HyperbolicMap map = map_to_hyperbolic(m, t.positions);
+  ASSERT_EQ(map.status, FlowStatus::converged);
+  ASSERT_EQ(map.domain, "canonical_polygon");
+  const std::size_t n = map.polygon.size();
+  ASSERT_EQ(n, 8u);
+  ASSERT_EQ(map.polygon_pairings.size(), n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto j = static_cast<std::size_t>(map.polygon_partner[k]);
+    EXPECT_EQ(map.polygon_partner[j], static_cast<int>(k));
+    const Mobius& T = map.polygon_pairings[k];
+    auto near = [&](std::complex<double> z, const Vec2& p) {
+      return std::abs(z - std::complex<double>(p.x(), p.y()));
+    };
+    EXPECT_LT(near(act_on(T, map.polygon[j]), map.polygon[(k + 1) % n]), 1e-9);
+    EXPECT_LT(near(act_on(T, map.polygon[(j + 1) % n]), map.polygon[k]), 1e-9);
+    EXPECT_NEAR(std::abs(T.determinant() - 1.0), 0, 1e-9);
+  }
+  EXPECT_EQ(map.distortion.flipped_faces, 0);
+  for (Face f : m.faces()) {
+    Vec2 c = Vec2::Zero();
+    for (int k = 0; k < 3; ++k) c += klein(map.corner_uv[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)]) / 3;
+    if (!inside(map.polygon, c)) {
+      double dmin = 1;
+      for (std::size_t k = 0; k < n; ++k) {
+        const Vec2 a = klein(map.polygon[k]), b = klein(map.polygon[(k + 1) % n]);
+        const Vec2 d = b - a;
+        const double tt = std::clamp((c - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+        dmin = std::min(dmin, (a + tt * d - c).norm());
+      }
+      ADD_FAILURE() << "face " << f.idx << " centroid " << c.transpose() << " dist " << dmin;
+    }
+  }
+  // Seams: an edge whose faces disagree on its ends' positions is a copy of its other side
+  // under a pairing or a product of two.
+  std::vector<Mobius> moves;
+  for (const Mobius& a : map.polygon_pairings) {
+    moves.push_back(a);
+    for (const Mobius& b : map.polygon_pairings) moves.push_back(a * b);
+  }
+  int seams = 0;
+  for (Edge e : m.edges()) {
+    const Halfedge h = SurfaceMesh::halfedge(e);
+    const Face f = m.face(h), g = m.face(SurfaceMesh::twin(h));
+    auto corner = [&](Face face, Vertex v) {
+      const auto vs = m.face_vertices(face);
+      const int k = vs[0] == v ? 0 : vs[1] == v ? 1 : 2;
+      return map.corner_uv[3 * static_cast<std::size_t>(face.idx) + static_cast<std::size_t>(k)];
+    };
+    const Vertex a = m.tail(h), b = m.tip(h);
+    if ((corner(f, a) - corner(g, a)).norm() < 1e-12 && (corner(f, b) - corner(g, b)).norm() < 1e-12)
+      continue;
+    ++seams;
+    double best = 1;
+    for (const Mobius& T : moves) {
+      const double d = std::abs(act_on(T, corner(g, a)) - std::complex<double>(corner(f, a).x(), corner(f, a).y())) +
+                       std::abs(act_on(T, corner(g, b)) - std::complex<double>(corner(f, b).x(), corner(f, b).y()));
+      best = std::min(best, d);
+    }
+    EXPECT_LT(best, 1e-7) << "edge " << e.idx;  // measured 6.3e-9: the layout's own seams
+  }
+  EXPECT_GT(seams, 50);
+}
+
+// Point location in the tiling by the canonical octagon: every point of the disk has an image in
+// the polygon, and no side pairing moves that image to another point inside (the tiles do not
+// overlap).
+TEST(FundamentalPolygon, EveryPointHasOneImageInThePolygon) {
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  const HyperbolicMap map = map_to_hyperbolic(SurfaceMesh(t), t.positions);
+  ASSERT_EQ(map.status, FlowStatus::converged);
+  std::vector<MobiusL> gens;
+  for (const Mobius& g : map.generators) gens.push_back(g.cast<std::complex<long double>>());
+  const FundamentalPolygon P = canonical_polygon(gens);
+  ASSERT_TRUE(P.simple);
+  ASSERT_EQ(P.corners.size(), 8u);
+  // The polygon of the (centred) generators is the reported one, up to where its base point is.
+  EXPECT_TRUE(contains(P, P.inside));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int located = 0;
+  for (int i = 0; i < 300; ++i) {
+    const std::complex<long double> z(0.97L * u(rng), 0.97L * u(rng));
+    if (std::abs(z) >= 0.97L) continue;
+    const std::optional<MobiusL> g = locate(P, z);
+    ASSERT_TRUE(g.has_value());
+    const std::complex<long double> w = ((*g)(0, 0) * z + (*g)(0, 1)) / ((*g)(1, 0) * z + (*g)(1, 1));
+    EXPECT_TRUE(contains(P, w)) << z;
+    for (const MobiusL& T : P.pairing) {
+      const std::complex<long double> v = (T(0, 0) * w + T(0, 1)) / (T(1, 0) * w + T(1, 1));
+      EXPECT_FALSE(contains(P, v)) << z;
+    }
+    ++located;
+  }
+  EXPECT_GT(located, 200);
 }
 
 TEST(HyperbolicMap, TracesAndSystoleInvariantUnderRigidMotionAndScale) {
@@ -145,6 +267,7 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
     if (map.canonical) {
       EXPECT_EQ(map.polygon.size(), static_cast<std::size_t>(4 * c.genus));
       EXPECT_NEAR(map.polygon_angle_sum, 2 * pi, 1e-8);
+      EXPECT_EQ(map.domain, "canonical_polygon");
     }
     if (!map.used_flips) {
       EXPECT_EQ(map.distortion.flipped_faces, 0);

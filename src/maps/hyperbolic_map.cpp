@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 #include "map_common.hpp"
 #include "ricci/error.hpp"
@@ -136,6 +137,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   const Word relation = boundary_word(tri, basis);
   const CanonicalBasis canonical = canonical_basis(relation);
   std::vector<MobiusL> canonical_gens;
+  FundamentalPolygon polygon;
   for (std::size_t i = 0; i < canonical.a.size(); ++i) {
     canonical_gens.push_back(evaluate(canonical.a[i], x));
     canonical_gens.push_back(evaluate(canonical.b[i], x));
@@ -158,16 +160,8 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     // the prefixes of a_1 b_1 a_1^-1 b_1^-1 ..., joined by geodesics. Its interior angles, from
     // the geodesic directions at each corner, sum to 2 pi when it is a fundamental polygon (one
     // vertex cycle), and then its area (4g - 2) pi - 2 pi is 4 pi (g - 1).
-    MobiusL prefix = MobiusL::Identity();
-    std::vector<std::complex<long double>> corners;
-    for (std::size_t i = 0; i + 1 < canonical_gens.size(); i += 2) {
-      const MobiusL& a = canonical_gens[i];
-      const MobiusL& b = canonical_gens[i + 1];
-      for (const MobiusL& m : {a, b, inverse_det1(a), inverse_det1(b)}) {
-        corners.push_back(prefix(0, 1) / prefix(1, 1));  // prefix applied to 0
-        prefix = prefix * m;
-      }
-    }
+    polygon = canonical_polygon(canonical_gens);
+    const std::vector<std::complex<long double>>& corners = polygon.corners;
     const std::size_t n = corners.size();
     long double angle_sum = 0;
     for (std::size_t k = 0; k < n; ++k) {
@@ -184,6 +178,8 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     }
     for (const auto& c : corners)
       map.polygon.push_back(Vec2(static_cast<double>(c.real()), static_cast<double>(c.imag())));
+    map.polygon_partner = polygon.partner;
+    for (const MobiusL& t : polygon.pairing) map.polygon_pairings.push_back(to_double(t));
     map.polygon_angle_sum = static_cast<double>(angle_sum);
   } else {
     map.canonical = false;
@@ -284,6 +280,60 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       }
     }
     for (std::size_t c = 0; c < 3 * nf; ++c) map.corner_uv[c] = Vec2(corner[c].real(), corner[c].imag());
+  }
+  // Into the canonical polygon, centred: the isometry M taking a central point of the polygon
+  // (its Klein area centroid) to 0 moves the polygon and the domain and conjugates the group
+  // (g -> M g M^-1, leaving traces, relation and systole unchanged); then each face is moved by
+  // the group element that carries its centroid (the mean of its corners in the Klein model,
+  // where the face is a straight triangle) into the polygon.
+  if (map.canonical && polygon.simple) {
+    using CL = std::complex<long double>;
+    auto to_klein = [](CL z) { return 2.0L * z / (1.0L + std::norm(z)); };
+    auto act_l = [](const MobiusL& m, CL z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); };
+    const CL c = polygon.inside;
+    MobiusL M;
+    M << CL(1), -c, -std::conj(c), CL(1);
+    M /= std::sqrt(1.0L - std::norm(c));
+    const MobiusL Mi = inverse_det1(M);
+    FundamentalPolygon centred = polygon;
+    for (CL& z : centred.corners) z = act_l(M, z);
+    for (MobiusL& t : centred.pairing) t = M * t * Mi;
+    centred.inside = CL(0);
+    std::vector<Vec2> moved(map.corner_uv.size());
+    bool all = true;
+    for (std::size_t f = 0; f < nf && all; ++f) {
+      CL z[3];
+      for (std::size_t k = 0; k < 3; ++k) {
+        const Vec2& p = map.corner_uv[3 * f + k];
+        z[k] = act_l(M, CL(p.x(), p.y()));
+      }
+      // The Klein centroid is not carried along by isometries: locate it again after the move
+      // until the moved face's own centroid is inside (once more at most, in practice).
+      for (int round = 0; round < 4; ++round) {
+        const CL centroid = (to_klein(z[0]) + to_klein(z[1]) + to_klein(z[2])) / 3.0L;
+        const std::optional<MobiusL> g =
+            locate(centred, centroid / (1.0L + std::sqrt(1.0L - std::norm(centroid))));
+        if (!g || round == 3) {
+          all = all && g && (*g - MobiusL::Identity()).cwiseAbs().maxCoeff() < 1e-12L;
+          break;
+        }
+        if ((*g - MobiusL::Identity()).cwiseAbs().maxCoeff() < 1e-12L) break;
+        for (CL& w : z) w = act_l(*g, w);
+      }
+      for (std::size_t k = 0; k < 3; ++k)
+        moved[3 * f + k] = Vec2(static_cast<double>(z[k].real()), static_cast<double>(z[k].imag()));
+    }
+    if (all) {
+      map.corner_uv = std::move(moved);
+      map.domain = "canonical_polygon";
+      for (std::size_t k = 0; k < centred.corners.size(); ++k)
+        map.polygon[k] = Vec2(static_cast<double>(centred.corners[k].real()),
+                              static_cast<double>(centred.corners[k].imag()));
+      for (std::size_t i = 0; i < map.generators.size(); ++i)
+        map.generators[i] = to_double(M * canonical_gens[i] * Mi);
+      for (std::size_t k = 0; k < map.polygon_pairings.size(); ++k)
+        map.polygon_pairings[k] = to_double(centred.pairing[k]);
+    }
   }
   map.vertex_uv.assign(static_cast<std::size_t>(mesh.num_vertices()), Vec2::Zero());
   for (Face f : mesh.faces())

@@ -15,6 +15,9 @@
 //    (topology/surface_word.hpp) gives canonical a_i, b_i as words in the x_i, and their matrices.
 //    relation_error = min over s = +-1 of the largest entry of
 //        a_1 b_1 a_1^-1 b_1^-1 ... a_g b_g a_g^-1 b_g^-1 - s I.
+//    The canonical 4g-gon has the root's images under the relation's prefixes for corners and
+//    is glued by conjugates of the generators (layout/fundamental_polygon.hpp); the faces are
+//    moved into it, each by the group element that carries its centroid there.
 //    The holonomies are developed along the faces beside each loop (layout/hyperbolic_layout's
 //    holonomy, in local frames composed as matrices), with the loops rooted at a central vertex
 //    so the matrices stay small; the flow is polished to 1e-12 for the same reason.
@@ -23,6 +26,7 @@
 //    b_i and their inverses: a closed geodesic's length, independent of the basis.
 #pragma once
 
+#include "ricci/layout/fundamental_polygon.hpp"
 #include "ricci/layout/hyperbolic_layout.hpp"
 #include "ricci/maps/conformal_map.hpp"
 
@@ -37,10 +41,21 @@ struct HyperbolicMap : ConformalMap {
   std::vector<Mobius> generators;
   std::vector<int> relation;
   double relation_error = 0;  // largest entry of (relation product) -+ I
-  // With canonical generators: the canonical 4g-gon, the images of the root (at 0) under the
-  // prefixes of the relation, and its interior angle sum (2 pi for a fundamental polygon).
+  // With canonical generators: the canonical 4g-gon, the images of the root under the prefixes
+  // of the relation, and its interior angle sum (2 pi for a fundamental polygon). The root is at
+  // 0; with the canonical_polygon domain the picture is then centred (the polygon's Klein
+  // centroid moved to 0, the generators conjugated alike).
   std::vector<Vec2> polygon;
   double polygon_angle_sum = 0;
+  // Its side pairings: side k (from polygon[k] to polygon[k + 1]) is glued to side
+  // polygon_partner[k] by polygon_pairings[k], which carries that side onto side k reversed.
+  std::vector<int> polygon_partner;
+  std::vector<Mobius> polygon_pairings;
+  // The fundamental domain drawn in corner_uv: "canonical_polygon" when the canonical 4g-gon is
+  // simple and every face, by its centroid, was moved into it by the group (faces crossing a side
+  // stay whole, on the side of their centroid); else "cut_graph", the surface cut open along its
+  // tree-cotree loops (domain_sides sides).
+  std::string domain = "cut_graph";
   double hyperbolic_area = 0;
   double systole = 0;
   int domain_sides = 0;  // sides of the fundamental domain (edges of the cut graph, doubled)

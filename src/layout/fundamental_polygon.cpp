@@ -1,0 +1,141 @@
+#include "ricci/layout/fundamental_polygon.hpp"
+
+#include <cmath>
+
+namespace ricci {
+
+namespace {
+
+using C = std::complex<long double>;
+
+C act_l(const MobiusL& m, C z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); }
+C to_klein(C z) { return static_cast<long double>(2) * z / (static_cast<long double>(1) + std::norm(z)); }
+C to_poincare(C k) { return k / (static_cast<long double>(1) + std::sqrt(std::max(0.0L, 1 - std::norm(k)))); }
+long double cross(C a, C b) { return a.real() * b.imag() - a.imag() * b.real(); }
+
+// Parameters (t, u) of the intersection p + t (q - p) = a + u (b - a), when the lines cross.
+bool intersect(C p, C q, C a, C b, long double& t, long double& u) {
+  const C r = q - p, s = b - a;
+  const long double d = cross(r, s);
+  if (d == 0) return false;
+  t = cross(a - p, s) / d;
+  u = cross(a - p, r) / d;
+  return true;
+}
+
+std::vector<C> klein_corners(const FundamentalPolygon& p) {
+  std::vector<C> k;
+  for (C c : p.corners) k.push_back(to_klein(c));
+  return k;
+}
+
+bool contains_klein(const std::vector<C>& k, C x) {
+  bool in = false;
+  const std::size_t n = k.size();
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const C a = k[i], b = k[j];
+    if ((a.imag() > x.imag()) != (b.imag() > x.imag()) &&
+        x.real() < (b.real() - a.real()) * (x.imag() - a.imag()) / (b.imag() - a.imag()) + a.real())
+      in = !in;
+  }
+  return in;
+}
+
+}  // namespace
+
+FundamentalPolygon canonical_polygon(const std::vector<MobiusL>& gens) {
+  FundamentalPolygon P;
+  std::vector<MobiusL> letters;  // m_0 ... m_{4g-1}
+  std::vector<int> partner;
+  for (std::size_t i = 0; i + 1 < gens.size(); i += 2) {
+    const std::size_t k = letters.size();
+    letters.push_back(gens[i]);
+    letters.push_back(gens[i + 1]);
+    letters.push_back(inverse_det1(gens[i]));
+    letters.push_back(inverse_det1(gens[i + 1]));
+    partner.push_back(static_cast<int>(k + 2));
+    partner.push_back(static_cast<int>(k + 3));
+    partner.push_back(static_cast<int>(k));
+    partner.push_back(static_cast<int>(k + 1));
+  }
+  const std::size_t n = letters.size();
+  std::vector<MobiusL> prefix{MobiusL::Identity()};
+  for (std::size_t k = 0; k < n; ++k) prefix.push_back(prefix.back() * letters[k]);
+  for (std::size_t k = 0; k < n; ++k) P.corners.push_back(act_l(prefix[k], C(0)));
+  P.partner = partner;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto j = static_cast<std::size_t>(partner[k]);
+    P.pairing.push_back(prefix[k] * letters[k] * inverse_det1(prefix[j]));
+  }
+  // Simple: no two non-adjacent sides meet, and adjacent ones only at their common corner.
+  const std::vector<C> k = klein_corners(P);
+  P.simple = n >= 3;
+  for (std::size_t i = 0; i < n && P.simple; ++i)
+    for (std::size_t j = i + 1; j < n && P.simple; ++j) {
+      const bool adjacent = j == i + 1 || (i == 0 && j == n - 1);
+      long double t = 0, u = 0;
+      if (!intersect(k[i], k[(i + 1) % n], k[j], k[(j + 1) % n], t, u)) continue;
+      const long double e = adjacent ? 1e-12L : -1e-12L;  // adjacent sides may touch at the end
+      if (t > e && t < 1 - e && u > e && u < 1 - e) P.simple = false;
+    }
+  if (!P.simple) return P;
+  // A point inside: the area centroid in the Klein model, else a corner pushed inwards along
+  // the bisector of its (convex) angle.
+  C area_centroid(0);
+  long double area = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const long double w = cross(k[i], k[(i + 1) % n]);
+    area += w;
+    area_centroid += w * (k[i] + k[(i + 1) % n]);
+  }
+  std::vector<C> candidates;
+  if (area != 0) candidates.push_back(area_centroid / (3 * area));
+  for (std::size_t i = 0; i < n; ++i)
+    for (long double s : {1e-3L, 1e-6L})
+      candidates.push_back(k[i] + s * ((k[(i + 1) % n] - k[i]) + (k[(i + n - 1) % n] - k[i])));
+  P.simple = false;
+  for (C c : candidates)
+    if (contains_klein(k, c)) {
+      P.inside = to_poincare(c);
+      P.simple = true;
+      break;
+    }
+  return P;
+}
+
+bool contains(const FundamentalPolygon& polygon, C z) {
+  return contains_klein(klein_corners(polygon), to_klein(z));
+}
+
+std::optional<MobiusL> locate(const FundamentalPolygon& polygon, C z, int max_steps) {
+  if (!polygon.simple) return std::nullopt;
+  const std::vector<C> k = klein_corners(polygon);
+  const std::size_t n = k.size();
+  MobiusL g = MobiusL::Identity();
+  C start = to_klein(polygon.inside), target = to_klein(z);
+  int entered = -1;  // the side the walk came in through
+  for (int step = 0; step <= max_steps; ++step) {
+    // The first side the segment start -> target leaves P through.
+    long double best_t = 2;
+    int side = -1;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (static_cast<int>(i) == entered) continue;
+      long double t = 0, u = 0;
+      if (!intersect(start, target, k[i], k[(i + 1) % n], t, u)) continue;
+      if (t > 1e-15L && t <= 1 && u >= 0 && u <= 1 && t < best_t) {
+        best_t = t;
+        side = static_cast<int>(i);
+      }
+    }
+    if (side < 0) return g;  // target inside (or on the boundary)
+    const MobiusL& back = polygon.pairing[static_cast<std::size_t>(polygon.partner[static_cast<std::size_t>(side)])];
+    const C exit = start + best_t * (target - start);
+    start = to_klein(act_l(back, to_poincare(exit)));
+    target = to_klein(act_l(back, to_poincare(target)));
+    g = back * g;
+    entered = polygon.partner[static_cast<std::size_t>(side)];
+  }
+  return std::nullopt;
+}
+
+}  // namespace ricci
