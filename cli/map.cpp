@@ -293,6 +293,7 @@ Action add_map(CLI::App& app) {
       invariants["fuchsian_generators"] = gens;
       invariants["relation_error"] = hm.relation_error;
       invariants["canonical_generators"] = hm.canonical;
+      if (!hm.canonical) invariants["canonical_relation_error"] = hm.canonical_relation_error;
       if (!hm.polygon.empty()) {
         nlohmann::json poly = nlohmann::json::array();
         for (const Vec2& p : hm.polygon) poly.push_back({p.x(), p.y()});

@@ -20,6 +20,7 @@ add_library(ricci STATIC
   flow/targets.cpp
   flow/delaunay_flips.cpp
   flow/ricci_flow.cpp
+  flow/polish_metric.cpp
   flow/ricci_energy.cpp
   layout/flat_layout.cpp
   layout/sphere_layout.cpp

@@ -10,6 +10,10 @@
 
 #include "fixtures.hpp"
 #include "ricci/error.hpp"
+#include "ricci/flow/polish_metric.hpp"
+#include "ricci/flow/ricci_flow.hpp"
+#include "ricci/flow/targets.hpp"
+#include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/maps/hyperbolic_map.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/subdivide.hpp"
@@ -166,6 +170,40 @@ TEST(FundamentalPolygon, EveryPointHasOneImageInThePolygon) {
     ++located;
   }
   EXPECT_GT(located, 200);
+}
+
+// The long-double polish of a converged H2 metric (flow/polish_metric.hpp): its residual,
+// evaluated independently here from the returned lengths, falls far below double precision's
+// 1e-13 while the lengths move by no more than the flow's own tolerance.
+TEST(PolishMetric, HyperbolicResidualFallsBelowDoublePrecision) {
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  const SurfaceMesh m(t);
+  FlowOptions fo;
+  fo.tolerance = 1e-12;
+  const FlowResult r = ricci_flow(m, edge_lengths(m, t.positions), Geometry::hyperbolic,
+                                  Scheme::yamabe, flat_targets(m, false), fo);
+  ASSERT_EQ(r.status, FlowStatus::converged);
+  const VertexData<double> zero(static_cast<std::size_t>(m.num_vertices()), 0.0);
+  const PolishedMetric p = polish_hyperbolic_metric(r.triangulation, r.structure, r.u, zero);
+  EXPECT_GT(p.steps, 0);
+  EXPECT_LT(p.max_error, p.initial_error);
+  EXPECT_LT(p.max_error, 1e-15L);
+  const SurfaceMesh& tri = r.triangulation;
+  std::vector<long double> sum(static_cast<std::size_t>(tri.num_vertices()), 0);
+  for (Face f : tri.faces()) {
+    const Halfedge h[3] = {tri.halfedge(f), tri.next(tri.halfedge(f)), tri.next(tri.next(tri.halfedge(f)))};
+    const long double l[3] = {p.lengths[SurfaceMesh::edge(h[0])], p.lengths[SurfaceMesh::edge(h[1])],
+                              p.lengths[SurfaceMesh::edge(h[2])]};
+    for (int k = 0; k < 3; ++k) {  // the angle at tail(h[k]), between l[k] and l[k + 2], by the cosine law
+      const long double a = l[(k + 1) % 3], b = l[k], c = l[(k + 2) % 3];
+      sum[static_cast<std::size_t>(tri.tail(h[k]).idx)] +=
+          std::acos((std::cosh(b) * std::cosh(c) - std::cosh(a)) / (std::sinh(b) * std::sinh(c)));
+    }
+  }
+  long double worst = 0;
+  for (Vertex v : tri.vertices()) worst = std::max(worst, std::abs(2 * std::numbers::pi_v<long double> - sum[static_cast<std::size_t>(v.idx)]));
+  EXPECT_LT(worst, 1e-14L);  // the cosine law is less accurate than the half-angle law
+  for (Edge e : tri.edges()) EXPECT_NEAR(static_cast<double>(p.lengths[e]), r.lengths[e], 1e-10);
 }
 
 TEST(HyperbolicMap, TracesAndSystoleInvariantUnderRigidMotionAndScale) {

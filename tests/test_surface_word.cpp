@@ -44,20 +44,35 @@ Eigen::Matrix2d evaluate(const Word& w, const std::vector<Eigen::Matrix2d>& gens
   return m;
 }
 
-void expect_canonical_conjugate(const Word& relation) {
-  const CanonicalBasis b = canonical_basis(relation);
-  ASSERT_EQ(b.a.size() * 4, relation.size());
-  EXPECT_TRUE(is_rotation(cyclic_reduce(commutator_product(b)), cyclic_reduce(relation)));
-  std::mt19937 rng(11);
+std::vector<Eigen::Matrix2d> random_representation(std::size_t letters, unsigned seed) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<Eigen::Matrix2d> gens;
-  for (std::size_t i = 0; i < relation.size() / 2; ++i) {
+  for (std::size_t i = 0; i < letters; ++i) {
     Eigen::Matrix2d g;
     g << 1 + 0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng), 1 + 0.3 * u(rng);
     gens.push_back(g / std::sqrt(g.determinant()));
   }
+  return gens;
+}
+
+void expect_conjugate_of(const CanonicalBasis& b, const Word& relation) {
+  ASSERT_EQ(b.a.size() * 4, relation.size());
+  EXPECT_TRUE(is_rotation(cyclic_reduce(commutator_product(b)), cyclic_reduce(relation)));
+  const std::vector<Eigen::Matrix2d> gens = random_representation(relation.size() / 2, 11);
   EXPECT_NEAR(evaluate(commutator_product(b), gens).trace(), evaluate(relation, gens).trace(),
               1e-9);
+}
+
+void expect_canonical_conjugate(const Word& relation) {
+  expect_conjugate_of(canonical_basis(relation), relation);
+  // Chosen by the sizes of a representation, then shortened: still a canonical basis.
+  const std::vector<Eigen::Matrix2d> gens = random_representation(relation.size() / 2, 3);
+  const WordSize size = [&](const Word& w) { return std::log(evaluate(w, gens).cwiseAbs().maxCoeff()); };
+  CanonicalBasis geometric = canonical_basis(relation, size);
+  expect_conjugate_of(geometric, relation);
+  shorten(geometric, size);
+  expect_conjugate_of(geometric, relation);
 }
 
 TEST(SurfaceWord, CanonicalRelationStaysCanonical) {
@@ -80,7 +95,27 @@ TEST(SurfaceWord, ScrambledGenusThreeRelation) {
   expect_canonical_conjugate({3, 1, -2, 5, -3, 4, 2, -5, 6, -1, -4, -6});
 }
 
+// A twisted handle (a = x1 x2^5, b = x2: [a, b] = [x1, x2]) in a basis conjugated as a whole by
+// x3 is shortened back, by word length, to the plain generators, keeping the relation.
+TEST(SurfaceWord, ShortenUndoesTwistsAndConjugation) {
+  const WordSize length = [](const Word& w) { return static_cast<double>(w.size()); };
+  CanonicalBasis b;
+  b.a = {{-3, 1, 2, 2, 2, 2, 2, 3}, {-3, 3, 3}};
+  b.b = {{-3, 2, 3}, {-3, 4, 3}};
+  b.a[1] = free_reduce(b.a[1]);
+  const Word relation = {1, 2, -1, -2, 3, 4, -3, -4};
+  expect_conjugate_of(b, relation);
+  shorten(b, length);
+  expect_conjugate_of(b, relation);
+  EXPECT_EQ(b.a[0], (Word{1}));
+  EXPECT_EQ(b.b[0], (Word{2}));
+  EXPECT_EQ(b.a[1], (Word{3}));
+  EXPECT_EQ(b.b[1], (Word{4}));
+}
+
 TEST(SurfaceWord, RefusesWordsThatAreNoSurfaceRelation) {
+  const WordSize length = [](const Word& w) { return static_cast<double>(w.size()); };
+  EXPECT_THROW(canonical_basis({1, 2, 1, -2}, length), InvalidInput);
   EXPECT_THROW(canonical_basis({1, 2, 1, -2}), InvalidInput);
   EXPECT_THROW(canonical_basis({1, -1, 0}), InvalidInput);
 }

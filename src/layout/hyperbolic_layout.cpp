@@ -89,8 +89,12 @@ HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<doubl
   return out;
 }
 
-MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Vertex base,
-                 const std::vector<Halfedge>& loop) {
+namespace {
+
+// holonomy() for lengths in double or long double.
+template <class Real>
+MobiusL holonomy_impl(const SurfaceMesh& mesh, const EdgeData<Real>& lengths, Vertex base,
+                      const std::vector<Halfedge>& loop) {
   using L = long double;
   using CL = std::complex<L>;
   // frame() in long double.
@@ -104,7 +108,7 @@ MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Verte
     return MobiusL(T * R);
   };
   auto half = [&](Halfedge h) { return std::tanh(static_cast<L>(lengths[SurfaceMesh::edge(h)]) / 2); };
-  auto length = [&](Halfedge h) { return lengths[SurfaceMesh::edge(h)]; };
+  auto length = [&](Halfedge h) { return static_cast<L>(lengths[SurfaceMesh::edge(h)]); };
   // The developed face is tracked by one of its halfedges h and the isometry F from its canonical
   // placement (tail(h) at 0, tip(h) on the positive real axis) to the current copy. Every step is
   // computed in canonical coordinates near 0 and composed into F, so no point is ever developed
@@ -115,13 +119,12 @@ MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Verte
   };
   auto apex = [&](Halfedge h) {  // the third corner in the canonical placement of h
     const Halfedge hn = mesh.next(h), hp = mesh.next(hn);
-    const Lengths3 l = {length(h), length(hn), length(hp)};
-    if (!is_valid_triangle(Geometry::hyperbolic, l))
+    // The angle at tail(h), opposite A = l(next h), by the hyperbolic half-angle law in long
+    // double: tan^2(alpha / 2) = sinh(s - b) sinh(s - c) / (sinh(s) sinh(s - a)).
+    const L A = length(hn), B = length(h), C = length(hp), S = (A + B + C) / 2;
+    if (!(S - A > 0) || !(S - B > 0) || !(S - C > 0))
       throw InvalidInput(
           fmt::format("holonomy: face {} is no hyperbolic triangle", mesh.face(h).idx));
-    // The angle at tail(h), opposite l[1], by the hyperbolic half-angle law in long double:
-    // tan^2(alpha / 2) = sinh(s - b) sinh(s - c) / (sinh(s) sinh(s - a)).
-    const L A = l[1], B = l[0], C = l[2], S = (A + B + C) / 2;
     const L alpha = 2 * std::atan(std::sqrt(std::sinh(S - B) * std::sinh(S - C) /
                                             (std::sinh(S) * std::sinh(S - A))));
     return std::polar(half(hp), alpha);
@@ -161,6 +164,18 @@ MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Verte
   }
   p = turn(p, out, y0);
   return p.F;
+}
+
+}  // namespace
+
+MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Vertex base,
+                 const std::vector<Halfedge>& loop) {
+  return holonomy_impl(mesh, lengths, base, loop);
+}
+
+MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<long double>& lengths, Vertex base,
+                 const std::vector<Halfedge>& loop) {
+  return holonomy_impl(mesh, lengths, base, loop);
 }
 
 }  // namespace ricci

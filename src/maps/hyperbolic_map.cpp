@@ -11,6 +11,7 @@
 
 #include "map_common.hpp"
 #include "ricci/error.hpp"
+#include "ricci/flow/polish_metric.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/topology/homology.hpp"
 #include "ricci/topology/shortest_paths.hpp"
@@ -114,13 +115,19 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       if (std::find(roots.begin(), roots.end(), r) == roots.end()) roots.push_back(r);
     }
   }
+  // The holonomies integrate the metric along long loops: the metric is polished in long
+  // double first (max |K| from about 1e-13 to 1e-16; botijo's relation 6.6e-9 -> 4e-12).
+  const PolishedMetric polished = polish_hyperbolic_metric(
+      tri, run.result.structure, run.result.u,
+      VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0));
+  map.polished_curvature_error = static_cast<double>(polished.max_error);
   HomologyBasis basis;
   std::vector<MobiusL> x;
   double best_loop_error = std::numeric_limits<double>::infinity();
   for (int r : roots) {
     HomologyBasis b = homology_basis(tri, run.result.lengths, r);
     std::vector<MobiusL> xr;
-    for (const auto& loop : b.loops) xr.push_back(holonomy(tri, run.result.lengths, b.root, loop));
+    for (const auto& loop : b.loops) xr.push_back(holonomy(tri, polished.lengths, b.root, loop));
     const double e = distance_to_identity(evaluate(boundary_word(tri, b), xr));
     if (!(e < best_loop_error) && std::isfinite(best_loop_error)) continue;
     best_loop_error = e;
@@ -135,20 +142,41 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   for (Edge e : tri.edges()) map.domain_sides += 2 * basis.cut[e];
 
   const Word relation = boundary_word(tri, basis);
-  const CanonicalBasis canonical = canonical_basis(relation);
+  // Canonical a_i, b_i: the normal form chosen by word length, and the one chosen by the sizes
+  // of the matrices and then shortened by relation-preserving moves (topology/surface_word.hpp);
+  // the one whose relation holds best is kept. The matrices' sizes are what matter: a relation of
+  // generators with entries E amplifies their rounding by about E^2 (fertility: the word-length
+  // choice has entries 1e9, the geometric one 2e3). Up to genus 8 (the geometric choice costs
+  // O(g^4) matrix products per step).
+  auto relation_error_of = [&](const CanonicalBasis& c, std::vector<MobiusL>& gens) {
+    gens.clear();
+    for (std::size_t i = 0; i < c.a.size(); ++i) {
+      gens.push_back(evaluate(c.a[i], x));
+      gens.push_back(evaluate(c.b[i], x));
+    }
+    MobiusL product = MobiusL::Identity();
+    for (std::size_t i = 0; i + 1 < gens.size(); i += 2)
+      product = product * gens[i] * gens[i + 1] * inverse_det1(gens[i]) * inverse_det1(gens[i + 1]);
+    const double e = distance_to_identity(product);
+    return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
+  };
   std::vector<MobiusL> canonical_gens;
+  double canonical_error = relation_error_of(canonical_basis(relation), canonical_gens);
+  if (genus <= 8) {
+    const WordSize size = [&](const Word& w) {
+      return static_cast<double>(std::log(evaluate(w, x).cwiseAbs().maxCoeff()));
+    };
+    CanonicalBasis geometric = canonical_basis(relation, size);
+    shorten(geometric, size);
+    std::vector<MobiusL> gens;
+    const double e = relation_error_of(geometric, gens);
+    if (e < canonical_error) {
+      canonical_error = e;
+      canonical_gens = std::move(gens);
+    }
+  }
   FundamentalPolygon polygon;
-  for (std::size_t i = 0; i < canonical.a.size(); ++i) {
-    canonical_gens.push_back(evaluate(canonical.a[i], x));
-    canonical_gens.push_back(evaluate(canonical.b[i], x));
-  }
-  MobiusL product = MobiusL::Identity();
-  for (std::size_t i = 0; i + 1 < canonical_gens.size(); i += 2) {
-    const MobiusL& a = canonical_gens[i];
-    const MobiusL& b = canonical_gens[i + 1];
-    product = product * a * b * inverse_det1(a) * inverse_det1(b);
-  }
-  const double canonical_error = distance_to_identity(product);
+  map.canonical_relation_error = canonical_error;
   const double loop_error = distance_to_identity(evaluate(relation, x));
   // The canonical words can be long, and their matrices then too large for the relation to be
   // checked in double precision; the loop generators with their own relation are kept instead.

@@ -48,9 +48,37 @@ void conjugate(CanonicalBasis& basis, const Word& k) {
     for (Word& w : *list) w = free_reduce(concat({ki, w, k}));
 }
 
+// One cut-and-paste step on the rotation starting at `start` with the linked pair (w[0], w[j]):
+// sets a new handle aside (conjugating the finished ones) and returns the rest, cyclically
+// reduced.
+Word step(CanonicalBasis& basis, const Word& rest, std::size_t start, std::size_t j) {
+  const std::size_t n = rest.size();
+  // rest = P S, w = S P: conjugate the finished words by the shorter of P and S^-1.
+  const Word P = slice(rest, 0, start), S = slice(rest, start, n);
+  conjugate(basis, P.size() <= S.size() ? P : inverse(S));
+  const Word w = concat({S, P});
+  const int x = w[0], y = w[j];
+  const auto xi = static_cast<std::size_t>(std::find(w.begin(), w.end(), -x) - w.begin());
+  const auto yi = static_cast<std::size_t>(std::find(w.begin(), w.end(), -y) - w.begin());
+  const Word A = slice(w, 1, j), B = slice(w, j + 1, xi), C = slice(w, xi + 1, yi),
+             D = slice(w, yi + 1, w.size());
+  conjugate(basis, concat({C, B, A}));
+  basis.a.push_back(free_reduce(concat({inverse(A), inverse(B), inverse(C), {x}, A})));
+  basis.b.push_back(free_reduce(concat({{y}, B, A})));
+  Word next = free_reduce(concat({D, C, B, A}));
+  // Cyclic reduction: next = s M s^-1 is conjugate to M.
+  while (next.size() >= 2 && next.front() == -next.back()) {
+    conjugate(basis, {next.front()});
+    next = slice(next, 1, next.size() - 1);
+  }
+  return next;
+}
+
 }  // namespace
 
-CanonicalBasis canonical_basis(const Word& relation) {
+namespace {
+
+void check_relation(const Word& relation) {
   std::map<int, int> count;
   for (int x : relation) {
     if (x == 0) throw InvalidInput("canonical_basis: letter 0 in the relation");
@@ -62,15 +90,19 @@ CanonicalBasis canonical_basis(const Word& relation) {
           "canonical_basis: letter {} appears {} times and its inverse {} times; a surface "
           "relation has each once",
           x, c, count.count(-x) ? count.at(-x) : 0));
+}
+
+// The cut-and-paste of the header, with the rotation and the linked pair chosen at each step by
+// cost(rest, basis, start, j, xi, yi) (smallest first; ties: the first found).
+template <class Cost>
+CanonicalBasis cut_and_paste(const Word& relation, Cost&& cost_of) {
+  check_relation(relation);
   CanonicalBasis basis;
   Word rest = relation;
   while (!rest.empty()) {
-    // Among all rotations W = x A y B x^-1 C y^-1 D of the rest, the one whose new words and
-    // conjugations are shortest (an already canonical block x y x^-1 y^-1 costs nothing), so the
-    // generators stay short words and their matrices small.
     const std::size_t n = rest.size();
     std::size_t best_start = n, best_j = 0;
-    std::size_t best_cost = std::numeric_limits<std::size_t>::max();
+    double best_cost = std::numeric_limits<double>::infinity();
     for (std::size_t start = 0; start < n; ++start) {
       const Word w = concat({slice(rest, start, n), slice(rest, 0, start)});
       const auto xi = static_cast<std::size_t>(std::find(w.begin(), w.end(), -w[0]) - w.begin());
@@ -78,11 +110,8 @@ CanonicalBasis canonical_basis(const Word& relation) {
         const auto yi =
             static_cast<std::size_t>(std::find(w.begin(), w.end(), -w[j]) - w.begin());
         if (yi < xi) continue;  // y^-1 also between x and x^-1: not linked with x
-        const std::size_t a = j - 1, bl = xi - j - 1, c = yi - xi - 1;
-        const std::size_t rotation = std::min(start, n - start);
-        const std::size_t cost = (3 * a + 2 * bl + c + 2) +
-                                 2 * basis.a.size() * (rotation + a + bl + c);
-        if (cost < best_cost) {
+        const double cost = cost_of(rest, basis, start, j, xi, yi);
+        if (cost < best_cost || best_start == n) {
           best_cost = cost;
           best_start = start;
           best_j = j;
@@ -91,27 +120,103 @@ CanonicalBasis canonical_basis(const Word& relation) {
     }
     if (best_start == n)
       throw InvalidInput("canonical_basis: no two linked letters; not a surface relation");
-    const std::size_t start = best_start, j = best_j;
-    // rest = P S, w = S P: conjugate the finished words by the shorter of P and S^-1.
-    const Word P = slice(rest, 0, start), S = slice(rest, start, n);
-    conjugate(basis, P.size() <= S.size() ? P : inverse(S));
-    const Word w = concat({S, P});
-    const int x = w[0], y = w[j];
-    const auto xi = static_cast<std::size_t>(std::find(w.begin(), w.end(), -x) - w.begin());
-    const auto yi = static_cast<std::size_t>(std::find(w.begin(), w.end(), -y) - w.begin());
-    const Word A = slice(w, 1, j), B = slice(w, j + 1, xi), C = slice(w, xi + 1, yi),
-               D = slice(w, yi + 1, w.size());
-    conjugate(basis, concat({C, B, A}));
-    basis.a.push_back(free_reduce(concat({inverse(A), inverse(B), inverse(C), {x}, A})));
-    basis.b.push_back(free_reduce(concat({{y}, B, A})));
-    rest = free_reduce(concat({D, C, B, A}));
-    // Cyclic reduction: rest = s M s^-1 is conjugate to M.
-    while (rest.size() >= 2 && rest.front() == -rest.back()) {
-      conjugate(basis, {rest.front()});
-      rest = slice(rest, 1, rest.size() - 1);
-    }
+    rest = step(basis, rest, best_start, best_j);
   }
   return basis;
+}
+
+}  // namespace
+
+CanonicalBasis canonical_basis(const Word& relation) {
+  // Among all rotations W = x A y B x^-1 C y^-1 D of the rest, the one whose new words and
+  // conjugations are shortest (an already canonical block x y x^-1 y^-1 costs nothing), so the
+  // generators stay short words.
+  return cut_and_paste(relation, [](const Word& rest, const CanonicalBasis& basis,
+                                    std::size_t start, std::size_t j, std::size_t xi,
+                                    std::size_t yi) {
+    const std::size_t n = rest.size();
+    const std::size_t a = j - 1, bl = xi - j - 1, c = yi - xi - 1;
+    const std::size_t rotation = std::min(start, n - start);
+    return static_cast<double>((3 * a + 2 * bl + c + 2) +
+                               2 * basis.a.size() * (rotation + a + bl + c));
+  });
+}
+
+CanonicalBasis canonical_basis(const Word& relation, const WordSize& size) {
+  // The candidate's cost is the largest size among its new a and b, the finished words after
+  // its conjugations, and the prefixes of the rest it leaves (the corners of the polygon still
+  // to be cut).
+  return cut_and_paste(relation, [&](const Word& rest, const CanonicalBasis& basis,
+                                     std::size_t start, std::size_t j, std::size_t, std::size_t) {
+    CanonicalBasis trial = basis;
+    const Word next = step(trial, rest, start, j);
+    double cost = 0;
+    for (const auto* list : {&trial.a, &trial.b})
+      for (const Word& w : *list) cost = std::max(cost, size(w));
+    Word prefix;
+    for (int l : next) {
+      prefix.push_back(l);
+      cost = std::max(cost, size(prefix));
+    }
+    return cost;
+  });
+}
+
+void shorten(CanonicalBasis& basis, const WordSize& size, int max_moves) {
+  // The largest size first, the total second.
+  using Measure = std::pair<double, double>;
+  auto measure = [&](const CanonicalBasis& b) {
+    Measure m{0, 0};
+    for (const auto* list : {&b.a, &b.b})
+      for (const Word& w : *list) {
+        const double s = size(w);
+        m.first = std::max(m.first, s);
+        m.second += s;
+      }
+    return m;
+  };
+  auto better = [](const Measure& x, const Measure& y) {
+    const double tol = 1e-12 * std::max(1.0, std::abs(y.first));
+    if (x.first < y.first - tol) return true;
+    return x.first <= y.first + tol && x.second < y.second - 1e-12 * std::max(1.0, std::abs(y.second));
+  };
+  Measure current = measure(basis);
+  for (int move = 0; move < max_moves; ++move) {
+    CanonicalBasis best;
+    Measure best_measure = current;
+    bool found = false;
+    auto consider = [&](CanonicalBasis&& trial) {
+      const Measure m = measure(trial);
+      if (better(m, best_measure)) {
+        best_measure = m;
+        best = std::move(trial);
+        found = true;
+      }
+    };
+    for (std::size_t i = 0; i < basis.a.size(); ++i)
+      for (const bool plus : {true, false}) {
+        // [a b^+-1, b] = [a, b a^+-1] = [a, b].
+        CanonicalBasis t = basis;
+        t.a[i] = free_reduce(concat({basis.a[i], plus ? basis.b[i] : inverse(basis.b[i])}));
+        consider(std::move(t));
+        t = basis;
+        t.b[i] = free_reduce(concat({basis.b[i], plus ? basis.a[i] : inverse(basis.a[i])}));
+        consider(std::move(t));
+      }
+    int letters = 0;
+    for (const auto* list : {&basis.a, &basis.b})
+      for (const Word& w : *list)
+        for (int l : w) letters = std::max(letters, std::abs(l));
+    for (int l = 1; l <= letters; ++l)
+      for (const int sign : {1, -1}) {
+        CanonicalBasis t = basis;
+        conjugate(t, {sign * l});
+        consider(std::move(t));
+      }
+    if (!found) break;
+    basis = std::move(best);
+    current = best_measure;
+  }
 }
 
 }  // namespace ricci

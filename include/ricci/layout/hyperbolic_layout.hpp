@@ -67,5 +67,9 @@ HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<doubl
 // Computed in long double.
 MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Vertex base,
                  const std::vector<Halfedge>& loop);
+// The same from lengths in long double (a metric polished beyond double precision,
+// flow/polish_metric.hpp).
+MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<long double>& lengths, Vertex base,
+                 const std::vector<Halfedge>& loop);
 
 }  // namespace ricci

@@ -20,7 +20,8 @@
 //    moved into it, each by the group element that carries its centroid there.
 //    The holonomies are developed along the faces beside each loop (layout/hyperbolic_layout's
 //    holonomy, in local frames composed as matrices), with the loops rooted at a central vertex
-//    so the matrices stay small; the flow is polished to 1e-12 for the same reason.
+//    so the matrices stay small; the flow is polished to 1e-12, then in long double
+//    (flow/polish_metric.hpp), for the same reason.
 // 5. Every generator is hyperbolic (|trace| > 2); its translation length is 2 acosh(|tr| / 2).
 //    systole: the least translation length over the reduced words of length <= 3 in the a_i,
 //    b_i and their inverses: a closed geodesic's length, independent of the basis.
@@ -41,6 +42,7 @@ struct HyperbolicMap : ConformalMap {
   std::vector<Mobius> generators;
   std::vector<int> relation;
   double relation_error = 0;  // largest entry of (relation product) -+ I
+  double canonical_relation_error = 0;  // that of the best canonical basis found (= relation_error when canonical)
   // With canonical generators: the canonical 4g-gon, the images of the root under the prefixes
   // of the relation, and its interior angle sum (2 pi for a fundamental polygon). The root is at
   // 0; with the canonical_polygon domain the picture is then centred (the polygon's Klein
@@ -57,6 +59,7 @@ struct HyperbolicMap : ConformalMap {
   // tree-cotree loops (domain_sides sides).
   std::string domain = "cut_graph";
   double hyperbolic_area = 0;
+  double polished_curvature_error = 0;  // max |K| after the long-double polish (flow/polish_metric.hpp)
   double systole = 0;
   int domain_sides = 0;  // sides of the fundamental domain (edges of the cut graph, doubled)
   // Surfaces with boundary are uniformized through their double (closed, genus 2g + b - 1):

@@ -16,6 +16,7 @@
 // same way until nothing is left. Every a_i, b_i is returned as a word in the original letters.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 namespace ricci {
@@ -34,5 +35,21 @@ struct CanonicalBasis {
 // sign). Throws InvalidInput otherwise. The product of the commutators, expanded and freely
 // reduced, is a cyclic conjugate of W.
 CanonicalBasis canonical_basis(const Word& relation);
+
+// A word's size under a representation of the group, e.g. the log of the largest entry of its
+// matrix (half the distance it moves the base point, for an isometry of the disk).
+using WordSize = std::function<double(const Word&)>;
+
+// The same normal form with the steps chosen by geometry: at each step the rotation and linked
+// pair whose outcome has the smallest largest size, over the words set aside (after their
+// conjugations) and the prefixes of the rest (the corners of the polygon still to cut). The
+// matrices of long words can be small, and short words' large; this keeps them small.
+CanonicalBasis canonical_basis(const Word& relation, const WordSize& size);
+
+// Moves that keep the relation: a_i <- a_i b_i^+-1 and b_i <- b_i a_i^+-1 (each keeps
+// [a_i, b_i]: [a b^+-1, b] = [a, b a^+-1] = [a, b]) and conjugation of the whole basis by a
+// letter (which conjugates the product), applied greedily while the largest size decreases,
+// at most max_moves times.
+void shorten(CanonicalBasis& basis, const WordSize& size, int max_moves = 200);
 
 }  // namespace ricci

@@ -1,0 +1,38 @@
+// Polishing a converged hyperbolic vertex-scaling metric in long double.
+//
+// In double precision the flow stops near max |K - Kbar| = 1e-13 on meshes with needles: the
+// lengths' rounding, amplified by the angles' condition, is that large. Quantities that integrate
+// the metric along long paths (the holonomies of the Fuchsian generators, whose relation
+// amplifies every defect by the square of the matrices' size) need more. Here the conformal
+// factors are refined by Newton steps whose residual is evaluated in long double:
+//     l_ij = 2 asinh( sqrt(2 eta_ij e^(u_i + u_j)) )     (vertex scaling, eps = 0: DESIGN.md s. 2)
+//     theta_i^jk by the half-angle law tan^2(theta / 2) = sinh(s-b) sinh(s-c) / (sinh s sinh(s-a))
+//     K_i = 2 pi - sum theta (pi - sum on the boundary)
+//     u <- u + H^-1 (Kbar - K),   H = dK/du from the double state, factorized once
+// (a simplified Newton method: the exact Jacobian of the double solution; it converges linearly
+// with a rate of about the Jacobian's relative error, 1e-13). Steps continue while the largest
+// residual decreases, at most max_steps.
+#pragma once
+
+#include "ricci/flow/conformal_structure.hpp"
+#include "ricci/mesh/surface_mesh.hpp"
+
+namespace ricci {
+
+struct PolishedMetric {
+  EdgeData<long double> lengths;
+  std::vector<long double> u;
+  long double initial_error = 0;  // max |K - Kbar| at the given u, evaluated in long double
+  long double max_error = 0;      // after polishing
+  int steps = 0;
+};
+
+// Precondition: cs is a hyperbolic vertex-scaling (Yamabe) structure on mesh and u a valid
+// metric near convergence; target_curvature has one entry per vertex (unreferenced vertices are
+// ignored). Throws InvalidInput otherwise. No vertex is held fixed.
+PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                                        const VertexData<double>& u,
+                                        const VertexData<double>& target_curvature,
+                                        int max_steps = 8);
+
+}  // namespace ricci
