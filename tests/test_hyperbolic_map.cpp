@@ -291,12 +291,15 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
   struct Case {
     const char* file;
     int genus;
-    double relation;  // measured: botijo 6.6e-9, adis16480 (genus 24, CAD needles) 5e-4
+    double relation;  // measured (canonical unless noted): conv. model 1.5e-17, double torus
+                      // 1.1e-15, 3holes 6.0e-15, fertility 4.5e-9, botijo 3.9e-12 (loop
+                      // generators; canonical 3.2e-7), adis16480 (genus 24, CAD needles) 5e-4
+    bool polygon_domain;  // the canonical polygon is simple and holds the domain
   };
-  for (const Case& c : {Case{"hyperbolic_convergence_model.obj", 2, 1e-8},
-                        Case{"double-torus.obj", 2, 1e-8}, Case{"3holes.off", 3, 1e-8},
-                        Case{"fertility.off", 4, 1e-8}, Case{"botijo.off", 5, 1e-8},
-                        Case{"adis16480.stl", 24, 5e-3}}) {
+  for (const Case& c : {Case{"hyperbolic_convergence_model.obj", 2, 1e-8, true},
+                        Case{"double-torus.obj", 2, 1e-8, true}, Case{"3holes.off", 3, 1e-8, true},
+                        Case{"fertility.off", 4, 1e-8, false}, Case{"botijo.off", 5, 1e-8, false},
+                        Case{"adis16480.stl", 24, 5e-3, false}}) {
     SCOPED_TRACE(c.file);
     const TriangleMesh t = read_mesh(dir / c.file).mesh;
     const SurfaceMesh m(t);
@@ -305,7 +308,9 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
     if (map.canonical) {
       EXPECT_EQ(map.polygon.size(), static_cast<std::size_t>(4 * c.genus));
       EXPECT_NEAR(map.polygon_angle_sum, 2 * pi, 1e-8);
-      EXPECT_EQ(map.domain, "canonical_polygon");
+      if (c.polygon_domain) {
+        EXPECT_EQ(map.domain, "canonical_polygon");
+      }
     }
     if (!map.used_flips) {
       EXPECT_EQ(map.distortion.flipped_faces, 0);

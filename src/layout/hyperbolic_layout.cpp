@@ -91,33 +91,41 @@ HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<doubl
 
 namespace {
 
-// holonomy() for lengths in double or long double.
+using L = long double;
+using CL = std::complex<L>;
+
+// frame() in long double.
+MobiusL frame_l(CL a, CL b) {
+  const CL w = (b - a) / (L(1) - std::conj(a) * b);
+  const L theta = std::arg(w);
+  const L s = 1 / std::sqrt(1 - std::norm(a));
+  MobiusL T, R;
+  T << s, s * a, s * std::conj(a), s;
+  R << std::polar(L(1), theta / 2), CL(0), CL(0), std::polar(L(1), -theta / 2);
+  return MobiusL(T * R);
+}
+
+CL act_l(const MobiusL& m, CL z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); }
+
+// Face-by-face development in long double. The developed face is tracked by one of its halfedges
+// h and the isometry F from its canonical placement (tail(h) at 0, tip(h) on the positive real
+// axis) to the current copy. Every step is computed in canonical coordinates near 0 and composed
+// into F, so no point is ever developed near the ideal boundary, where the disk model loses
+// precision.
 template <class Real>
-MobiusL holonomy_impl(const SurfaceMesh& mesh, const EdgeData<Real>& lengths, Vertex base,
-                      const std::vector<Halfedge>& loop) {
-  using L = long double;
-  using CL = std::complex<L>;
-  // frame() in long double.
-  auto frame_l = [](CL a, CL b) {
-    const CL w = (b - a) / (L(1) - std::conj(a) * b);
-    const L theta = std::arg(w);
-    const L s = 1 / std::sqrt(1 - std::norm(a));
-    MobiusL T, R;
-    T << s, s * a, s * std::conj(a), s;
-    R << std::polar(L(1), theta / 2), CL(0), CL(0), std::polar(L(1), -theta / 2);
-    return MobiusL(T * R);
-  };
-  auto half = [&](Halfedge h) { return std::tanh(static_cast<L>(lengths[SurfaceMesh::edge(h)]) / 2); };
-  auto length = [&](Halfedge h) { return static_cast<L>(lengths[SurfaceMesh::edge(h)]); };
-  // The developed face is tracked by one of its halfedges h and the isometry F from its canonical
-  // placement (tail(h) at 0, tip(h) on the positive real axis) to the current copy. Every step is
-  // computed in canonical coordinates near 0 and composed into F, so no point is ever developed
-  // near the ideal boundary, where the disk model loses precision.
+struct Developer {
+  const SurfaceMesh& mesh;
+  const EdgeData<Real>& lengths;
+
   struct Placed {
     Halfedge h;
     MobiusL F;
   };
-  auto apex = [&](Halfedge h) {  // the third corner in the canonical placement of h
+
+  L length(Halfedge h) const { return static_cast<L>(lengths[SurfaceMesh::edge(h)]); }
+  L half(Halfedge h) const { return std::tanh(length(h) / 2); }
+  // The third corner in the canonical placement of h.
+  CL apex(Halfedge h) const {
     const Halfedge hn = mesh.next(h), hp = mesh.next(hn);
     // The angle at tail(h), opposite A = l(next h), by the hyperbolic half-angle law in long
     // double: tan^2(alpha / 2) = sinh(s - b) sinh(s - c) / (sinh(s) sinh(s - a)).
@@ -128,22 +136,26 @@ MobiusL holonomy_impl(const SurfaceMesh& mesh, const EdgeData<Real>& lengths, Ve
     const L alpha = 2 * std::atan(std::sqrt(std::sinh(S - B) * std::sinh(S - C) /
                                             (std::sinh(S) * std::sinh(S - A))));
     return std::polar(half(hp), alpha);
-  };
-  auto normalize = [&](const Placed& q, Halfedge want) {
-    if (want == q.h) return q;
-    const CL a(0, 0), b(half(q.h), 0), c = apex(q.h);
-    if (want == mesh.next(q.h)) return Placed{want, MobiusL(q.F * frame_l(b, c))};
-    return Placed{want, MobiusL(q.F * frame_l(c, a))};
-  };
+  }
+  // The frame change to another halfedge of the same face: F_want = F R.
+  MobiusL rebase(Halfedge h, Halfedge want) const {
+    if (want == h) return MobiusL::Identity();
+    const CL a(0, 0), b(half(h), 0), c = apex(h);
+    if (want == mesh.next(h)) return frame_l(b, c);
+    return frame_l(c, a);
+  }
+  Placed normalize(const Placed& q, Halfedge want) const {
+    return Placed{want, MobiusL(q.F * rebase(q.h, want))};
+  }
   // Into the face across q.h: its twin runs tip -> tail.
-  auto cross = [&](const Placed& q) {
-    const CL a(0, 0), b(half(q.h), 0);
-    return Placed{SurfaceMesh::twin(q.h), MobiusL(q.F * frame_l(b, a))};
-  };
+  MobiusL across(Halfedge h) const { return frame_l(CL(half(h), 0), CL(0, 0)); }
+  Placed cross(const Placed& q) const {
+    return Placed{SurfaceMesh::twin(q.h), MobiusL(q.F * across(q.h))};
+  }
   // Clockwise about a vertex from outgoing halfedge `from` (of the current face) to `to`:
   // crossing each outgoing halfedge y enters face(twin(y)), whose halfedge out of the vertex is
   // next(twin(y)).
-  auto turn = [&](Placed q, Halfedge from, Halfedge to) {
+  Placed turn(Placed q, Halfedge from, Halfedge to) const {
     q = normalize(q, from);
     Halfedge y = from;
     int guard = 0;
@@ -154,17 +166,27 @@ MobiusL holonomy_impl(const SurfaceMesh& mesh, const EdgeData<Real>& lengths, Ve
       if (++guard > mesh.num_halfedges()) throw InvalidInput("holonomy: turning never ends");
     }
     return q;
-  };
+  }
+};
+
+template <class Real>
+MobiusL holonomy_impl(const SurfaceMesh& mesh, const EdgeData<Real>& lengths, Vertex base,
+                      const std::vector<Halfedge>& loop) {
+  const Developer<Real> d{mesh, lengths};
   const Halfedge y0 = mesh.halfedge(base);
-  Placed p{y0, MobiusL::Identity()};
+  typename Developer<Real>::Placed p{y0, MobiusL::Identity()};
   Halfedge out = y0;
   for (Halfedge h : loop) {
-    p = turn(p, out, h);
+    p = d.turn(p, out, h);
     out = mesh.next(h);  // along h: the outgoing halfedge at its tip in face(h)
   }
-  p = turn(p, out, y0);
+  p = d.turn(p, out, y0);
   return p.F;
 }
+
+L cross2(CL a, CL b) { return a.real() * b.imag() - a.imag() * b.real(); }
+CL klein(CL z) { return L(2) * z / (L(1) + std::norm(z)); }
+CL poincare(CL k) { return k / (L(1) + std::sqrt(std::max(L(0), 1 - std::norm(k)))); }
 
 }  // namespace
 
@@ -176,6 +198,54 @@ MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Verte
 MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<long double>& lengths, Vertex base,
                  const std::vector<Halfedge>& loop) {
   return holonomy_impl(mesh, lengths, base, loop);
+}
+
+std::optional<MobiusL> develop_deck_transformation(const SurfaceMesh& mesh,
+                                                  const EdgeData<long double>& lengths,
+                                                  Vertex base, const MobiusL& approx,
+                                                  int max_faces) {
+  using D = Developer<long double>;
+  const D d{mesh, lengths};
+  const Halfedge y0 = mesh.halfedge(base);
+  D::Placed p{y0, MobiusL::Identity()};
+  // The start: the base face's Klein centroid (its canonical placement is the identity frame).
+  CL corners[3] = {CL(0), CL(d.half(y0), 0), d.apex(y0)};
+  const CL start = poincare((klein(corners[0]) + klein(corners[1]) + klein(corners[2])) / L(3));
+  const CL target = act_l(approx, start);
+  CL entry = start;  // in the current face's canonical coordinates
+  int entered = -1;  // the side of the current face the walk came in through (0: p.h)
+  for (int step = 0; step <= max_faces; ++step) {
+    const CL a(0), b(d.half(p.h), 0), c = d.apex(p.h);
+    const CL K[3] = {klein(a), klein(b), klein(c)};
+    const CL s = klein(entry), t = klein(act_l(inverse_det1(p.F), target));
+    // Sides: 0 = p.h (a -> b), 1 = next (b -> c), 2 = prev (c -> a). Leave through the first
+    // side the segment s -> t crosses, other than the one it came in through.
+    int side = -1;
+    L best = 2;
+    for (int k = 0; k < 3; ++k) {
+      if (k == entered) continue;
+      const CL u0 = K[k], u1 = K[(k + 1) % 3], r = t - s, e = u1 - u0;
+      const L den = cross2(r, e);
+      if (den == 0) continue;
+      const L tt = cross2(u0 - s, e) / den, uu = cross2(u0 - s, r) / den;
+      if (tt > 0 && tt <= 1 && uu >= 0 && uu <= 1 && tt < best) {
+        best = tt;
+        side = k;
+      }
+    }
+    if (side < 0) {  // the target is in this face
+      if (mesh.face(p.h) != mesh.face(y0)) return std::nullopt;
+      return d.normalize(p, y0).F;
+    }
+    const Halfedge exit = side == 0 ? p.h : side == 1 ? mesh.next(p.h) : mesh.next(mesh.next(p.h));
+    const CL x = poincare(s + best * (t - s));
+    // Into the neighbour: F_new = F R1 R2; the exit point in the new canonical coordinates.
+    const MobiusL R = d.rebase(p.h, exit) * d.across(exit);
+    entry = act_l(inverse_det1(R), x);
+    p = D::Placed{SurfaceMesh::twin(exit), MobiusL(p.F * R)};
+    entered = 0;
+  }
+  return std::nullopt;
 }
 
 }  // namespace ricci

@@ -121,19 +121,86 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       tri, run.result.structure, run.result.u,
       VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0));
   map.polished_curvature_error = static_cast<double>(polished.max_error);
+  // Canonical a_i, b_i: the normal form chosen by word length, and the one chosen by the sizes
+  // of the matrices and then shortened by relation-preserving moves (topology/surface_word.hpp);
+  // the one whose relation holds best is kept. The matrices' sizes are what matter: a relation of
+  // generators with entries E amplifies their rounding by about E^2 (fertility: the word-length
+  // choice has entries 1e9, the geometric one 2e3). Up to genus 8 (the geometric choice costs
+  // O(g^4) matrix products per step).
+  auto relation_error_of = [&](const CanonicalBasis& c, const HomologyBasis& b,
+                               const std::vector<MobiusL>& x, std::vector<MobiusL>& gens) {
+    gens.clear();
+    for (std::size_t i = 0; i < c.a.size(); ++i) {
+      gens.push_back(evaluate(c.a[i], x));
+      gens.push_back(evaluate(c.b[i], x));
+    }
+    auto error = [](const std::vector<MobiusL>& g) {
+      MobiusL product = MobiusL::Identity();
+      for (std::size_t i = 0; i + 1 < g.size(); i += 2)
+        product = product * g[i] * g[i + 1] * inverse_det1(g[i]) * inverse_det1(g[i + 1]);
+      const double e = distance_to_identity(product);
+      return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
+    };
+    // A word's matrix is as accurate as the product of its letters' sizes allows; the same
+    // element developed along its geodesic is as accurate as its own size allows.
+    std::vector<MobiusL> developed;
+    for (const MobiusL& g : gens) {
+      const std::optional<MobiusL> d = develop_deck_transformation(tri, polished.lengths, b.root, g);
+      if (!d) break;
+      developed.push_back(*d);
+    }
+    const double e = error(gens);
+    if (developed.size() == gens.size()) {
+      const double ed = error(developed);
+      if (ed < e) {
+        gens = std::move(developed);
+        return ed;
+      }
+    }
+    return e;
+  };
+  // The best canonical generators of the loops of b (holonomies x): their error.
+  auto canonical_for = [&](const HomologyBasis& b, const std::vector<MobiusL>& x,
+                           std::vector<MobiusL>& best) {
+    const Word relation = boundary_word(tri, b);
+    double best_error = relation_error_of(canonical_basis(relation), b, x, best);
+    if (genus <= 8) {
+      const WordSize size = [&](const Word& w) {
+        return static_cast<double>(std::log(evaluate(w, x).cwiseAbs().maxCoeff()));
+      };
+      CanonicalBasis geometric = canonical_basis(relation, size);
+      shorten(geometric, size);
+      std::vector<MobiusL> gens;
+      const double e = relation_error_of(geometric, b, x, gens);
+      if (e < best_error) {
+        best_error = e;
+        best = std::move(gens);
+      }
+    }
+    return best_error;
+  };
+  // The root: the one whose canonical generators satisfy the relation best when some do within
+  // 1e-8, else the one whose loop generators do.
   HomologyBasis basis;
-  std::vector<MobiusL> x;
+  std::vector<MobiusL> x, canonical_gens;
   double best_loop_error = std::numeric_limits<double>::infinity();
+  double canonical_error = std::numeric_limits<double>::infinity();
   for (int r : roots) {
     HomologyBasis b = homology_basis(tri, run.result.lengths, r);
-    std::vector<MobiusL> xr;
+    std::vector<MobiusL> xr, cr;
     for (const auto& loop : b.loops) xr.push_back(holonomy(tri, polished.lengths, b.root, loop));
     const double e = distance_to_identity(evaluate(boundary_word(tri, b), xr));
-    if (!(e < best_loop_error) && std::isfinite(best_loop_error)) continue;
+    const double ce = canonical_for(b, xr, cr);
+    const bool better = (ce <= 1e-8 || canonical_error <= 1e-8)
+                            ? ce < canonical_error
+                            : (e < best_loop_error || !std::isfinite(best_loop_error));
+    if (!better && basis.root.valid()) continue;
     best_loop_error = e;
+    canonical_error = ce;
     basis = std::move(b);
     x = std::move(xr);
-    if (best_loop_error <= 1e-10) break;
+    canonical_gens = std::move(cr);
+    if (canonical_error <= 1e-12) break;
   }
   // The domain is laid out in the frame of the holonomies (the root vertex at 0, its halfedge
   // along the real axis), so the generators act on its coordinates.
@@ -142,39 +209,6 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   for (Edge e : tri.edges()) map.domain_sides += 2 * basis.cut[e];
 
   const Word relation = boundary_word(tri, basis);
-  // Canonical a_i, b_i: the normal form chosen by word length, and the one chosen by the sizes
-  // of the matrices and then shortened by relation-preserving moves (topology/surface_word.hpp);
-  // the one whose relation holds best is kept. The matrices' sizes are what matter: a relation of
-  // generators with entries E amplifies their rounding by about E^2 (fertility: the word-length
-  // choice has entries 1e9, the geometric one 2e3). Up to genus 8 (the geometric choice costs
-  // O(g^4) matrix products per step).
-  auto relation_error_of = [&](const CanonicalBasis& c, std::vector<MobiusL>& gens) {
-    gens.clear();
-    for (std::size_t i = 0; i < c.a.size(); ++i) {
-      gens.push_back(evaluate(c.a[i], x));
-      gens.push_back(evaluate(c.b[i], x));
-    }
-    MobiusL product = MobiusL::Identity();
-    for (std::size_t i = 0; i + 1 < gens.size(); i += 2)
-      product = product * gens[i] * gens[i + 1] * inverse_det1(gens[i]) * inverse_det1(gens[i + 1]);
-    const double e = distance_to_identity(product);
-    return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
-  };
-  std::vector<MobiusL> canonical_gens;
-  double canonical_error = relation_error_of(canonical_basis(relation), canonical_gens);
-  if (genus <= 8) {
-    const WordSize size = [&](const Word& w) {
-      return static_cast<double>(std::log(evaluate(w, x).cwiseAbs().maxCoeff()));
-    };
-    CanonicalBasis geometric = canonical_basis(relation, size);
-    shorten(geometric, size);
-    std::vector<MobiusL> gens;
-    const double e = relation_error_of(geometric, gens);
-    if (e < canonical_error) {
-      canonical_error = e;
-      canonical_gens = std::move(gens);
-    }
-  }
   FundamentalPolygon polygon;
   map.canonical_relation_error = canonical_error;
   const double loop_error = distance_to_identity(evaluate(relation, x));
@@ -217,7 +251,9 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
         std::isfinite(loop_error) ? loop_error : std::numeric_limits<double>::max();
   }
 
-  // Systole over reduced words of length <= 3 in the canonical generators and their inverses.
+  // Systole over reduced words of length <= 3 in the generators and their inverses, and (the
+  // group is the same) in the loop generators: a short geodesic that needs a long word in one
+  // basis may need a short one in the other.
   std::vector<Mobius> letters;
   for (const Mobius& g : map.generators) {
     letters.push_back(g);
@@ -228,16 +264,27 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     const double tr = std::abs(m.trace().real());
     if (tr > 2) map.systole = std::min(map.systole, 2 * std::acosh(tr / 2));
   };
-  const std::size_t n = letters.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    consider(letters[i]);
-    for (std::size_t j = 0; j < n; ++j) {
-      if (j == (i ^ 1)) continue;  // g g^-1
-      const Mobius ij = letters[i] * letters[j];
-      consider(ij);
-      for (std::size_t k = 0; k < n; ++k)
-        if (k != (j ^ 1)) consider(ij * letters[k]);
+  auto words_up_to_3 = [&](const std::vector<Mobius>& l) {
+    const std::size_t n = l.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      consider(l[i]);
+      for (std::size_t j = 0; j < n; ++j) {
+        if (j == (i ^ 1)) continue;  // g g^-1
+        const Mobius ij = l[i] * l[j];
+        consider(ij);
+        for (std::size_t k = 0; k < n; ++k)
+          if (k != (j ^ 1)) consider(ij * l[k]);
+      }
     }
+  };
+  words_up_to_3(letters);
+  if (map.canonical) {
+    std::vector<Mobius> loop_letters;
+    for (const MobiusL& g : x) {
+      loop_letters.push_back(to_double(g));
+      loop_letters.push_back(to_double(inverse_det1(g)));
+    }
+    words_up_to_3(loop_letters);
   }
 
   // The fundamental domain on the input triangulation: the layout's corners when no flip was

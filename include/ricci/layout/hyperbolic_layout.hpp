@@ -16,6 +16,8 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <optional>
+#include <vector>
 
 #include "ricci/mesh/surface_mesh.hpp"
 
@@ -71,5 +73,16 @@ MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Verte
 // flow/polish_metric.hpp).
 MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<long double>& lengths, Vertex base,
                  const std::vector<Halfedge>& loop);
+
+// The deck transformation nearest `approx`, developed along a geodesic: the faces that the
+// geodesic from the centroid c of face(mesh.halfedge(base)) (holonomy()'s frame) to approx(c)
+// crosses are developed one after the other, and the result carries the first copy of that face
+// onto the last, like holonomy(). The frames grow only as fast as the distance covered, so this
+// is well conditioned where a long word in other generators is not. nullopt when the walk ends in
+// another face (approx is no deck transformation) or crosses more than max_faces faces.
+std::optional<MobiusL> develop_deck_transformation(const SurfaceMesh& mesh,
+                                                  const EdgeData<long double>& lengths,
+                                                  Vertex base, const MobiusL& approx,
+                                                  int max_faces = 1000000);
 
 }  // namespace ricci
