@@ -292,8 +292,8 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
     const char* file;
     int genus;
     double relation;  // measured (canonical unless noted): conv. model 1.5e-17, double torus
-                      // 1.1e-15, 3holes 6.0e-15, fertility 4.5e-9, botijo 3.9e-12 (loop
-                      // generators; canonical 3.2e-7), adis16480 (genus 24, CAD needles) 5e-4
+                      // 1.1e-15, 3holes 6.0e-15, fertility 4.5e-9, botijo 4.0e-11, adis16480
+                      // (genus 24, CAD needles; loop generators) 3.4e-5
     bool polygon_domain;  // the canonical polygon is simple and holds the domain
   };
   for (const Case& c : {Case{"hyperbolic_convergence_model.obj", 2, 1e-8, true},

@@ -88,9 +88,9 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   map.flow_lengths = run.result.lengths.raw();
   const SurfaceMesh& tri = run.result.triangulation;
   // Root the loops at a central vertex: along a longest shortest path (two sweeps), at 1/2 of
-  // its length, else at 0.35, 0.65, 0.2, 0.8, keeping the root whose loop holonomies satisfy
-  // their relation best (the matrices' sizes, and so the rounding the relation amplifies,
-  // depend on where the loops are based; on botijo 3.6e-8 at 1/2, 6.6e-9 at 0.35).
+  // its length, else at 13 fractions in all, keeping the root below (the matrices' sizes, and so
+  // the rounding the relation amplifies, depend on where the loops are based: botijo's canonical
+  // relation holds to 3.2e-7 at the best of the first 5 and to 4.0e-11 at 0.73).
   std::vector<int> roots;
   {
     // The farthest vertex reached (unreferenced vertices are never reached).
@@ -108,7 +108,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     const ShortestPaths s2 = shortest_paths(tri, run.result.lengths, {Vertex(far1)});
     const int far2 = farthest(s2);
     const std::vector<Halfedge> diameter = path_to(tri, s2, Vertex(far2));
-    for (double fraction : {0.5, 0.35, 0.65, 0.2, 0.8}) {
+    for (double fraction : {0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.27, 0.42, 0.58, 0.73, 0.05, 0.95}) {
       int r = far1;
       for (Halfedge h : diameter)
         if (s2.dist[tri.tip(h).idx] <= s2.dist[far2] * fraction) r = tri.tip(h).idx;
