@@ -292,13 +292,13 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
     const char* file;
     int genus;
     double relation;  // measured (canonical unless noted): conv. model 1.5e-17, double torus
-                      // 1.1e-15, 3holes 6.0e-15, fertility 4.5e-9, botijo 4.0e-11, adis16480
+                      // 1.1e-15, 3holes 6.0e-15, fertility 1.6e-10, botijo 2.2e-11, adis16480
                       // (genus 24, CAD needles; loop generators) 3.4e-5
     bool polygon_domain;  // the canonical polygon is simple and holds the domain
   };
   for (const Case& c : {Case{"hyperbolic_convergence_model.obj", 2, 1e-8, true},
                         Case{"double-torus.obj", 2, 1e-8, true}, Case{"3holes.off", 3, 1e-8, true},
-                        Case{"fertility.off", 4, 1e-8, false}, Case{"botijo.off", 5, 1e-8, false},
+                        Case{"fertility.off", 4, 1e-8, true}, Case{"botijo.off", 5, 1e-8, false},
                         Case{"adis16480.stl", 24, 5e-3, false}}) {
     SCOPED_TRACE(c.file);
     const TriangleMesh t = read_mesh(dir / c.file).mesh;

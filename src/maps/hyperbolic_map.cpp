@@ -383,13 +383,14 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
         z[k] = act_l(M, CL(p.x(), p.y()));
       }
       // The Klein centroid is not carried along by isometries: locate it again after the move
-      // until the moved face's own centroid is inside (once more at most, in practice).
-      for (int round = 0; round < 4; ++round) {
+      // until the moved face's own centroid is inside. A face whose centroid lies on a side may
+      // go back and forth across it; it stays where the third move puts it (straddling).
+      for (int round = 0; round < 3; ++round) {
         const CL centroid = (to_klein(z[0]) + to_klein(z[1]) + to_klein(z[2])) / 3.0L;
         const std::optional<MobiusL> g =
             locate(centred, centroid / (1.0L + std::sqrt(1.0L - std::norm(centroid))));
-        if (!g || round == 3) {
-          all = all && g && (*g - MobiusL::Identity()).cwiseAbs().maxCoeff() < 1e-12L;
+        if (!g) {
+          all = false;
           break;
         }
         if ((*g - MobiusL::Identity()).cwiseAbs().maxCoeff() < 1e-12L) break;
@@ -398,7 +399,18 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       for (std::size_t k = 0; k < 3; ++k)
         moved[3 * f + k] = Vec2(static_cast<double>(z[k].real()), static_cast<double>(z[k].imag()));
     }
-    if (all) {
+    // A long, thin polygon reaches where the disk model cannot draw faces in double precision
+    // (botijo: corners at 1 - |z| = 2e-9, 50 faces inverted): the cut-graph domain is kept
+    // unless the polygon's has no more inverted faces.
+    auto inverted = [&](const std::vector<Vec2>& uv) {
+      int count = 0;
+      for (std::size_t f = 0; f < nf; ++f) {
+        const Vec2 e1 = uv[3 * f + 1] - uv[3 * f], e2 = uv[3 * f + 2] - uv[3 * f];
+        count += !(e1.x() * e2.y() - e1.y() * e2.x() > 0);
+      }
+      return count;
+    };
+    if (all && inverted(moved) <= inverted(map.corner_uv)) {
       map.corner_uv = std::move(moved);
       map.domain = "canonical_polygon";
       for (std::size_t k = 0; k < centred.corners.size(); ++k)

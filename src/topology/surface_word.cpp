@@ -165,13 +165,21 @@ CanonicalBasis canonical_basis(const Word& relation, const WordSize& size) {
 void shorten(CanonicalBasis& basis, const WordSize& size, int max_moves) {
   // The largest size first, the total second.
   using Measure = std::pair<double, double>;
+  // Over the words and the prefixes of the relation a_1 b_1 a_1^-1 b_1^-1 ... (the corners of
+  // the canonical polygon, whose sizes also set how much the relation amplifies rounding).
   auto measure = [&](const CanonicalBasis& b) {
     Measure m{0, 0};
-    for (const auto* list : {&b.a, &b.b})
-      for (const Word& w : *list) {
-        const double s = size(w);
-        m.first = std::max(m.first, s);
-        m.second += s;
+    auto add = [&](const Word& w) {
+      const double s = size(w);
+      m.first = std::max(m.first, s);
+      m.second += s;
+    };
+    Word prefix;
+    for (std::size_t i = 0; i < b.a.size(); ++i)
+      for (const Word& w : {b.a[i], b.b[i], inverse(b.a[i]), inverse(b.b[i])}) {
+        add(w);
+        prefix = free_reduce(concat({prefix, w}));
+        add(prefix);
       }
     return m;
   };

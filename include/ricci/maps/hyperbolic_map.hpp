@@ -55,8 +55,9 @@ struct HyperbolicMap : ConformalMap {
   std::vector<Mobius> polygon_pairings;
   // The fundamental domain drawn in corner_uv: "canonical_polygon" when the canonical 4g-gon is
   // simple and every face, by its centroid, was moved into it by the group (faces crossing a side
-  // stay whole, on the side of their centroid); else "cut_graph", the surface cut open along its
-  // tree-cotree loops (domain_sides sides).
+  // stay whole, on the side of their centroid) with no more inverted faces than the cut-graph
+  // domain; else "cut_graph", the surface cut open along its tree-cotree loops (domain_sides
+  // sides).
   std::string domain = "cut_graph";
   double hyperbolic_area = 0;
   double polished_curvature_error = 0;  // max |K| after the long-double polish (flow/polish_metric.hpp)

@@ -48,8 +48,9 @@ CanonicalBasis canonical_basis(const Word& relation, const WordSize& size);
 
 // Moves that keep the relation: a_i <- a_i b_i^+-1 and b_i <- b_i a_i^+-1 (each keeps
 // [a_i, b_i]: [a b^+-1, b] = [a, b a^+-1] = [a, b]) and conjugation of the whole basis by a
-// letter (which conjugates the product), applied greedily while the largest size decreases,
-// at most max_moves times.
+// letter (which conjugates the product), applied greedily while the largest size, over the
+// words and the prefixes of prod [a_i, b_i] (the canonical polygon's corners), decreases (ties:
+// while the total decreases), at most max_moves times.
 void shorten(CanonicalBasis& basis, const WordSize& size, int max_moves = 200);
 
 }  // namespace ricci
