@@ -28,13 +28,17 @@ demo: build
 	$(BUILD)/bin/ricci flow $(DEMO_MESH) --target flat --fixed-boundary --progress \
 	  --metric-out demo-out/cat_head.metric --report demo-out/cat_head.flow.json
 	$(BUILD)/bin/ricci map $(DEMO_MESH) --to disk --progress -o demo-out/cat_head_disk.obj \
-	  --domain-out demo-out/cat_head_disk_domain.obj --report demo-out/cat_head_disk.json
+	  --domain-out demo-out/cat_head_disk_domain.obj --report demo-out/cat_head_disk.json \
+	  --svg demo-out/cat_head_disk.svg --png demo-out/cat_head_disk.png --checks 8
 	$(BUILD)/bin/ricci map tests/data/torus.obj --progress -o demo-out/torus_uv.obj \
-	  --domain-out demo-out/torus_cover.obj --copies 2 --report demo-out/torus.json
+	  --domain-out demo-out/torus_cover.obj --copies 2 --report demo-out/torus.json \
+	  --svg demo-out/torus.svg --png demo-out/torus.png --checks 4
 	$(BUILD)/bin/ricci map tests/data/double-torus.obj --progress -o demo-out/double_torus_uv.obj \
-	  --domain-out demo-out/double_torus_tiles.obj --copies 1 --report demo-out/double_torus.json
+	  --domain-out demo-out/double_torus_tiles.obj --copies 1 --report demo-out/double_torus.json \
+	  --svg demo-out/double_torus.svg --png demo-out/double_torus.png
 	@echo 'demo: flat metric and disk map of cat_head, flat torus of torus.obj, Fuchsian group of'
-	@echo '      double-torus.obj: meshes with UVs, domains and JSON reports in demo-out/'
+	@echo '      double-torus.obj: meshes with UVs, domains, JSON reports and pictures (SVG domain,'
+	@echo '      PNG checkerboard) in demo-out/'
 
 bench: build
 	$(BUILD)/bin/bench_io

@@ -13,6 +13,8 @@
 #include "ricci/maps/cone_map.hpp"
 #include "ricci/maps/disk_map.hpp"
 #include "ricci/maps/hyperbolic_map.hpp"
+#include "ricci/render/checkerboard.hpp"
+#include "ricci/render/domain_svg.hpp"
 #include "ricci/maps/sphere_map.hpp"
 #include "ricci/maps/torus_map.hpp"
 #include "ricci/mesh/io.hpp"
@@ -24,8 +26,8 @@ namespace {
 
 struct MapArgs {
   std::string mesh, to = "auto", corners, out, domain_out, report, disk_method = "punctured",
-      cones;
-  int center = -1, boundary_vertex = -1, outer = -1, max_iter = 100, copies = 0;
+      cones, svg, png;
+  int center = -1, boundary_vertex = -1, outer = -1, max_iter = 100, copies = 0, checks = 16;
   double tol = 1e-10;
   bool no_flips = false, progress = false, quiet = false;
 };
@@ -148,6 +150,14 @@ Action add_map(CLI::App& app) {
   app.add_option("--domain-out", a->domain_out,
                  "The image mesh in the plane (z = 0); on the unit sphere for --to sphere");
   app.add_option("--report", a->report, "Write a JSON report");
+  app.add_option("--svg", a->svg,
+                 "Draw the domain (faces coloured by the dilatation K, boundary, seams, circles, "
+                 "the fundamental polygon, a scale bar) as SVG");
+  app.add_option("--png", a->png,
+                 "Render the input surface with the map's checkerboard as PNG (square checks: "
+                 "conformal)");
+  app.add_option("--checks", a->checks, "--png: checks across the domain (default 16)")
+      ->check(CLI::Range(1, 1000));
   app.add_option("--cones", a->cones,
                  "Flat metric with cone singularities: a file of lines 'vertex angle' (radians); "
                  "closed surfaces (Gauss-Bonnet checked) and disks");
@@ -401,6 +411,42 @@ Action add_map(CLI::App& app) {
           domain->positions[v] = Vec3(map.vertex_uv[v].x(), map.vertex_uv[v].y(), 0.0);
       }
       write_mesh(a->domain_out, *domain);
+    }
+    if ((!a->svg.empty() || !a->png.empty()) && map.corner_uv.empty())
+      fmt::print(stderr, "ricci map: no image points to draw (--svg, --png skipped)\n");
+    if (!a->svg.empty() && !map.corner_uv.empty()) {
+      DomainPicture pic;
+      pic.corner_uv = map.corner_uv;
+      pic.face_qc = map.distortion.face_qc;
+      pic.title = fmt::format("{} onto {}", a->mesh, map.target);
+      if (map.target == "disk" || map.target == "annulus" || map.target == "hyperbolic" ||
+          map.target == "circle_domain" || map.target == "circle-domain")
+        pic.circles.push_back({Vec2::Zero(), 1.0});
+      if (invariants.contains("inner_radius"))
+        pic.circles.push_back({Vec2::Zero(), invariants["inner_radius"].get<double>()});
+      if (invariants.contains("circles"))
+        for (const auto& c : invariants["circles"])
+          pic.circles.push_back({Vec2(c["center"][0].get<double>(), c["center"][1].get<double>()),
+                                 c["radius"].get<double>()});
+      if (invariants.contains("fundamental_polygon")) {
+        std::vector<Vec2> poly;
+        for (const auto& p : invariants["fundamental_polygon"])
+          poly.emplace_back(p[0].get<double>(), p[1].get<double>());
+        pic.polygons.push_back(std::move(poly));
+      }
+      SvgOptions so;
+      so.edges = mesh.num_faces() <= 200000;
+      write_file_atomic(a->svg, domain_svg(mesh, pic, so));
+    }
+    if (!a->png.empty() && !map.corner_uv.empty()) {
+      CheckerOptions co;
+      co.checks_across = a->checks;
+      if (invariants.contains("deck_translations")) {  // the UV lattice of a flat torus
+        const auto& w = invariants["deck_translations"];
+        co.lattice = std::array<Vec2, 2>{Vec2(w[0][0].get<double>(), w[0][1].get<double>()),
+                                         Vec2(w[1][0].get<double>(), w[1][1].get<double>())};
+      }
+      write_png(a->png, render_checkerboard(file.mesh, map.corner_uv, co));
     }
     if (!a->quiet) {
       fmt::print(

@@ -8,25 +8,12 @@
 #include <cstring>
 
 #include "ricci/error.hpp"
+#include "ricci/mesh/io.hpp"
 
 namespace ricci::cli {
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
-  const std::filesystem::path tmp = path.string() + fmt::format(".tmp{}", ::getpid());
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw IOError(fmt::format("{}: cannot write: {}", path.string(), std::strerror(errno)));
-  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-  const bool closed = std::fclose(f) == 0;
-  std::error_code ec;
-  if (!ok || !closed) {
-    std::filesystem::remove(tmp, ec);
-    throw IOError(fmt::format("{}: write failed (disk full?)", path.string()));
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw IOError(fmt::format("{}: cannot rename into place: {}", path.string(), ec.message()));
-  }
+  write_file_atomically(path, content);
 }
 
 bool show_progress(bool force_on, bool quiet) {

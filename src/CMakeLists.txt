@@ -27,6 +27,8 @@ add_library(ricci STATIC
   layout/untangle.cpp
   layout/hyperbolic_layout.cpp
   layout/fundamental_polygon.cpp
+  render/domain_svg.cpp
+  render/checkerboard.cpp
   topology/shortest_paths.cpp
   topology/homology.cpp
   topology/surface_word.cpp

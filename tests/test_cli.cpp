@@ -275,6 +275,31 @@ TEST(CliMap, DiskWritesUvObjDomainAndReport) {
   for (const auto& p : {obj, domain, report}) std::filesystem::remove(p);
 }
 
+TEST(CliMap, PicturesOfTheDomainAndTheCheckerboard) {
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid());
+  const auto svg = tmp / ("ricci_map_" + tag + ".svg");
+  const auto png = tmp / ("ricci_map_" + tag + ".png");
+  const CliRun r = ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " --svg " +
+                         quoted(svg) + " --png " + quoted(png) + " --checks 8 --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string s = slurp(svg);
+  int polygons = 0;
+  for (std::size_t p = s.find("<polygon"); p != std::string::npos; p = s.find("<polygon", p + 1)) ++polygons;
+  EXPECT_EQ(polygons, 248);  // one per face
+  EXPECT_NE(s.find("class=\"circle\""), std::string::npos);  // the unit circle of the disk
+  EXPECT_NE(s.find("id=\"boundary\""), std::string::npos);
+  const std::string p = slurp(png);
+  ASSERT_GT(p.size(), 1000u);
+  EXPECT_EQ(p.substr(1, 3), "PNG");
+  // A failed map writes no picture.
+  const CliRun bad = ricci("map " + quoted(test::data_dir() / "cat_head.obj") +
+                           " --max-iter 1 --svg " + quoted(std::filesystem::path(svg.string() + ".2")) + " --quiet");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_FALSE(std::filesystem::exists(svg.string() + ".2"));
+  for (const auto& f : {svg, png}) std::filesystem::remove(f);
+}
+
 TEST(CliMap, RefusesBadCornersTopologiesAndOutputs) {
   const CliRun bad =
       ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " --to rectangle --corners 0,1,2");

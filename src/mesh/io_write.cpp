@@ -203,7 +203,9 @@ std::string format_ply_binary(const TriangleMesh& mesh) {
   throw IOError(fmt::format("{}: cannot write: {}: {}", path.string(), what, std::strerror(error)));
 }
 
-void write_atomically(const std::filesystem::path& path, std::string_view bytes) {
+}  // namespace
+
+void write_file_atomically(const std::filesystem::path& path, std::string_view bytes) {
   std::random_device random;
   std::string temp;
   int fd = -1;
@@ -235,8 +237,6 @@ void write_atomically(const std::filesystem::path& path, std::string_view bytes)
   if (ec) abandon("rename " + temp, ec.value());
 }
 
-}  // namespace
-
 MeshFormat writable_format(const std::filesystem::path& path) {
   const MeshFormat format = format_from_extension(path);
   if (format == MeshFormat::stl) {
@@ -264,7 +264,7 @@ void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh,
     case MeshFormat::stl:
       break;
   }
-  write_atomically(path, bytes);
+  write_file_atomically(path, bytes);
 }
 
 }  // namespace ricci

@@ -61,6 +61,10 @@ struct WriteOptions {
 
 // The format write_mesh would use for `path`; throws FormatError for an extension it cannot
 // write. Lets a caller refuse a bad output name before doing any work.
+// Writes bytes to a temporary file beside path and renames it over path, so readers never see a
+// partial file. Throws IOError naming the path and the failing step.
+void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
+
 MeshFormat writable_format(const std::filesystem::path& path);
 
 // Writes `mesh` to `path` in the format of its extension (obj, off, ply). Throws IOError
