@@ -16,5 +16,6 @@ Action add_info(CLI::App& app);
 Action add_repair(CLI::App& app);
 Action add_flow(CLI::App& app);
 Action add_map(CLI::App& app);
+Action add_batch(CLI::App& app);
 
 }  // namespace ricci::cli

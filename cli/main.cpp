@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "output.hpp"
 #include "ricci/error.hpp"
 
 int main(int argc, char** argv) {
@@ -25,6 +26,8 @@ int main(int argc, char** argv) {
       "Fix the defects with an unambiguous fix and write the result");
   add(ricci::cli::add_flow, "flow", "Discrete Ricci flow to prescribed curvature (Newton)");
   add(ricci::cli::add_map, "map", "Conformal map onto a canonical domain (disk, rectangle)");
+  add(ricci::cli::add_batch, "batch",
+      "Map every mesh of a folder, past failures, with a summary.csv");
 
   try {
     app.parse(argc, argv);
@@ -43,23 +46,9 @@ int main(int argc, char** argv) {
     for (auto& [sub, action] : commands)
       if (sub->parsed()) return action();
     return 2;
-  } catch (const ricci::FormatError& e) {
-    fmt::print(stderr, "ricci: error: {}\n", e.what());
-    return 2;
-  } catch (const ricci::IOError& e) {
-    fmt::print(stderr, "ricci: error: {}\n", e.what());
-    return 3;
-  } catch (const ricci::InvalidInput& e) {
-    fmt::print(stderr, "ricci: error: {}\n", e.what());
-    return 2;
-  } catch (const ricci::Error& e) {
-    fmt::print(stderr, "ricci: error: {}\n", e.what());
-    return 1;
-  } catch (const std::bad_alloc&) {
-    fmt::print(stderr, "ricci: error: out of memory\n");
-    return 3;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "ricci: internal error (please report): {}\n", e.what());
-    return 1;
+  } catch (...) {
+    const ricci::cli::Failure f = ricci::cli::classify_current_exception();
+    fmt::print(stderr, "ricci: {}{}\n", f.code == 1 && f.internal ? "internal error (please report): " : "error: ", f.message);
+    return f.code;
   }
 }

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <new>
 
 #include "ricci/error.hpp"
 #include "ricci/mesh/io.hpp"
@@ -44,6 +45,26 @@ nlohmann::json topology_json(const SurfaceMesh& mesh) {
           {"boundaries", mesh.num_boundary_loops()},
           {"genus", genus},
           {"euler", mesh.euler_characteristic()}};
+}
+
+Failure classify_current_exception() {
+  try {
+    throw;
+  } catch (const FormatError& e) {
+    return {2, e.what()};
+  } catch (const IOError& e) {
+    return {3, e.what()};
+  } catch (const InvalidInput& e) {
+    return {2, e.what()};
+  } catch (const Error& e) {
+    return {1, e.what()};
+  } catch (const std::bad_alloc&) {
+    return {3, "out of memory"};
+  } catch (const std::exception& e) {
+    return {1, e.what(), true};
+  } catch (...) {
+    return {1, "unknown exception", true};
+  }
 }
 
 }  // namespace ricci::cli

@@ -26,4 +26,14 @@ std::function<void(const FlowProgress&)> progress_printer(const char* label, boo
 // {vertices, faces, edges, components, boundaries, genus, euler} of a manifold mesh.
 nlohmann::json topology_json(const SurfaceMesh& mesh);
 
+// The exit code and message of the exception being handled (call inside a catch block): 2 for
+// malformed or invalid input, 3 for I/O failures and out of memory, 1 for other library errors
+// and, marked internal, anything else.
+struct Failure {
+  int code = 1;
+  std::string message;
+  bool internal = false;
+};
+Failure classify_current_exception();
+
 }  // namespace ricci::cli

@@ -300,6 +300,48 @@ TEST(CliMap, PicturesOfTheDomainAndTheCheckerboard) {
   for (const auto& f : {svg, png}) std::filesystem::remove(f);
 }
 
+// `ricci batch` maps every mesh of a folder, keeps going past failures and writes one summary
+// row per mesh, with outputs only for the meshes that mapped.
+TEST(CliBatch, MapsAFolderPastFailuresWithASummary) {
+  namespace fs = std::filesystem;
+  const fs::path in = fs::temp_directory_path() / ("ricci_batch_in_" + std::to_string(::getpid()));
+  const fs::path out = fs::temp_directory_path() / ("ricci_batch_out_" + std::to_string(::getpid()));
+  fs::remove_all(in);
+  fs::remove_all(out);
+  fs::create_directories(in);
+  for (const char* name : {"cat_head.obj", "torus.obj", "moebius.obj"})
+    fs::copy_file(test::data_dir() / name, in / name);
+  {
+    std::ofstream bad(in / "broken.off");
+    bad << "OFF\n3 1 0\n0 0 0\n1 0 0\n";  // truncated
+  }
+  std::ofstream(in / "notes.txt") << "not a mesh\n";
+  const CliRun r = ricci("batch " + quoted(in) + " --out " + quoted(out) + " --jobs 2 --quiet");
+  EXPECT_EQ(r.code, 1) << r.err;  // some meshes failed
+  std::ifstream csv(out / "summary.csv");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(csv, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 5u);  // header + 4 meshes (notes.txt is no mesh)
+  EXPECT_EQ(lines[0].rfind("mesh,topology,target,status,exit_code,invariants", 0), 0u);
+  auto row = [&](const std::string& name) {
+    for (const auto& l : lines)
+      if (l.rfind(name + ",", 0) == 0) return l;
+    return std::string();
+  };
+  EXPECT_NE(row("cat_head.obj").find(",disk,converged,0,"), std::string::npos) << row("cat_head.obj");
+  EXPECT_NE(row("torus.obj").find(",torus,converged,0,tau_reduced="), std::string::npos) << row("torus.obj");
+  EXPECT_NE(row("moebius.obj").find(",error,2,"), std::string::npos) << row("moebius.obj");
+  EXPECT_NE(row("moebius.obj").find("orient"), std::string::npos) << row("moebius.obj");
+  EXPECT_NE(row("broken.off").find(",error,2,"), std::string::npos) << row("broken.off");
+  EXPECT_TRUE(fs::exists(out / "cat_head" / "report.json"));
+  EXPECT_TRUE(fs::exists(out / "cat_head" / "cat_head_uv.obj"));
+  EXPECT_TRUE(fs::exists(out / "torus" / "checkerboard.png"));
+  EXPECT_TRUE(fs::exists(out / "torus" / "domain.svg"));
+  EXPECT_FALSE(fs::exists(out / "moebius"));  // nothing written for a mesh that failed
+  fs::remove_all(in);
+  fs::remove_all(out);
+}
+
 TEST(CliMap, RefusesBadCornersTopologiesAndOutputs) {
   const CliRun bad =
       ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " --to rectangle --corners 0,1,2");
