@@ -6,8 +6,9 @@ CMAKE_ARGS ?=
 FUZZ_SECONDS ?= 600
 FUZZERS    := fuzz_obj fuzz_off fuzz_ply fuzz_stl
 DEMO_MESH  := tests/data/cat_head.obj
+PREFIX     ?= /usr/local
 
-.PHONY: all deps build test demo bench fuzz fuzz-build fuzz-smoke clean
+.PHONY: all deps build test demo bench fuzz fuzz-build fuzz-smoke clean install
 
 all: build
 
@@ -17,6 +18,10 @@ deps:
 build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS)
 	cmake --build $(BUILD) -j $(JOBS)
+
+# The CLI, the library with its headers and the Python module `ricci` under PREFIX.
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

@@ -31,21 +31,6 @@ std::function<void(const FlowProgress&)> progress_printer(const char* label, boo
   };
 }
 
-nlohmann::json topology_json(const SurfaceMesh& mesh) {
-  int components = 0;
-  mesh.vertex_components(&components);
-  int genus = 0;
-  for (const ComponentTopology& c : mesh.component_topology()) genus += c.genus;
-  int vertices = 0;
-  for (Vertex v : mesh.vertices()) vertices += !mesh.is_isolated(v);
-  return {{"vertices", vertices},
-          {"faces", mesh.num_faces()},
-          {"edges", mesh.num_edges()},
-          {"components", components},
-          {"boundaries", mesh.num_boundary_loops()},
-          {"genus", genus},
-          {"euler", mesh.euler_characteristic()}};
-}
 
 Failure classify_current_exception() {
   try {

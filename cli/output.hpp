@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "map_job.hpp"
 #include "ricci/flow/ricci_flow.hpp"
 #include "ricci/mesh/surface_mesh.hpp"
 
@@ -23,8 +24,7 @@ bool show_progress(bool force_on, bool quiet);
 std::function<void(const FlowProgress&)> progress_printer(const char* label, bool force_on,
                                                           bool quiet);
 
-// {vertices, faces, edges, components, boundaries, genus, euler} of a manifold mesh.
-nlohmann::json topology_json(const SurfaceMesh& mesh);
+using app::topology_json;
 
 // The exit code and message of the exception being handled (call inside a catch block): 2 for
 // malformed or invalid input, 3 for I/O failures and out of memory, 1 for other library errors

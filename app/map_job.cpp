@@ -1,0 +1,443 @@
+#include <fmt/format.h>
+
+#include <complex>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include "map_job.hpp"
+#include "ricci/error.hpp"
+#include "ricci/maps/annulus_map.hpp"
+#include "ricci/maps/circle_domain_map.hpp"
+#include "ricci/maps/cone_map.hpp"
+#include "ricci/maps/disk_map.hpp"
+#include "ricci/maps/hyperbolic_map.hpp"
+#include "ricci/maps/sphere_map.hpp"
+#include "ricci/maps/torus_map.hpp"
+#include "ricci/mesh/io.hpp"
+#include "ricci/mesh/topology_summary.hpp"
+#include "ricci/mesh/validate.hpp"
+
+namespace ricci::app {
+
+namespace {
+
+
+std::array<int, 4> parse_corners(const std::string& text) {
+  std::array<int, 4> c{};
+  std::stringstream ss(text);
+  std::string item;
+  int k = 0;
+  while (std::getline(ss, item, ',')) {
+    if (k == 4) break;
+    try {
+      std::size_t used = 0;
+      c[k] = std::stoi(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InvalidInput(fmt::format("--corners: '{}' is not a vertex index", item));
+    }
+    ++k;
+  }
+  if (k != 4 || std::getline(ss, item))
+    throw InvalidInput(fmt::format("--corners takes four vertex indices a,b,c,d, not '{}'", text));
+  return c;
+}
+
+// The fundamental domain of a torus map as a mesh in the plane: one vertex per distinct (input
+// vertex, lattice offset) among the corners, repeated over copies x copies translates by
+// i + j tau_reduced.
+TriangleMesh torus_domain(const TorusMap& map, const SurfaceMesh& mesh, int copies) {
+  std::map<std::tuple<int, int, int>, int> index;
+  TriangleMesh one;
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    Triangle t{};
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t c = 3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k);
+      const auto key = std::tuple{vs[k].idx, map.corner_offset[c][0], map.corner_offset[c][1]};
+      auto [it, fresh] = index.emplace(key, one.num_vertices());
+      if (fresh) one.positions.emplace_back(map.corner_uv[c].x(), map.corner_uv[c].y(), 0.0);
+      t[k] = it->second;
+    }
+    one.triangles.push_back(t);
+  }
+  TriangleMesh out;
+  for (int i = 0; i < copies; ++i)
+    for (int j = 0; j < copies; ++j) {
+      const std::complex<double> shift = double(i) * map.deck1 + double(j) * map.deck2;
+      const int base = out.num_vertices();
+      for (const Vec3& p : one.positions)
+        out.positions.emplace_back(p.x() + shift.real(), p.y() + shift.imag(), 0.0);
+      for (const Triangle& t : one.triangles)
+        out.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    }
+  return out;
+}
+
+// The fundamental domain of a hyperbolic map in the Poincare disk (corners of one vertex with
+// equal images welded) and its images under every reduced word of length <= depth in the
+// generators.
+TriangleMesh hyperbolic_domain(const HyperbolicMap& map, const SurfaceMesh& mesh, int depth) {
+  std::map<std::tuple<int, double, double>, int> index;
+  TriangleMesh one;
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    Triangle t{};
+    for (int k = 0; k < 3; ++k) {
+      const Vec2& p = map.corner_uv[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)];
+      auto [it, fresh] = index.emplace(std::tuple{vs[k].idx, p.x(), p.y()}, one.num_vertices());
+      if (fresh) one.positions.emplace_back(p.x(), p.y(), 0.0);
+      t[k] = it->second;
+    }
+    one.triangles.push_back(t);
+  }
+  std::vector<Mobius> letters;
+  for (const Mobius& g : map.generators) {
+    letters.push_back(g);
+    letters.push_back(inverse_det1(g));
+  }
+  // Breadth-first over reduced words: (element, last letter).
+  std::vector<std::pair<Mobius, int>> level{{Mobius::Identity(), -1}}, all = level;
+  for (int d = 1; d <= depth; ++d) {
+    std::vector<std::pair<Mobius, int>> next;
+    for (const auto& [m, last] : level)
+      for (int l = 0; l < static_cast<int>(letters.size()); ++l)
+        if (last < 0 || l != (last ^ 1)) next.emplace_back(m * letters[static_cast<std::size_t>(l)], l);
+    all.insert(all.end(), next.begin(), next.end());
+    level = std::move(next);
+  }
+  TriangleMesh out;
+  for (const auto& [m, last] : all) {
+    const int base = out.num_vertices();
+    for (const Vec3& p : one.positions) {
+      const std::complex<double> z = act(m, {p.x(), p.y()});
+      out.positions.emplace_back(z.real(), z.imag(), 0.0);
+    }
+    for (const Triangle& t : one.triangles)
+      out.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  }
+  return out;
+}
+
+}  // namespace
+
+
+namespace {
+
+nlohmann::json pairs_json(const std::vector<std::array<int, 2>>& pairs) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& p : pairs) out.push_back({p[0], p[1]});
+  return out;
+}
+
+// A whole genus prints as an integer, a fractional one (non-manifold input) as a number.
+nlohmann::json genus_json(double g) {
+  if (g == static_cast<double>(static_cast<long long>(g))) return static_cast<long long>(g);
+  return g;
+}
+
+}  // namespace
+
+nlohmann::json info_json(const TopologySummary& t, const ValidationReport& r) {
+  nlohmann::json j;
+  j["vertices"] = t.vertices;
+  j["faces"] = t.faces;
+  j["edges"] = t.edges;
+  j["components"] = t.components;
+  j["boundaries"] = t.boundaries;
+  // Non-orientable: no genus (crosscaps instead). A fractional genus flags a non-manifold input,
+  // as in ../shared/meshes/INDEX.tsv.
+  int crosscaps = 0;
+  for (const ComponentSummary& c : t.per_component) crosscaps += c.crosscaps;
+  j["genus"] = t.orientable ? genus_json(t.genus) : nlohmann::json(nullptr);
+  if (!t.orientable) j["crosscaps"] = crosscaps;
+  j["euler"] = t.euler;
+  j["nonmanifold_edges"] = r.nonmanifold_edges.size();
+  j["nonmanifold_vertices"] = r.nonmanifold_vertices.size();
+  j["degenerate_faces"] = r.degenerate_faces.size();
+  j["duplicate_vertices"] = r.duplicate_vertices.size();
+  // Beyond the contract:
+  j["referenced_vertices"] = t.referenced_vertices;
+  j["unreferenced_vertices"] = r.unreferenced_vertices.size();
+  j["repeated_vertex_faces"] = r.repeated_vertex_faces.size();
+  j["duplicate_faces"] = r.duplicate_faces.size();
+  j["misoriented_edges"] = r.misoriented_edges.size();
+  j["orientable"] = t.orientable;
+  j["manifold"] = r.is_manifold();
+  j["oriented_manifold"] = r.is_oriented_manifold();
+  j["boundary_lengths"] = t.boundary_lengths;
+  nlohmann::json comps = nlohmann::json::array();
+  for (const ComponentSummary& c : t.per_component) {
+    nlohmann::json jc = {{"vertices", c.vertices}, {"edges", c.edges},
+                         {"faces", c.faces},       {"boundaries", c.boundaries},
+                         {"euler", c.euler},       {"orientable", c.orientable}};
+    if (c.orientable)
+      jc["genus"] = genus_json(c.genus);
+    else
+      jc["crosscaps"] = c.crosscaps;
+    comps.push_back(jc);
+  }
+  j["per_component"] = comps;
+  nlohmann::json defects;
+  defects["nonmanifold_edges"] = pairs_json(r.nonmanifold_edges);
+  defects["misoriented_edges"] = pairs_json(r.misoriented_edges);
+  defects["nonmanifold_vertices"] = r.nonmanifold_vertices;
+  defects["degenerate_faces"] = r.degenerate_faces;
+  defects["repeated_vertex_faces"] = r.repeated_vertex_faces;
+  defects["duplicate_faces"] = r.duplicate_faces;
+  defects["duplicate_vertices"] = r.duplicate_vertices;
+  defects["unreferenced_vertices"] = r.unreferenced_vertices;
+  j["defect_elements"] = defects;
+  return j;
+}
+
+
+nlohmann::json topology_json(const SurfaceMesh& mesh) {
+  int components = 0;
+  mesh.vertex_components(&components);
+  int genus = 0;
+  for (const ComponentTopology& c : mesh.component_topology()) genus += c.genus;
+  int vertices = 0;
+  for (Vertex v : mesh.vertices()) vertices += !mesh.is_isolated(v);
+  return {{"vertices", vertices},
+          {"faces", mesh.num_faces()},
+          {"edges", mesh.num_edges()},
+          {"components", components},
+          {"boundaries", mesh.num_boundary_loops()},
+          {"genus", genus},
+          {"euler", mesh.euler_characteristic()}};
+}
+
+MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
+                       const std::function<void(const FlowProgress&)>& progress) {
+  const MapArgs* a = &args;
+  if (!(a->tol > 0)) throw InvalidInput(fmt::format("--tol must be positive, not {}", a->tol));
+  require_manifold(validate_mesh(input), "ricci map");
+  const SurfaceMesh mesh(input);
+  MapOutcome out;
+
+  std::string to = a->to;
+  if (!a->cones.empty()) {
+    if (to != "auto" && to != "cones")
+      throw InvalidInput(fmt::format("--cones makes a flat cone metric; it does not go with --to {}", to));
+    to = "cones";
+  }
+  if (to == "auto") {
+    const TopologySummary t = summarize_topology(input);
+    if (t.components != 1)
+      throw TopologyError(fmt::format(
+          "ricci map: the mesh has {} components; map them one by one", t.components));
+    const auto& c = t.per_component[0];
+    if (c.genus == 0 && c.boundaries == 0)
+      to = "sphere";
+    else if (c.genus == 0 && c.boundaries == 1)
+      to = "disk";
+    else if (c.genus == 0 && c.boundaries == 2)
+      to = "annulus";
+    else if (c.genus == 0 && c.boundaries >= 3)
+      to = "circle-domain";
+    else if (c.genus == 1)
+      to = "torus";  // with holes: a flat torus with round holes
+    else if (c.genus >= 2)
+      to = "hyperbolic";  // with boundaries through the double: geodesic boundaries
+    else
+      throw InvalidInput(fmt::format(
+          "ricci map --to auto: {} is not supported yet (so far: genus 0 with boundary, and "
+          "closed genus 1)",
+          topology_name(static_cast<int>(c.genus), c.boundaries)));
+  }
+  MapOptions mo;
+  mo.tolerance = a->tol;
+  mo.max_iterations = a->max_iter;
+  mo.allow_flips = !a->no_flips;
+  mo.progress = progress;
+  ConformalMap map;
+  // Target-specific invariants (merged into the report once the map converged) and, for maps
+  // with a cut, the domain mesh (else the input connectivity at the vertex images).
+  nlohmann::json invariants = nlohmann::json::object();
+  std::optional<TriangleMesh> domain;
+  std::string relation_problem;  // hyperbolic: a group relation that does not hold
+  if (to == "circle-domain") {
+    CircleDomainOptions cd;
+    static_cast<MapOptions&>(cd) = mo;
+    cd.outer = a->outer;
+    const CircleDomainMap cm = map_to_circle_domain(mesh, input.positions, cd);
+    nlohmann::json circles = nlohmann::json::array();
+    for (const Circle& c : cm.circles)
+      circles.push_back({{"center", {c.center.x(), c.center.y()}},
+                         {"radius", c.radius},
+                         {"boundary", c.boundary}});
+    invariants["circles"] = circles;
+    map = cm;
+  } else if (to == "annulus") {
+    AnnulusMapOptions am;
+    static_cast<MapOptions&>(am) = mo;
+    am.outer = a->outer;
+    const AnnulusMap an = map_to_annulus(mesh, input.positions, am);
+    invariants["inner_radius"] = an.inner_radius;
+    map = an;
+  } else if (to == "disk") {
+    DiskMapOptions dm;
+    static_cast<MapOptions&>(dm) = mo;
+    dm.center = a->center;
+    dm.boundary_vertex = a->boundary_vertex;
+    dm.method = a->disk_method == "inscribed" ? DiskMethod::inscribed_polygon
+                                              : DiskMethod::punctured_annulus;
+    map = map_to_disk(mesh, input.positions, dm);
+  } else if (to == "rectangle") {
+    if (a->corners.empty()) throw InvalidInput("--to rectangle needs --corners a,b,c,d");
+    map = map_to_rectangle(mesh, input.positions, parse_corners(a->corners), mo);
+  } else if (to == "sphere") {
+    SphereMapOptions sm;
+    static_cast<MapOptions&>(sm) = mo;
+    const SphereMap sp = map_to_sphere(mesh, input.positions, sm);
+    invariants["centroid"] = {sp.centroid.x(), sp.centroid.y(), sp.centroid.z()};
+    invariants["sphere_method"] = to_string(sp.method);
+    if (sp.pole >= 0) invariants["pole"] = sp.pole;
+    invariants["centering_iterations"] = sp.centering_iterations;
+    invariants["layout_mismatch"] = sp.layout_mismatch;
+    if (sp.status == FlowStatus::converged) {
+      domain = input;  // vertex i of the image is input vertex i, on the unit sphere
+      domain->positions = sp.vertex_sphere;
+    }
+    map = sp;
+  } else if (to == "torus") {
+    const TorusMap tm = map_to_torus(mesh, input.positions, mo);
+    auto cx = [](std::complex<double> z) { return nlohmann::json{z.real(), z.imag()}; };
+    invariants["periods"] = {cx(tm.period1), cx(tm.period2)};
+    invariants["tau"] = cx(tm.tau);
+    invariants["tau_reduced"] = cx(tm.tau_reduced);
+    invariants["deck_translations"] = {cx(tm.deck1), cx(tm.deck2)};
+    if (!tm.holes.empty()) {
+      nlohmann::json circles = nlohmann::json::array();
+      for (const Circle& c : tm.holes)
+        circles.push_back({{"center", {c.center.x(), c.center.y()}},
+                           {"radius", c.radius},
+                           {"boundary", c.boundary}});
+      invariants["circles"] = circles;
+    }
+    if (tm.status == FlowStatus::converged) domain = torus_domain(tm, mesh, std::max(1, a->copies));
+    map = tm;
+  } else if (to == "cones") {
+    if (a->cones.empty()) throw InvalidInput("--to cones needs --cones FILE");
+    const std::vector<Cone> cones = read_cones(a->cones);
+    const ConeMap cm = map_with_cones(mesh, input.positions, cones, mo);
+    nlohmann::json list = nlohmann::json::array();
+    for (std::size_t i = 0; i < cones.size(); ++i)
+      list.push_back({{"vertex", cones[i].vertex},
+                      {"angle", cones[i].angle},
+                      {"laid_out", i < cm.laid_out.size() ? cm.laid_out[i] : 0.0}});
+    invariants["cones"] = list;
+    invariants["max_cone_error"] = cm.max_cone_error;
+    map = cm;
+  } else if (to == "hyperbolic") {
+    const HyperbolicMap hm = map_to_hyperbolic(mesh, input.positions, mo);
+    nlohmann::json gens = nlohmann::json::array();
+    auto cx = [](std::complex<double> z) { return nlohmann::json{z.real(), z.imag()}; };
+    for (const Mobius& g : hm.generators)
+      gens.push_back({{cx(g(0, 0)), cx(g(0, 1))}, {cx(g(1, 0)), cx(g(1, 1))}});
+    invariants["fuchsian_generators"] = gens;
+    invariants["relation_error"] = hm.relation_error;
+    invariants["canonical_generators"] = hm.canonical;
+    if (!hm.canonical) invariants["canonical_relation_error"] = hm.canonical_relation_error;
+    if (!hm.polygon.empty()) {
+      nlohmann::json poly = nlohmann::json::array();
+      for (const Vec2& p : hm.polygon) poly.push_back({p.x(), p.y()});
+      invariants["fundamental_polygon"] = poly;
+      invariants["polygon_angle_sum"] = hm.polygon_angle_sum;
+      nlohmann::json pairings = nlohmann::json::array();
+      for (std::size_t k = 0; k < hm.polygon_pairings.size(); ++k) {
+        const Mobius& t = hm.polygon_pairings[k];
+        pairings.push_back({{"side", k},
+                            {"glued_to", hm.polygon_partner[k]},
+                            {"isometry", {{cx(t(0, 0)), cx(t(0, 1))}, {cx(t(1, 0)), cx(t(1, 1))}}}});
+      }
+      invariants["side_pairings"] = pairings;
+    }
+    invariants["domain"] = hm.domain;
+    if (!hm.canonical) invariants["relation"] = hm.relation;
+    if (hm.status == FlowStatus::converged && hm.relation_error > 1e-8)
+      relation_problem = fmt::format(
+          "the Fuchsian relation holds only to {:.3g} (holonomies along long loops amplify "
+          "rounding); the generators are unreliable",
+          hm.relation_error);
+    invariants["hyperbolic_area"] = hm.hyperbolic_area;
+    invariants["systole"] = hm.systole;
+    invariants["genus"] = hm.genus;
+    invariants["domain_sides"] = hm.domain_sides;
+    if (hm.doubled) {
+      invariants["doubled"] = true;
+      invariants["boundary_lengths"] = hm.boundary_lengths;
+    }
+    if (hm.status == FlowStatus::converged)
+      domain = hyperbolic_domain(hm, mesh, std::min(a->copies, 3));
+    map = hm;
+  } else {
+    throw InvalidInput(fmt::format(
+        "--to {}: unknown or not yet supported target (supported: auto, disk, rectangle, "
+        "annulus, circle-domain, sphere, torus, hyperbolic)",
+        to));
+  }
+
+  const bool converged = map.status == FlowStatus::converged;
+  const bool clean = converged && map.distortion.flipped_faces == 0 &&
+                     map.crowded_faces.empty() && relation_problem.empty() &&
+                     !map.corner_uv.empty();
+  std::string status = to_string(map.status), message = map.message;
+  if (converged && map.distortion.flipped_faces > 0) {
+    status = "flipped_faces";
+    message = fmt::format(
+        "{} input faces are flipped in the straight drawing after {} Delaunay flips and the "
+        "repair of {} vertices",
+        map.distortion.flipped_faces, map.flips,
+        map.untangled_vertices + map.ear_tips.size());
+  } else if (converged && map.corner_uv.empty()) {
+    status = "uv_unavailable";
+  } else if (converged && !relation_problem.empty()) {
+    status = "relation_error";
+    message = relation_problem;
+  } else if (converged && !map.crowded_faces.empty()) {
+    status = "crowding";
+    message = fmt::format(
+        "the map crowds {} faces (faces {}) below 1e-10 of the domain's size, where double "
+        "precision no longer resolves them: their distortion is meaningless. Another --center, "
+        "or cutting the mesh into less elongated pieces, spreads them",
+        map.crowded_faces.size(), format_indices(map.crowded_faces));
+  }
+  {
+    nlohmann::json& j = out.report;
+    j["status"] = status;
+    if (!message.empty()) j["message"] = message;
+    j["target"] = map.target;
+    j["topology"] = topology_json(mesh);
+    j["max_curvature_error"] = map.max_curvature_error;
+    j["newton_iterations"] = map.newton_iterations;
+    j["flips"] = map.flips;
+    j["used_flips"] = map.used_flips;
+    j["untangled_vertices"] = map.untangled_vertices;
+    j["ear_tips"] = map.ear_tips;
+    j["crowded_faces"] = map.crowded_faces.size();
+    j["outer_iterations"] = map.outer_iterations;
+    j["seconds"] = map.seconds;
+    if (converged)  // a map that did not converge has no image to measure
+      j["distortion"] = {{"qc_mean", map.distortion.qc_mean},
+                         {"qc_max", map.distortion.qc_max},
+                         {"angle_mean", map.distortion.angle_mean},
+                         {"angle_max", map.distortion.angle_max},
+                         {"log_area_std", map.distortion.log_area_std},
+                         {"flipped_faces", map.distortion.flipped_faces}};
+    if (map.modulus) j["modulus"] = *map.modulus;
+    if (converged) j.update(invariants);
+  }
+  out.converged = converged;
+  out.clean = clean;
+  out.status = status;
+  out.message = message;
+  out.exit_code = clean ? 0 : 1;
+  out.map = map;
+  out.domain = std::move(domain);
+  return out;
+}
+
+}  // namespace ricci::app
