@@ -35,6 +35,7 @@ demo: build
 	$(BUILD)/bin/ricci map $(DEMO_MESH) --to disk --progress -o demo-out/cat_head_disk.obj \
 	  --domain-out demo-out/cat_head_disk_domain.obj --report demo-out/cat_head_disk.json \
 	  --svg demo-out/cat_head_disk.svg --png demo-out/cat_head_disk.png --checks 8
+	$(BUILD)/bin/ricci view $(DEMO_MESH) demo-out/cat_head_disk.obj -o demo-out/cat_head_view.html
 	$(BUILD)/bin/ricci map tests/data/torus.obj --progress -o demo-out/torus_uv.obj \
 	  --domain-out demo-out/torus_cover.obj --copies 2 --report demo-out/torus.json \
 	  --svg demo-out/torus.svg --png demo-out/torus.png --checks 4
@@ -43,7 +44,7 @@ demo: build
 	  --svg demo-out/double_torus.svg --png demo-out/double_torus.png
 	@echo 'demo: flat metric and disk map of cat_head, flat torus of torus.obj, Fuchsian group of'
 	@echo '      double-torus.obj: meshes with UVs, domains, JSON reports and pictures (SVG domain,'
-	@echo '      PNG checkerboard) in demo-out/'
+	@echo '      PNG checkerboard) in demo-out/; open demo-out/cat_head_view.html in a browser'
 
 bench: build
 	$(BUILD)/bin/bench_io

@@ -17,5 +17,6 @@ Action add_repair(CLI::App& app);
 Action add_flow(CLI::App& app);
 Action add_map(CLI::App& app);
 Action add_batch(CLI::App& app);
+Action add_view(CLI::App& app);
 
 }  // namespace ricci::cli

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   add(ricci::cli::add_map, "map", "Conformal map onto a canonical domain (disk, rectangle)");
   add(ricci::cli::add_batch, "batch",
       "Map every mesh of a folder, past failures, with a summary.csv");
+  add(ricci::cli::add_view, "view",
+      "Write a self-contained HTML page showing a map: surface and domain side by side");
 
   try {
     app.parse(argc, argv);

@@ -19,7 +19,25 @@ packages=(
   libcgal-dev              # GPL: linked only into bench/cgal_param, never the library or CLI
   clang libclang-rt-14-dev # libFuzzer targets (make fuzz)
   python3 python3-dev python3-pybind11 python3-numpy python3-pytest
+  chromium                 # headless screenshots in the viewer's test (BSD)
 )
+# npm fetches three.js (MIT) for the web viewer, below; Debian's package unless an npm (e.g.
+# one that came with another Node.js) is already there.
+if ! command -v npm >/dev/null 2>&1; then packages+=(npm); fi
+
+# three.js from npm, bundled into `ricci view` pages at build time (never fetched by the build).
+THREE_VERSION=0.160.0
+npm_three() {
+  local root
+  root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  if [ -f "$root/.deps/node_modules/three/build/three.min.js" ] &&
+     grep -q "\"version\": \"$THREE_VERSION\"" "$root/.deps/node_modules/three/package.json"; then
+    return
+  fi
+  echo "install-deps: npm install three@$THREE_VERSION into .deps/"
+  mkdir -p "$root/.deps"
+  npm install --silent --no-audit --no-fund --prefix "$root/.deps" "three@$THREE_VERSION"
+}
 
 missing=()
 for p in "${packages[@]}"; do
@@ -30,6 +48,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} Debian packages present"
+  npm_three
   exit 0
 fi
 
@@ -39,3 +58,4 @@ echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 "${sudo_cmd[@]}" apt-get update -qq
 "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+npm_three

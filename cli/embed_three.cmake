@@ -1,0 +1,15 @@
+# Generates a C++ source holding three.min.js as string literals (chunks below the compilers'
+# literal limits), so `ricci view` writes self-contained pages. Run at build time by cli/.
+file(READ "${THREE_JS}" content)
+string(LENGTH "${content}" n)
+set(out "// Generated from ${THREE_JS} (three.js, MIT licence). Do not edit.\n#include <string_view>\nnamespace ricci::cli {\nextern const std::string_view three_js_chunks[];\nextern const int three_js_chunk_count;\nconst std::string_view three_js_chunks[] = {\n")
+set(pos 0)
+set(count 0)
+while(pos LESS n)
+  string(SUBSTRING "${content}" ${pos} 30000 chunk)
+  string(APPEND out "R\"RICCI3(${chunk})RICCI3\",\n")
+  math(EXPR pos "${pos} + 30000")
+  math(EXPR count "${count} + 1")
+endwhile()
+string(APPEND out "};\nconst int three_js_chunk_count = ${count};\n}  // namespace ricci::cli\n")
+file(WRITE "${OUT}" "${out}")
