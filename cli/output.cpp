@@ -26,8 +26,9 @@ std::function<void(const FlowProgress&)> progress_printer(const char* label, boo
                                                           bool quiet) {
   if (!show_progress(force_on, quiet)) return {};
   return [label](const FlowProgress& p) {
-    fmt::print(stderr, "{}: step {:3d}  max|Kbar-K| {:.3e}  step length {:.3g}  flips {}\n", label,
-               p.iteration, p.max_error, p.step, p.flips);
+    fmt::print(stderr, "{}{}: step {:3d}  max|Kbar-K| {:.3e}  step length {:.3g}  flips {}\n", label,
+               p.phase.empty() ? std::string() : " (" + p.phase + ")", p.iteration, p.max_error,
+               p.step, p.flips);
   };
 }
 

@@ -206,6 +206,19 @@ TEST(PolishMetric, HyperbolicResidualFallsBelowDoublePrecision) {
   for (Edge e : tri.edges()) EXPECT_NEAR(static_cast<double>(p.lengths[e]), r.lengths[e], 1e-10);
 }
 
+// Progress reports name the flow they come from.
+TEST(HyperbolicMap, ProgressNamesThePhase) {
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  std::vector<std::string> phases;
+  MapOptions o;
+  o.progress = [&](const FlowProgress& p) { phases.push_back(p.phase); };
+  const HyperbolicMap map = map_to_hyperbolic(SurfaceMesh(t), t.positions, o);
+  ASSERT_EQ(map.status, FlowStatus::converged);
+  ASSERT_FALSE(phases.empty());
+  EXPECT_EQ(phases.front(), "H2, exact, no flips");
+  EXPECT_EQ(static_cast<int>(phases.size()), map.newton_iterations);
+}
+
 TEST(HyperbolicMap, TracesAndSystoleInvariantUnderRigidMotionAndScale) {
   const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
   const SurfaceMesh m(t);

@@ -247,7 +247,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     }
     r.seconds_line_search += lap();
     ++r.newton_iterations;
-    if (options.progress) options.progress({iter + 1, err, accepted ? t : 0.0, r.flips});
+    if (options.progress) options.progress({iter + 1, err, accepted ? t : 0.0, r.flips, options.phase});
     stalled = accepted && t < 1.0 / 64 ? stalled + 1 : 0;
     if (accepted && options.stall_steps > 0 && stalled >= options.stall_steps) {
       r.status = FlowStatus::line_search_failed;

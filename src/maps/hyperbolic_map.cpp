@@ -50,6 +50,7 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& leng
   fo.max_iterations = options.max_iterations;
   fo.progress = options.progress;
   fo.delaunay_flips = false;
+  fo.phase = "H2, exact, no flips";
   if (options.allow_flips) {
     fo.max_iterations = std::min(fo.max_iterations, 30);
     fo.stall_steps = 4;
@@ -59,6 +60,7 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& leng
   if (r.status == FlowStatus::converged || !options.allow_flips) return r;
   discarded = r.newton_iterations;
   fo.delaunay_flips = true;
+  fo.phase = "H2, Delaunay flips";
   fo.max_iterations = options.max_iterations;
   fo.stall_steps = 0;
   used_flips = true;

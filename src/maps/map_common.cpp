@@ -96,6 +96,7 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     // A flow that can reach its target on this triangulation does so in a few steps; one that
     // stalls at the triangle inequality is better restarted with flips than pushed on.
     fo.delaunay_flips = false;
+    fo.phase = "exact, no flips";
     if (options.allow_flips) {
       fo.max_iterations = std::min(fo.max_iterations, 30);
       fo.stall_steps = 4;
@@ -106,6 +107,7 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     fo.initial_u.clear();  // the failed run's u may be far off
   }
   fo.delaunay_flips = true;
+  fo.phase = "Delaunay flips";
   fo.max_iterations = options.max_iterations;
   fo.stall_steps = 0;  // with flips there is no fallback left: let it crawl
   run.used_flips = true;

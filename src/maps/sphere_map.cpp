@@ -71,6 +71,7 @@ std::vector<Vec3> spherical_flow_images(const SurfaceMesh& mesh, const EdgeData<
   fo.tolerance = options.tolerance;
   fo.progress = options.progress;
   fo.delaunay_flips = false;
+  fo.phase = "S2, exact";
   fo.spherical_start = false;
   // A flow that can reach its target on this triangulation does so in a few steps of length 1 or
   // 1/2 (every shared mesh that does: at least 1/2); one blocked by the triangle inequality crawls

@@ -41,6 +41,7 @@ struct FlowProgress {
   double max_error = 0;  // max |Kbar - K| before the step
   double step = 0;       // accepted step length
   int flips = 0;         // flips so far
+  std::string phase;     // FlowOptions::phase: which flow of a longer computation this is
 };
 
 struct FlowOptions {
@@ -53,6 +54,7 @@ struct FlowOptions {
   // flips) scaled to the target area, on its Delaunay triangulation, instead of the input metric.
   bool spherical_start = true;
   std::function<void(const FlowProgress&)> progress;  // called once per step; may be empty
+  std::string phase;  // passed to progress, e.g. "exact, no flips" or "Delaunay flips"
   // Give up (status line_search_failed) after this many consecutive steps accepted only at a
   // length below 1/64: a flow blocked by the triangle inequality crawls like that, and a caller
   // with a fallback (Delaunay flips) is better served at once. 0: never.
