@@ -148,13 +148,7 @@ py::dict conformal_map(const py::array& V, const py::array& F, const std::string
   return d;
 }
 
-py::dict flow(const py::array& V, const py::array& F, const std::string& scheme, const std::string& geometry,
-              const py::object& target, bool fixed_boundary, double tol, int max_iter, bool flips) {
-  const TriangleMesh m = to_mesh(V, F);
-  require_manifold(validate_mesh(m), "ricci.flow");
-  const SurfaceMesh mesh(m);
-  const Scheme s = scheme_from_string(scheme);
-  const Geometry g = geometry_from_string(geometry);
+CurvatureTargets targets_of(const SurfaceMesh& mesh, const py::object& target, bool fixed_boundary) {
   CurvatureTargets targets;
   if (py::isinstance<py::str>(target)) {
     const std::string t = target.cast<std::string>();
@@ -173,15 +167,10 @@ py::dict flow(const py::array& V, const py::array& F, const std::string& scheme,
     targets = flat_targets(mesh, false);
     for (int v = 0; v < mesh.num_vertices(); ++v) targets.curvature[Vertex(v)] = k.data()[v];
   }
-  FlowOptions o;
-  o.tolerance = tol;
-  o.max_iterations = max_iter;
-  o.delaunay_flips = flips;
-  FlowResult r;
-  {
-    py::gil_scoped_release release;
-    r = ricci_flow(mesh, edge_lengths(mesh, m.positions), g, s, targets, o);
-  }
+  return targets;
+}
+
+py::dict flow_result(const FlowResult& r, const CurvatureTargets& targets) {
   py::dict d;
   d["status"] = std::string(to_string(r.status));
   d["message"] = r.message;
@@ -203,7 +192,52 @@ py::dict flow(const py::array& V, const py::array& F, const std::string& scheme,
   d["newton_iterations"] = r.newton_iterations;
   d["flips"] = r.flips;
   d["residual_history"] = r.residual_history;
+  d["relative_u"] = data_array(r.relative_u.raw());
   return d;
+}
+
+// A mesh, its metric and a scheme, kept for repeated solves: each solve starts from the previous
+// one's conformal factors (FlowOptions::initial_u), so nearby targets take few Newton steps.
+class FlowSolver {
+ public:
+  FlowSolver(const py::array& V, const py::array& F, const std::string& scheme, const std::string& geometry)
+      : input_(to_mesh(V, F)) {
+    require_manifold(validate_mesh(input_), "ricci.FlowSolver");
+    mesh_ = SurfaceMesh(input_);
+    lengths_ = edge_lengths(mesh_, input_.positions);
+    scheme_ = scheme_from_string(scheme);
+    geometry_ = geometry_from_string(geometry);
+  }
+  py::dict solve(const py::object& target, bool fixed_boundary, double tol, int max_iter, bool flips, bool warm) {
+    const CurvatureTargets targets = targets_of(mesh_, target, fixed_boundary);
+    FlowOptions o;
+    o.tolerance = tol;
+    o.max_iterations = max_iter;
+    o.delaunay_flips = flips;
+    if (warm) o.initial_u = last_u_;
+    FlowResult r;
+    {
+      py::gil_scoped_release release;
+      r = ricci_flow(mesh_, lengths_, geometry_, scheme_, targets, o);
+    }
+    if (r.status == FlowStatus::converged) last_u_ = r.relative_u.raw();
+    return flow_result(r, targets);
+  }
+  int num_vertices() const { return mesh_.num_vertices(); }
+
+ private:
+  TriangleMesh input_;
+  SurfaceMesh mesh_;
+  EdgeData<double> lengths_;
+  Scheme scheme_ = Scheme::yamabe;
+  Geometry geometry_ = Geometry::euclidean;
+  std::vector<double> last_u_;
+};
+
+py::dict flow(const py::array& V, const py::array& F, const std::string& scheme, const std::string& geometry,
+              const py::object& target, bool fixed_boundary, double tol, int max_iter, bool flips) {
+  FlowSolver solver(V, F, scheme, geometry);
+  return solver.solve(target, fixed_boundary, tol, max_iter, flips, false);
 }
 
 }  // namespace
@@ -263,6 +297,16 @@ PYBIND11_MODULE(_ricci, m) {
         py::arg("flips") = true,
         "Discrete Ricci flow (Newton) to the target curvature: 'uniform', 'flat' or one value per "
         "vertex. Returns u, curvature, lengths per edge of the final triangulation (edges), status.");
+  py::class_<FlowSolver>(m, "FlowSolver",
+                         "A mesh with its metric and a scheme for repeated flows: solve() starts "
+                         "from the previous converged solve's conformal factors.")
+      .def(py::init<const py::array&, const py::array&, const std::string&, const std::string&>(),
+           py::arg("V"), py::arg("F"), py::arg("scheme") = "yamabe", py::arg("geometry") = "euclidean")
+      .def("solve", &FlowSolver::solve, py::arg("target") = py::str("uniform"),
+           py::arg("fixed_boundary") = false, py::arg("tol") = 1e-10, py::arg("max_iter") = 100,
+           py::arg("flips") = true, py::arg("warm") = true,
+           "Flows to the target ('uniform', 'flat' or one curvature per vertex); as ricci.flow.")
+      .def_property_readonly("num_vertices", &FlowSolver::num_vertices);
   m.def("conformal_map", &conformal_map, py::arg("V"), py::arg("F"), py::arg("to") = "auto",
         "Conformal map onto a canonical domain, as `ricci map`: {'status', 'report' (the --report "
         "document), 'corner_uv' (3 per face), 'vertex_uv', 'face_qc', 'domain' (V, F) when the "

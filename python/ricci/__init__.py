@@ -10,8 +10,8 @@ Meshes are numpy arrays: V (n, 3) float64 positions, F (m, 3) integer vertex ind
 Library errors raise ricci.Error subclasses: InvalidInput (a ValueError), TopologyError (an
 InvalidInput), IOError (an OSError), FormatError (an IOError).
 """
-from ._ricci import (Error, FormatError, InvalidInput, IOError, TopologyError, conformal_map,
-                     flow, info, read_mesh, write_mesh)
+from ._ricci import (Error, FlowSolver, FormatError, InvalidInput, IOError, TopologyError,
+                     conformal_map, flow, info, read_mesh, write_mesh)
 
-__all__ = ["Error", "FormatError", "InvalidInput", "IOError", "TopologyError", "conformal_map",
+__all__ = ["Error", "FlowSolver", "FormatError", "InvalidInput", "IOError", "TopologyError", "conformal_map",
            "flow", "info", "read_mesh", "write_mesh"]

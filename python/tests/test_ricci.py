@@ -133,3 +133,20 @@ def test_write_mesh_round_trips_with_texture_coordinates(tmp_path):
     assert sum(1 for line in open(out) if line.startswith("vt ")) == len(V)  # no seams in a disk
     with pytest.raises(ValueError, match="3 per face"):
         ricci.write_mesh(str(out), V, F, m["corner_uv"][:10])
+
+
+def test_flow_solver_warm_starts_repeated_solves():
+    V, F = ricci.read_mesh(os.path.join(DATA, "spot_lowres.obj"))
+    solver = ricci.FlowSolver(V, F)
+    assert solver.num_vertices == len(V)
+    k = np.full(len(V), 4 * math.pi / len(V))
+    first = solver.solve(k)
+    assert first["status"] == "converged"
+    k2 = k.copy()
+    k2[0] *= 1.05
+    k2[1] -= 0.05 * k[0]  # same total: Gauss-Bonnet
+    cold = ricci.flow(V, F, target=k2)
+    warm = solver.solve(k2)
+    assert warm["status"] == cold["status"] == "converged"
+    assert np.allclose(warm["curvature"], cold["curvature"], atol=1e-9)
+    assert warm["newton_iterations"] < cold["newton_iterations"]
