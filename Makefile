@@ -35,7 +35,8 @@ demo: build
 	$(BUILD)/bin/ricci map $(DEMO_MESH) --to disk --progress -o demo-out/cat_head_disk.obj \
 	  --domain-out demo-out/cat_head_disk_domain.obj --report demo-out/cat_head_disk.json \
 	  --svg demo-out/cat_head_disk.svg --png demo-out/cat_head_disk.png --checks 8
-	$(BUILD)/bin/ricci view $(DEMO_MESH) demo-out/cat_head_disk.obj -o demo-out/cat_head_view.html
+	$(BUILD)/bin/ricci view $(DEMO_MESH) demo-out/cat_head_disk.obj -o demo-out/cat_head_view.html \
+	  || echo 'demo: no web page (this build has no three.js; see scripts/install-deps.sh)'
 	$(BUILD)/bin/ricci map tests/data/torus.obj --progress -o demo-out/torus_uv.obj \
 	  --domain-out demo-out/torus_cover.obj --copies 2 --report demo-out/torus.json \
 	  --svg demo-out/torus.svg --png demo-out/torus.png --checks 4

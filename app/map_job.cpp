@@ -346,6 +346,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
       for (const Vec2& p : hm.polygon) poly.push_back({p.x(), p.y()});
       invariants["fundamental_polygon"] = poly;
       invariants["polygon_angle_sum"] = hm.polygon_angle_sum;
+      invariants["polygon_base_point"] = {hm.polygon_base.x(), hm.polygon_base.y()};
       nlohmann::json pairings = nlohmann::json::array();
       for (std::size_t k = 0; k < hm.polygon_pairings.size(); ++k) {
         const Mobius& t = hm.polygon_pairings[k];

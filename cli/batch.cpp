@@ -101,7 +101,7 @@ Action add_batch(CLI::App& app) {
         const fs::path& path = meshes[i];
         Row& row = rows[i];
         row.mesh = path.filename().string();
-        const fs::path dir = fs::path(a->out) / path.stem();
+        const fs::path dir = fs::path(a->out) / path.filename();  // unique in a folder (a.obj, a.ply)
         MapArgs m;
         m.mesh = path.string();
         m.to = a->to;
@@ -139,7 +139,7 @@ Action add_batch(CLI::App& app) {
           row.message = f.message;
         }
         std::replace(row.message.begin(), row.message.end(), '\n', ' ');
-        std::error_code gone;
+        std::error_code gone;  // this worker's own folder: no other mesh writes there
         if (fs::is_directory(dir, gone) && fs::is_empty(dir, gone)) fs::remove(dir, gone);
         row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const std::size_t k = ++done;

@@ -46,6 +46,8 @@ Failure classify_current_exception() {
     return {1, e.what()};
   } catch (const std::bad_alloc&) {
     return {3, "out of memory"};
+  } catch (const std::filesystem::filesystem_error& e) {
+    return {3, e.what()};
   } catch (const std::exception& e) {
     return {1, e.what(), true};
   } catch (...) {

@@ -27,7 +27,7 @@ std::function<void(const FlowProgress&)> progress_printer(const char* label, boo
 using app::topology_json;
 
 // The exit code and message of the exception being handled (call inside a catch block): 2 for
-// malformed or invalid input, 3 for I/O failures and out of memory, 1 for other library errors
+// malformed or invalid input, 3 for I/O and file-system failures and out of memory, 1 for other library errors
 // and, marked internal, anything else.
 struct Failure {
   int code = 1;

@@ -77,6 +77,21 @@ std::vector<Vec2> read_corner_uvs(const std::string& path, const TriangleMesh& m
   return corners;
 }
 
+std::string html_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
 std::string numbers(const std::vector<double>& x, int digits) {
   std::string s;
   s.reserve(x.size() * 10);
@@ -211,13 +226,14 @@ Action add_view(CLI::App& app) {
   app.add_option("-o", a->out, "The HTML page to write")->required();
   app.add_option("--checks", a->checks, "Checks across the domain (default 16)")->check(CLI::Range(1, 1000));
   return [a]() {
+    // The inputs are checked first, so their errors show whether or not the page can be made.
+    const TriangleMesh mesh = read_mesh(a->mesh).mesh;
+    const std::vector<Vec2> uv = read_corner_uvs(a->uv, mesh);
 #ifndef RICCI_HAVE_THREE_JS
     throw InvalidInput(
         "ricci view: this build has no three.js (scripts/install-deps.sh installs it with npm; "
         "then rebuild)");
 #else
-    const TriangleMesh mesh = read_mesh(a->mesh).mesh;
-    const std::vector<Vec2> uv = read_corner_uvs(a->uv, mesh);
     const Distortion d = measure_distortion(mesh, uv);
     std::vector<double> pos, corner, qc(d.face_qc.begin(), d.face_qc.end());
     for (const Vec3& p : mesh.positions)
@@ -242,7 +258,8 @@ Action add_view(CLI::App& app) {
         "<div class=\"pane\" id=\"surface\"><div class=\"label\">{} &mdash; drag to turn, wheel to "
         "zoom, c: checks / distortion</div></div>\n<div class=\"pane\" id=\"domain\"><div "
         "class=\"label\">domain: qc mean {:.4f}, max {:.4g}, {} flipped</div></div>\n",
-        std::filesystem::path(a->mesh).filename().string(), d.qc_mean, d.qc_max, d.flipped_faces);
+        html_escape(std::filesystem::path(a->mesh).filename().string()), d.qc_mean, d.qc_max,
+        d.flipped_faces);
     html += "<script>\nconst RICCI_DATA = {checks: " + std::to_string(a->checks) + ", positions: [" +
             numbers(pos, 9) + "], faces: [" + faces + "], uv: [" + numbers(corner, 9) + "], qc: [" +
             numbers(qc, 5) + "]};\n";

@@ -131,6 +131,8 @@ py::dict conformal_map(const py::array& V, const py::array& F, const std::string
           "disk_method, cones, copies, tol, max_iter, flips)", key));
   }
   if (!(a.tol > 0)) throw py::value_error(fmt::format("tol must be positive, not {}", a.tol));
+  if (a.copies < 0 || a.copies > 64) throw py::value_error(fmt::format("copies must be in [0, 64], not {}", a.copies));
+  if (a.max_iter < 1) throw py::value_error(fmt::format("max_iter must be at least 1, not {}", a.max_iter));
   app::MapOutcome out;
   {
     py::gil_scoped_release release;
@@ -218,7 +220,14 @@ class FlowSolver {
     FlowResult r;
     {
       py::gil_scoped_release release;
-      r = ricci_flow(mesh_, lengths_, geometry_, scheme_, targets, o);
+      try {
+        r = ricci_flow(mesh_, lengths_, geometry_, scheme_, targets, o);
+      } catch (const InvalidInput&) {
+        // A warm start valid for another setting (e.g. after flips) may be no metric here.
+        if (o.initial_u.empty()) throw;
+        o.initial_u.clear();
+        r = ricci_flow(mesh_, lengths_, geometry_, scheme_, targets, o);
+      }
     }
     if (r.status == FlowStatus::converged) last_u_ = r.relative_u.raw();
     return flow_result(r, targets);

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages Ricci needs, only those that are missing. Idempotent: a second run
-# installs nothing and takes a second. Uses sudo when not root. Never downloads anything else.
+# installs nothing and takes a second. Uses sudo when not root. Besides Debian packages it fetches
+# only three.js from npm (for `ricci view`), and carries on without it if npm cannot.
 set -euo pipefail
 
 packages=(
@@ -26,6 +27,7 @@ packages=(
 if ! command -v npm >/dev/null 2>&1; then packages+=(npm); fi
 
 # three.js from npm, bundled into `ricci view` pages at build time (never fetched by the build).
+# 0.160.0 is the last release that ships build/three.min.js (a global build), which the CLI embeds.
 THREE_VERSION=0.160.0
 npm_three() {
   local root
@@ -36,7 +38,8 @@ npm_three() {
   fi
   echo "install-deps: npm install three@$THREE_VERSION into .deps/"
   mkdir -p "$root/.deps"
-  npm install --silent --no-audit --no-fund --prefix "$root/.deps" "three@$THREE_VERSION"
+  npm install --silent --no-audit --no-fund --prefix "$root/.deps" "three@$THREE_VERSION" ||
+    echo "install-deps: warning: npm could not fetch three.js; ricci view stays disabled" >&2
 }
 
 missing=()

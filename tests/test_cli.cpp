@@ -311,6 +311,7 @@ TEST(CliBatch, MapsAFolderPastFailuresWithASummary) {
   fs::create_directories(in);
   for (const char* name : {"cat_head.obj", "torus.obj", "moebius.obj"})
     fs::copy_file(test::data_dir() / name, in / name);
+  fs::copy_file(test::data_dir() / "hemisphere.obj", in / "torus.OBJ");  // same stem as torus.obj
   {
     std::ofstream bad(in / "broken.off");
     bad << "OFF\n3 1 0\n0 0 0\n1 0 0\n";  // truncated
@@ -321,7 +322,7 @@ TEST(CliBatch, MapsAFolderPastFailuresWithASummary) {
   std::ifstream csv(out / "summary.csv");
   std::vector<std::string> lines;
   for (std::string line; std::getline(csv, line);) lines.push_back(line);
-  ASSERT_EQ(lines.size(), 5u);  // header + 4 meshes (notes.txt is no mesh)
+  ASSERT_EQ(lines.size(), 6u);  // header + 5 meshes (notes.txt is no mesh)
   EXPECT_EQ(lines[0].rfind("mesh,topology,target,status,exit_code,invariants", 0), 0u);
   auto row = [&](const std::string& name) {
     for (const auto& l : lines)
@@ -330,14 +331,16 @@ TEST(CliBatch, MapsAFolderPastFailuresWithASummary) {
   };
   EXPECT_NE(row("cat_head.obj").find(",disk,converged,0,"), std::string::npos) << row("cat_head.obj");
   EXPECT_NE(row("torus.obj").find(",torus,converged,0,tau_reduced="), std::string::npos) << row("torus.obj");
+  EXPECT_NE(row("torus.OBJ").find(",disk,converged,0,"), std::string::npos) << row("torus.OBJ");
+  EXPECT_TRUE(fs::exists(out / "torus.OBJ" / "report.json"));  // its own folder
   EXPECT_NE(row("moebius.obj").find(",error,2,"), std::string::npos) << row("moebius.obj");
   EXPECT_NE(row("moebius.obj").find("orient"), std::string::npos) << row("moebius.obj");
   EXPECT_NE(row("broken.off").find(",error,2,"), std::string::npos) << row("broken.off");
-  EXPECT_TRUE(fs::exists(out / "cat_head" / "report.json"));
-  EXPECT_TRUE(fs::exists(out / "cat_head" / "cat_head_uv.obj"));
-  EXPECT_TRUE(fs::exists(out / "torus" / "checkerboard.png"));
-  EXPECT_TRUE(fs::exists(out / "torus" / "domain.svg"));
-  EXPECT_FALSE(fs::exists(out / "moebius"));  // nothing written for a mesh that failed
+  EXPECT_TRUE(fs::exists(out / "cat_head.obj" / "report.json"));
+  EXPECT_TRUE(fs::exists(out / "cat_head.obj" / "cat_head_uv.obj"));
+  EXPECT_TRUE(fs::exists(out / "torus.obj" / "checkerboard.png"));
+  EXPECT_TRUE(fs::exists(out / "torus.obj" / "domain.svg"));
+  EXPECT_FALSE(fs::exists(out / "moebius.obj"));  // nothing written for a mesh that failed
   fs::remove_all(in);
   fs::remove_all(out);
 }

@@ -308,16 +308,18 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
                       // 1.1e-15, 3holes 6.0e-15, fertility 1.6e-10, botijo 2.2e-11, adis16480
                       // (genus 24, CAD needles; loop generators) 3.4e-5
     bool polygon_domain;  // the canonical polygon is simple and holds the domain
+    bool canonical;       // canonical a_i, b_i reported (else the loop generators)
   };
-  for (const Case& c : {Case{"hyperbolic_convergence_model.obj", 2, 1e-8, true},
-                        Case{"double-torus.obj", 2, 1e-8, true}, Case{"3holes.off", 3, 1e-8, true},
-                        Case{"fertility.off", 4, 1e-8, true}, Case{"botijo.off", 5, 1e-8, false},
-                        Case{"adis16480.stl", 24, 5e-3, false}}) {
+  for (const Case& c : {Case{"hyperbolic_convergence_model.obj", 2, 1e-8, true, true},
+                        Case{"double-torus.obj", 2, 1e-8, true, true}, Case{"3holes.off", 3, 1e-8, true, true},
+                        Case{"fertility.off", 4, 1e-8, true, true}, Case{"botijo.off", 5, 1e-8, false, true},
+                        Case{"adis16480.stl", 24, 5e-3, false, false}}) {
     SCOPED_TRACE(c.file);
     const TriangleMesh t = read_mesh(dir / c.file).mesh;
     const SurfaceMesh m(t);
     const HyperbolicMap map = map_to_hyperbolic(m, t.positions);
     expect_uniformized(map, c.genus, c.relation);
+    EXPECT_EQ(map.canonical, c.canonical);
     if (map.canonical) {
       EXPECT_EQ(map.polygon.size(), static_cast<std::size_t>(4 * c.genus));
       EXPECT_NEAR(map.polygon_angle_sum, 2 * pi, 1e-8);

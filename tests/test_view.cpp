@@ -50,13 +50,23 @@ TEST(View, ChromiumDrawsTheSurfaceAndTheDomain) {
                  png = t.dir / "shot.png";
   const std::string cli = q(test::cli_path());
   ASSERT_EQ(sh(cli + " map " + q(mesh) + " -o " + q(uv) + " --quiet"), 0);
-  const int code = sh(cli + " view " + q(mesh) + " " + q(uv) + " -o " + q(html) + " 2>/dev/null");
-  if (code == 2 && !fs::exists(html)) GTEST_SKIP() << "this build has no three.js: scripts/install-deps.sh";
+  const fs::path err = t.dir / "err.txt";
+  const int code = sh(cli + " view " + q(mesh) + " " + q(uv) + " -o " + q(html) + " 2>" + q(err));
+  if (code == 2 && slurp(err).find("no three.js") != std::string::npos)
+    GTEST_SKIP() << "this build has no three.js: scripts/install-deps.sh";
   ASSERT_EQ(code, 0);
   const std::string page = slurp(html);
   EXPECT_EQ(page.find("<script src"), std::string::npos);  // self-contained
   EXPECT_EQ(page.find("<link"), std::string::npos);
   EXPECT_NE(page.find("THREE"), std::string::npos);
+  {  // a file name is text in the page, not markup
+    const fs::path odd = t.dir / "<b>cat.obj";
+    fs::copy_file(mesh, odd);
+    ASSERT_EQ(sh(cli + " view " + q(odd) + " " + q(uv) + " -o " + q(t.dir / "odd.html")), 0);
+    const std::string p2 = slurp(t.dir / "odd.html");
+    EXPECT_NE(p2.find("&lt;b&gt;cat.obj"), std::string::npos);
+    EXPECT_EQ(p2.find("<b>cat.obj"), std::string::npos);
+  }
   if (sh("command -v chromium >/dev/null 2>&1") != 0) GTEST_SKIP() << "chromium not installed: scripts/install-deps.sh";
   ASSERT_EQ(sh("timeout 120 chromium --headless=new --no-sandbox --disable-gpu --enable-unsafe-swiftshader "
                "--use-angle=swiftshader --user-data-dir=" + q(t.dir / "profile") +
@@ -94,7 +104,7 @@ TEST(View, RefusesTheUvOfAnotherMesh) {
   EXPECT_EQ(code, 2);
   EXPECT_FALSE(fs::exists(html));
   const std::string e = slurp(err);
-  EXPECT_TRUE(e.find("face 0") != std::string::npos || e.find("three.js") != std::string::npos) << e;
+  EXPECT_NE(e.find("face 0"), std::string::npos) << e;
 }
 
 }  // namespace

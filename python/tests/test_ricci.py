@@ -106,6 +106,8 @@ def test_bad_shapes_and_dtypes_are_value_errors():
         ricci.conformal_map(V, F, centre=3)
     with pytest.raises(ValueError, match="target must be"):
         ricci.flow(V, F, target="round")
+    with pytest.raises(ValueError, match="copies"):
+        ricci.conformal_map(V, F, copies=1000)
 
 
 def test_library_errors_are_python_exceptions_of_matching_classes():

@@ -19,7 +19,8 @@ using L = long double;
 
 // Lengths and curvature residual K - Kbar at u (long double); +inf if a face is no triangle.
 L residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vector<L>& u,
-           const VertexData<double>& target, EdgeData<L>& lengths, std::vector<L>& r) {
+           const VertexData<double>& target, EdgeData<L>& lengths, std::vector<L>& r,
+           int* bad_face = nullptr) {
   for (Edge e : mesh.edges()) {
     const Halfedge h = SurfaceMesh::halfedge(e);
     lengths[e] = 2 * std::asinh(std::sqrt(2 * static_cast<L>(cs.eta[e]) *
@@ -33,7 +34,10 @@ L residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vec
     const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
     const L a = lengths[SurfaceMesh::edge(h0)], b = lengths[SurfaceMesh::edge(h1)],
             c = lengths[SurfaceMesh::edge(h2)], s = (a + b + c) / 2;
-    if (!(s - a > 0) || !(s - b > 0) || !(s - c > 0)) return std::numeric_limits<L>::infinity();
+    if (!(s - a > 0) || !(s - b > 0) || !(s - c > 0)) {
+      if (bad_face) *bad_face = f.idx;
+      return std::numeric_limits<L>::infinity();
+    }
     // The angle opposite x, between y and z.
     auto angle = [&](L x, L y, L z) {
       return 2 * std::atan(std::sqrt(std::sinh(s - y) * std::sinh(s - z) / (std::sinh(s) * std::sinh(s - x))));
@@ -65,9 +69,13 @@ PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const Conformal
   p.u.assign(u.raw().begin(), u.raw().end());
   p.lengths = EdgeData<L>(static_cast<std::size_t>(mesh.num_edges()), 0.0L);
   std::vector<L> r(nv);
-  p.initial_error = p.max_error = residual(mesh, cs, p.u, target, p.lengths, r);
+  int bad_face = -1;
+  p.initial_error = p.max_error = residual(mesh, cs, p.u, target, p.lengths, r, &bad_face);
   if (!std::isfinite(static_cast<double>(p.max_error)))
-    throw InvalidInput("polish_hyperbolic_metric: u is no valid metric");
+    throw InvalidInput(fmt::format(
+        "polish_hyperbolic_metric: u is no valid metric in long double: face {} breaks the "
+        "triangle inequality",
+        bad_face));
   const MetricState state = evaluate_metric(mesh, cs, u);
   if (!state.valid()) throw InvalidInput("polish_hyperbolic_metric: u is no valid metric");
   // Rows of the referenced vertices.

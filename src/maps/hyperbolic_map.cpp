@@ -119,9 +119,19 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   }
   // The holonomies integrate the metric along long loops: the metric is polished in long
   // double first (max |K| from about 1e-13 to 1e-16; botijo's relation 6.6e-9 -> 4e-12).
-  const PolishedMetric polished = polish_hyperbolic_metric(
-      tri, run.result.structure, run.result.u,
-      VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0));
+  // A face valid in double but not in long double (a metric at the edge of the triangle
+  // inequality) keeps the double lengths.
+  PolishedMetric polished;
+  try {
+    polished = polish_hyperbolic_metric(
+        tri, run.result.structure, run.result.u,
+        VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0));
+  } catch (const InvalidInput&) {
+    polished.lengths = EdgeData<long double>(run.result.lengths.size(), 0.0L);
+    for (std::size_t e = 0; e < run.result.lengths.size(); ++e)
+      polished.lengths.raw()[e] = run.result.lengths.raw()[e];
+    polished.max_error = static_cast<long double>(run.result.max_curvature_error);
+  }
   map.polished_curvature_error = static_cast<double>(polished.max_error);
   // Canonical a_i, b_i: the normal form chosen by word length, and the one chosen by the sizes
   // of the matrices and then shortened by relation-preserving moves (topology/surface_word.hpp);
@@ -390,7 +400,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       for (int round = 0; round < 3; ++round) {
         const CL centroid = (to_klein(z[0]) + to_klein(z[1]) + to_klein(z[2])) / 3.0L;
         const std::optional<MobiusL> g =
-            locate(centred, centroid / (1.0L + std::sqrt(1.0L - std::norm(centroid))));
+            locate(centred, centroid / (1.0L + std::sqrt(1.0L - std::norm(centroid))), 5000);
         if (!g) {
           all = false;
           break;
@@ -418,6 +428,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       for (std::size_t k = 0; k < centred.corners.size(); ++k)
         map.polygon[k] = Vec2(static_cast<double>(centred.corners[k].real()),
                               static_cast<double>(centred.corners[k].imag()));
+      map.polygon_base = map.polygon[0];  // corner 0 is the root's image
       for (std::size_t i = 0; i < map.generators.size(); ++i)
         map.generators[i] = to_double(M * canonical_gens[i] * Mi);
       for (std::size_t k = 0; k < map.polygon_pairings.size(); ++k)

@@ -27,6 +27,11 @@ Image render_checkerboard(const TriangleMesh& mesh, const std::vector<Vec2>& cor
   for (std::size_t v = 0; v < mesh.positions.size(); ++v)
     if (!mesh.positions[v].allFinite())
       throw InvalidInput(fmt::format("render_checkerboard: vertex {} has a non-finite position", v));
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int v : mesh.triangles[f])
+      if (v < 0 || static_cast<std::size_t>(v) >= mesh.positions.size())
+        throw InvalidInput(fmt::format("render_checkerboard: face {} refers to vertex {} of {}", f, v,
+                                       mesh.positions.size()));
   for (std::size_t c = 0; c < corner_uv.size(); ++c)
     if (!corner_uv[c].allFinite())
       throw InvalidInput(fmt::format("render_checkerboard: face {} has a non-finite image point", c / 3));

@@ -41,6 +41,16 @@ std::string domain_svg(const SurfaceMesh& mesh, const DomainPicture& pic, const 
     throw InvalidInput(fmt::format("domain_svg: {} image corners for {} faces", pic.corner_uv.size(), nf));
   if (!pic.face_qc.empty() && pic.face_qc.size() != nf)
     throw InvalidInput(fmt::format("domain_svg: {} distortion values for {} faces", pic.face_qc.size(), nf));
+  if (!(options.red_qc > 1) || !std::isfinite(options.red_qc))
+    throw InvalidInput(fmt::format("domain_svg: red_qc must be a number above 1, not {}", options.red_qc));
+  if (options.size < 16 || options.size > 100000)
+    throw InvalidInput(fmt::format("domain_svg: size {} outside [16, 100000]", options.size));
+  for (std::size_t k = 0; k < pic.circles.size(); ++k)
+    if (!pic.circles[k].centre.allFinite() || !std::isfinite(pic.circles[k].radius) || !(pic.circles[k].radius >= 0))
+      throw InvalidInput(fmt::format("domain_svg: circle {} has a non-finite centre or radius", k));
+  for (std::size_t k = 0; k < pic.polygons.size(); ++k)
+    for (const Vec2& p : pic.polygons[k])
+      if (!p.allFinite()) throw InvalidInput(fmt::format("domain_svg: polygon {} has a non-finite corner", k));
   Vec2 lo = Vec2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (std::size_t c = 0; c < pic.corner_uv.size(); ++c) {
     const Vec2& p = pic.corner_uv[c];

@@ -48,6 +48,9 @@ struct HyperbolicMap : ConformalMap {
   // 0; with the canonical_polygon domain the picture is then centred (the polygon's Klein
   // centroid moved to 0, the generators conjugated alike).
   std::vector<Vec2> polygon;
+  // Where the root (the generators' base point) is drawn: polygon[k] = (a_1 b_1 ...)_k (base),
+  // 0 unless the domain was centred.
+  Vec2 polygon_base = Vec2::Zero();
   double polygon_angle_sum = 0;
   // Its side pairings: side k (from polygon[k] to polygon[k + 1]) is glued to side
   // polygon_partner[k] by polygon_pairings[k], which carries that side onto side k reversed.

@@ -37,7 +37,8 @@ struct SvgOptions {
 };
 
 // Precondition: corner_uv has 3 entries per face of mesh, face_qc none or one per face. Throws
-// InvalidInput otherwise, or for a non-finite coordinate (naming the face).
+// InvalidInput otherwise, for a non-finite coordinate (naming the face, circle or polygon), a
+// red_qc not above 1 or a size outside [16, 100000].
 std::string domain_svg(const SurfaceMesh& mesh, const DomainPicture& picture,
                        const SvgOptions& options = {});
 
