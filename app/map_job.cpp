@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <complex>
 #include <map>
 #include <sstream>
@@ -193,6 +194,16 @@ nlohmann::json info_json(const TopologySummary& t, const ValidationReport& r) {
 }
 
 
+EdgeData<double> flow_start_lengths(const SurfaceMesh& mesh, const EdgeData<double>& euclidean,
+                                    Geometry geometry, const CurvatureTargets& targets) {
+  const bool any_fixed = std::any_of(targets.fixed.raw().begin(), targets.fixed.raw().end(),
+                                     [](char f) { return f != 0; });
+  const bool converted_inside =
+      !any_fixed && (geometry == Geometry::hyperbolic ||
+                     (geometry == Geometry::spherical && mesh.num_boundary_loops() == 0));
+  return converted_inside ? euclidean : initial_lengths(mesh, euclidean, geometry, targets);
+}
+
 nlohmann::json topology_json(const SurfaceMesh& mesh) {
   int components = 0;
   mesh.vertex_components(&components);
@@ -243,8 +254,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
       to = "hyperbolic";  // with boundaries through the double: geodesic boundaries
     else
       throw InvalidInput(fmt::format(
-          "ricci map --to auto: {} is not supported yet (so far: genus 0 with boundary, and "
-          "closed genus 1)",
+          "ricci map --to auto: no canonical target for {}",
           topology_name(static_cast<int>(c.genus), c.boundaries)));
   }
   MapOptions mo;
@@ -421,7 +431,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     j["crowded_faces"] = map.crowded_faces.size();
     j["outer_iterations"] = map.outer_iterations;
     j["seconds"] = map.seconds;
-    if (converged)  // a map that did not converge has no image to measure
+    if (converged && !map.corner_uv.empty())  // no image, nothing to measure
       j["distortion"] = {{"qc_mean", map.distortion.qc_mean},
                          {"qc_max", map.distortion.qc_max},
                          {"angle_mean", map.distortion.angle_mean},

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "ricci/flow/ricci_flow.hpp"
+#include "ricci/flow/targets.hpp"
 #include "ricci/maps/conformal_map.hpp"
 #include "ricci/mesh/surface_mesh.hpp"
 #include "ricci/mesh/topology_summary.hpp"
@@ -41,6 +42,12 @@ struct MapOutcome {
 // target cannot take (naming the defect), IOError for an unreadable --cones file.
 MapOutcome compute_map(const TriangleMesh& mesh, const MapArgs& args,
                        const std::function<void(const FlowProgress&)>& progress = {});
+
+// The start metric the front ends give ricci_flow for input positions: the Euclidean lengths,
+// converted by initial_lengths() where ricci_flow does not convert them itself (it does for H2
+// and closed S2 flows without fixed vertices).
+EdgeData<double> flow_start_lengths(const SurfaceMesh& mesh, const EdgeData<double>& euclidean,
+                                    Geometry geometry, const CurvatureTargets& targets);
 
 // The `ricci info --json` document of a mesh (topology, defect counts and elements), without the
 // file's own fields (format, input faces, reader notes).

@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "map_job.hpp"
 #include "output.hpp"
 #include "ricci/error.hpp"
 #include "ricci/flow/ricci_flow.hpp"
@@ -70,7 +71,7 @@ Action add_flow(CLI::App& app) {
       throw InvalidInput("--fixed-boundary goes with --target flat or a target file");
 
     const EdgeData<double> lengths =
-        initial_lengths(mesh, edge_lengths(mesh, file.mesh.positions), geometry, targets);
+        app::flow_start_lengths(mesh, edge_lengths(mesh, file.mesh.positions), geometry, targets);
 
     FlowOptions options;
     options.tolerance = a->tol;

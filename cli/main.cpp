@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   add(ricci::cli::add_repair, "repair",
       "Fix the defects with an unambiguous fix and write the result");
   add(ricci::cli::add_flow, "flow", "Discrete Ricci flow to prescribed curvature (Newton)");
-  add(ricci::cli::add_map, "map", "Conformal map onto a canonical domain (disk, rectangle)");
+  add(ricci::cli::add_map, "map", "Conformal map onto a canonical domain (any topology; --to auto picks it)");
   add(ricci::cli::add_batch, "batch",
       "Map every mesh of a folder, past failures, with a summary.csv");
   add(ricci::cli::add_view, "view",

@@ -81,6 +81,7 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
       for (const auto& p : invariants["fundamental_polygon"])
         poly.emplace_back(p[0].get<double>(), p[1].get<double>());
       pic.polygons.push_back(std::move(poly));
+      pic.geodesic_polygons = map.target == "hyperbolic";
     }
     SvgOptions so;
     so.edges = mesh.num_faces() <= 200000;

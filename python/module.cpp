@@ -119,7 +119,11 @@ py::dict conformal_map(const py::array& V, const py::array& F, const std::string
     else if (key == "corners") {
       const auto c = value.cast<std::vector<int>>();
       a.corners = fmt::format("{}", fmt::join(c, ","));
-    } else if (key == "disk_method") a.disk_method = value.cast<std::string>();
+    } else if (key == "disk_method") {
+      a.disk_method = value.cast<std::string>();
+      if (a.disk_method != "punctured" && a.disk_method != "inscribed")
+        throw py::value_error(fmt::format("disk_method must be 'punctured' or 'inscribed', not '{}'", a.disk_method));
+    }
     else if (key == "cones") a.cones = value.cast<std::string>();
     else if (key == "copies") a.copies = value.cast<int>();
     else if (key == "tol") a.tol = value.cast<double>();
@@ -166,7 +170,7 @@ CurvatureTargets targets_of(const SurfaceMesh& mesh, const py::object& target, b
     const auto k = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(target);
     if (!k || k.ndim() != 1 || k.shape(0) != mesh.num_vertices())
       throw py::value_error(fmt::format("target curvatures must have shape ({},)", mesh.num_vertices()));
-    targets = flat_targets(mesh, false);
+    targets = flat_targets(mesh, fixed_boundary);  // fixed_boundary: u = 0 on the boundary
     for (int v = 0; v < mesh.num_vertices(); ++v) targets.curvature[Vertex(v)] = k.data()[v];
   }
   return targets;
@@ -221,12 +225,14 @@ class FlowSolver {
     {
       py::gil_scoped_release release;
       try {
-        r = ricci_flow(mesh_, lengths_, geometry_, scheme_, targets, o);
+        r = ricci_flow(mesh_, app::flow_start_lengths(mesh_, lengths_, geometry_, targets), geometry_,
+                       scheme_, targets, o);
       } catch (const InvalidInput&) {
         // A warm start valid for another setting (e.g. after flips) may be no metric here.
         if (o.initial_u.empty()) throw;
         o.initial_u.clear();
-        r = ricci_flow(mesh_, lengths_, geometry_, scheme_, targets, o);
+        r = ricci_flow(mesh_, app::flow_start_lengths(mesh_, lengths_, geometry_, targets), geometry_,
+                       scheme_, targets, o);
       }
     }
     if (r.status == FlowStatus::converged) last_u_ = r.relative_u.raw();
@@ -256,9 +262,12 @@ PYBIND11_MODULE(_ricci, m) {
   // Library errors as Python exceptions of matching classes (InvalidInput is a ValueError,
   // IOError an OSError), all under ricci.Error.
   static py::exception<Error> error(m, "Error");
-  static py::exception<InvalidInput> invalid(m, "InvalidInput", PyExc_ValueError);
+  // Two bases each (a tuple is what PyErr_NewException takes): ricci.Error and the builtin.
+  static py::object invalid_bases = py::make_tuple(error, py::handle(PyExc_ValueError));
+  static py::exception<InvalidInput> invalid(m, "InvalidInput", invalid_bases);
   static py::exception<TopologyError> topology(m, "TopologyError", invalid.ptr());
-  static py::exception<IOError> io(m, "IOError", PyExc_OSError);
+  static py::object io_bases = py::make_tuple(error, py::handle(PyExc_OSError));
+  static py::exception<IOError> io(m, "IOError", io_bases);
   static py::exception<FormatError> format(m, "FormatError", io.ptr());
   py::register_exception_translator([](std::exception_ptr p) {
     try {

@@ -312,7 +312,7 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
   };
   for (const Case& c : {Case{"hyperbolic_convergence_model.obj", 2, 1e-8, true, true},
                         Case{"double-torus.obj", 2, 1e-8, true, true}, Case{"3holes.off", 3, 1e-8, true, true},
-                        Case{"fertility.off", 4, 1e-8, true, true}, Case{"botijo.off", 5, 1e-8, false, true},
+                        Case{"fertility.off", 4, 1e-8, true, true}, Case{"botijo.off", 5, 1e-8, true, true},
                         Case{"adis16480.stl", 24, 5e-3, false, false}}) {
     SCOPED_TRACE(c.file);
     const TriangleMesh t = read_mesh(dir / c.file).mesh;

@@ -188,6 +188,12 @@ TEST(DomainSvg, DrawsCirclesAndPolygons) {
   EXPECT_EQ(count(svg, "class=\"circle\""), 1);
   EXPECT_EQ(count(svg, "class=\"polygon\""), 1);
   EXPECT_EQ(count(svg, "id=\"legend\""), 0);  // no distortion given
+  // As geodesics of the Poincare disk: a side between two points off a diameter is an arc, a
+  // side along a diameter a segment.
+  pic.geodesic_polygons = true;
+  pic.polygons[0] = {Vec2(0.5, 0), Vec2(0, 0.5), Vec2(-0.5, 0)};
+  const std::string arcs = domain_svg(mesh, pic);
+  EXPECT_EQ(count(arcs, " 0 0 1 ") + count(arcs, " 0 0 0 "), 2);  // two arcs, one segment
 }
 
 }  // namespace

@@ -108,12 +108,16 @@ def test_bad_shapes_and_dtypes_are_value_errors():
         ricci.flow(V, F, target="round")
     with pytest.raises(ValueError, match="copies"):
         ricci.conformal_map(V, F, copies=1000)
+    with pytest.raises(ValueError, match="disk_method"):
+        ricci.conformal_map(V, F, disk_method="bogus")
 
 
 def test_library_errors_are_python_exceptions_of_matching_classes():
     with pytest.raises(ricci.IOError):
         ricci.read_mesh("/nonexistent/mesh.obj")
     assert issubclass(ricci.IOError, OSError) and issubclass(ricci.InvalidInput, ValueError)
+    for cls in (ricci.InvalidInput, ricci.TopologyError, ricci.IOError, ricci.FormatError):
+        assert issubclass(cls, ricci.Error)
     V, F = ricci.read_mesh(os.path.join(DATA, "moebius.obj"))
     with pytest.raises(ricci.InvalidInput, match="orient"):
         ricci.conformal_map(V, F)

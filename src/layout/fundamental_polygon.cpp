@@ -41,6 +41,32 @@ bool contains_klein(const std::vector<C>& k, C x) {
   return in;
 }
 
+// A point inside P (the area centroid in the Klein model, else a corner pushed inwards along the
+// bisector of its angle); false if none of them is.
+bool find_inside(FundamentalPolygon& P) {
+  const std::vector<C> k = klein_corners(P);
+  const std::size_t n = k.size();
+  C area_centroid(0);
+  long double area = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const long double w = cross(k[i], k[(i + 1) % n]);
+    area += w;
+    area_centroid += w * (k[i] + k[(i + 1) % n]);
+  }
+  std::vector<C> candidates;
+  if (area != 0) candidates.push_back(area_centroid / (3 * area));
+  candidates.push_back(C(0));  // the centre, for a centred polygon
+  for (std::size_t i = 0; i < n; ++i)
+    for (long double s : {1e-3L, 1e-6L})
+      candidates.push_back(k[i] + s * ((k[(i + 1) % n] - k[i]) + (k[(i + n - 1) % n] - k[i])));
+  for (C c : candidates)
+    if (contains_klein(k, c)) {
+      P.inside = to_poincare(c);
+      return true;
+    }
+  return false;
+}
+
 }  // namespace
 
 FundamentalPolygon canonical_polygon(const std::vector<MobiusL>& gens) {
@@ -78,28 +104,7 @@ FundamentalPolygon canonical_polygon(const std::vector<MobiusL>& gens) {
       const long double e = adjacent ? 1e-12L : -1e-12L;  // adjacent sides may touch at the end
       if (t > e && t < 1 - e && u > e && u < 1 - e) P.simple = false;
     }
-  if (!P.simple) return P;
-  // A point inside: the area centroid in the Klein model, else a corner pushed inwards along
-  // the bisector of its (convex) angle.
-  C area_centroid(0);
-  long double area = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const long double w = cross(k[i], k[(i + 1) % n]);
-    area += w;
-    area_centroid += w * (k[i] + k[(i + 1) % n]);
-  }
-  std::vector<C> candidates;
-  if (area != 0) candidates.push_back(area_centroid / (3 * area));
-  for (std::size_t i = 0; i < n; ++i)
-    for (long double s : {1e-3L, 1e-6L})
-      candidates.push_back(k[i] + s * ((k[(i + 1) % n] - k[i]) + (k[(i + n - 1) % n] - k[i])));
-  P.simple = false;
-  for (C c : candidates)
-    if (contains_klein(k, c)) {
-      P.inside = to_poincare(c);
-      P.simple = true;
-      break;
-    }
+  if (P.simple) P.simple = find_inside(P);
   return P;
 }
 
@@ -136,6 +141,29 @@ std::optional<MobiusL> locate(const FundamentalPolygon& polygon, C z, int max_st
     entered = polygon.partner[static_cast<std::size_t>(side)];
   }
   return std::nullopt;
+}
+
+FundamentalPolygon centred(const FundamentalPolygon& polygon, MobiusL* move) {
+  // The fixed point of "move the corners' Klein mean to 0", a centre of the corner set.
+  FundamentalPolygon P = polygon;
+  MobiusL M = MobiusL::Identity();
+  for (int round = 0; round < 50; ++round) {
+    C mean(0);
+    for (C c : P.corners) mean += to_klein(c);
+    mean /= static_cast<long double>(P.corners.size());
+    const C p = to_poincare(mean);
+    if (std::abs(p) < 1e-15L) break;
+    MobiusL T;
+    T << C(1), -p, -std::conj(p), C(1);
+    T /= std::sqrt(1.0L - std::norm(p));
+    for (C& c : P.corners) c = act_l(T, c);
+    M = T * M;
+  }
+  const MobiusL Mi = inverse_det1(M);
+  for (MobiusL& t : P.pairing) t = M * t * Mi;
+  if (P.simple) P.simple = find_inside(P);
+  if (move) *move = M;
+  return P;
 }
 
 }  // namespace ricci

@@ -368,8 +368,8 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     }
     for (std::size_t c = 0; c < 3 * nf; ++c) map.corner_uv[c] = Vec2(corner[c].real(), corner[c].imag());
   }
-  // Into the canonical polygon, centred: the isometry M taking a central point of the polygon
-  // (its Klein area centroid) to 0 moves the polygon and the domain and conjugates the group
+  // Into the canonical polygon, centred: the isometry M taking a centre of the polygon's corners
+  // (layout/fundamental_polygon.hpp's centred) to 0 moves the polygon and the domain and conjugates the group
   // (g -> M g M^-1, leaving traces, relation and systole unchanged); then each face is moved by
   // the group element that carries its centroid (the mean of its corners in the Klein model,
   // where the face is a straight triangle) into the polygon.
@@ -377,15 +377,13 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     using CL = std::complex<long double>;
     auto to_klein = [](CL z) { return 2.0L * z / (1.0L + std::norm(z)); };
     auto act_l = [](const MobiusL& m, CL z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); };
-    const CL c = polygon.inside;
-    MobiusL M;
-    M << CL(1), -c, -std::conj(c), CL(1);
-    M /= std::sqrt(1.0L - std::norm(c));
+    MobiusL M = MobiusL::Identity();
+    FundamentalPolygon centred = ricci::centred(polygon, &M);
+    if (!centred.simple) {  // no inside point found after the move: keep the polygon where it is
+      centred = polygon;
+      M = MobiusL::Identity();
+    }
     const MobiusL Mi = inverse_det1(M);
-    FundamentalPolygon centred = polygon;
-    for (CL& z : centred.corners) z = act_l(M, z);
-    for (MobiusL& t : centred.pairing) t = M * t * Mi;
-    centred.inside = CL(0);
     std::vector<Vec2> moved(map.corner_uv.size());
     bool all = true;
     for (std::size_t f = 0; f < nf && all; ++f) {

@@ -128,9 +128,33 @@ std::string domain_svg(const SurfaceMesh& mesh, const DomainPicture& pic, const 
                        X(c.centre), Y(c.centre), c.radius * scale, thick / 2);
   for (const auto& poly : pic.polygons) {
     if (poly.empty()) continue;
-    std::string d;
-    for (std::size_t k = 0; k < poly.size(); ++k)
-      d += fmt::format("{}{:.2f},{:.2f}", k ? "L" : "M", X(poly[k]), Y(poly[k]));
+    std::string d = fmt::format("M{:.2f},{:.2f}", X(poly[0]), Y(poly[0]));
+    for (std::size_t k = 0; k < poly.size(); ++k) {
+      const Vec2 &p = poly[k], &q = poly[(k + 1) % poly.size()];
+      const double cr = p.x() * q.y() - p.y() * q.x();
+      if (!pic.geodesic_polygons || std::abs(cr) < 1e-12 || p.squaredNorm() < 1e-24) {
+        d += fmt::format("L{:.2f},{:.2f}", X(q), Y(q));
+        continue;
+      }
+      // The circle through p, q and the inversion p / |p|^2 of p is orthogonal to the unit
+      // circle: its arc between p and q inside the disk is the geodesic.
+      const Vec2 r = p / p.squaredNorm();
+      const double ax = p.x(), ay = p.y(), bx = q.x(), by = q.y(), cx = r.x(), cy = r.y();
+      const double den = 2 * (ax * (by - cy) + bx * (cy - ay) + cx * (ay - by));
+      if (std::abs(den) < 1e-300) {
+        d += fmt::format("L{:.2f},{:.2f}", X(q), Y(q));
+        continue;
+      }
+      const double a2 = ax * ax + ay * ay, b2 = bx * bx + by * by, c2 = cx * cx + cy * cy;
+      const Vec2 centre((a2 * (by - cy) + b2 * (cy - ay) + c2 * (ay - by)) / den,
+                        (a2 * (cx - bx) + b2 * (ax - cx) + c2 * (bx - ax)) / den);
+      const double radius = (p - centre).norm();
+      const Vec2 u = p - centre, w = q - centre;
+      // SVG's sweep flag 1 turns in the page's positive angle direction, which (y down) is the
+      // plane's clockwise: a counterclockwise turn about the centre is sweep 0.
+      const int sweep = u.x() * w.y() - u.y() * w.x() > 0 ? 0 : 1;
+      d += fmt::format("A{:.2f},{:.2f} 0 0 {} {:.2f},{:.2f}", radius * scale, radius * scale, sweep, X(q), Y(q));
+    }
     svg += fmt::format("<path class=\"polygon\" d=\"{}Z\" fill=\"none\" stroke=\"#c62828\" stroke-width=\"{:.2f}\"/>\n", d, thick / 2);
   }
   // Scale bar: 1, 2 or 5 times a power of ten, at most a quarter of the domain's width.

@@ -42,6 +42,11 @@ FundamentalPolygon canonical_polygon(const std::vector<MobiusL>& canonical_gener
 std::optional<MobiusL> locate(const FundamentalPolygon& polygon, std::complex<long double> z,
                               int max_steps = 100000);
 
+// P moved by the isometry M that takes a centre of its corners to 0 (the fixed point of moving
+// the corners' Klein-model mean to 0): corners M(c_k), pairings M T_k M^-1, a new inside point.
+// *move receives M.
+FundamentalPolygon centred(const FundamentalPolygon& polygon, MobiusL* move = nullptr);
+
 // Whether the Poincare-disk point z lies inside P (crossing number in the Klein model).
 bool contains(const FundamentalPolygon& polygon, std::complex<long double> z);
 

@@ -26,7 +26,10 @@ struct DomainPicture {
   std::vector<Vec2> corner_uv;   // 3 per face, in face order
   std::vector<double> face_qc;   // K per face (empty: no colouring)
   std::vector<SvgCircle> circles;
-  std::vector<std::vector<Vec2>> polygons;  // closed, drawn with straight sides
+  std::vector<std::vector<Vec2>> polygons;  // closed
+  // Draw the polygons' sides as hyperbolic geodesics of the Poincare disk (arcs of circles
+  // orthogonal to the unit circle, through both corners) instead of straight segments.
+  bool geodesic_polygons = false;
   std::string title;
 };
 
