@@ -105,11 +105,29 @@ py::array_t<double> data_array(const std::vector<T>& x) {
   return a;
 }
 
+// A Python callable as the library's progress callback: called with a dict {phase, step,
+// max_error, step_length, flips}, the GIL taken for the call (the flows run without it).
+std::function<void(const FlowProgress&)> progress_callback(const py::object& fn) {
+  if (fn.is_none()) return {};
+  if (!PyCallable_Check(fn.ptr())) throw py::type_error("progress must be callable");
+  return [fn](const FlowProgress& p) {
+    py::gil_scoped_acquire gil;
+    py::dict d;
+    d["phase"] = p.phase;
+    d["step"] = p.iteration;
+    d["max_error"] = p.max_error;
+    d["step_length"] = p.step;
+    d["flips"] = p.flips;
+    fn(d);
+  };
+}
+
 py::dict conformal_map(const py::array& V, const py::array& F, const std::string& to, const py::kwargs& kw) {
   const TriangleMesh mesh = to_mesh(V, F);
   app::MapArgs a;
   a.to = to;
   a.silent = true;
+  py::object progress_fn = py::none();
   for (auto item : kw) {
     const std::string key = py::str(item.first);
     const py::handle value = item.second;
@@ -129,10 +147,11 @@ py::dict conformal_map(const py::array& V, const py::array& F, const std::string
     else if (key == "tol") a.tol = value.cast<double>();
     else if (key == "max_iter") a.max_iter = value.cast<int>();
     else if (key == "flips") a.no_flips = !value.cast<bool>();
+    else if (key == "progress") progress_fn = py::reinterpret_borrow<py::object>(value);
     else
       throw py::type_error(fmt::format(
           "conformal_map: unknown option '{}' (center, boundary_vertex, outer, corners, "
-          "disk_method, cones, copies, tol, max_iter, flips)", key));
+          "disk_method, cones, copies, tol, max_iter, flips, progress)", key));
   }
   if (!(a.tol > 0)) throw py::value_error(fmt::format("tol must be positive, not {}", a.tol));
   if (a.copies < 0 || a.copies > 64) throw py::value_error(fmt::format("copies must be in [0, 64], not {}", a.copies));
@@ -140,7 +159,7 @@ py::dict conformal_map(const py::array& V, const py::array& F, const std::string
   app::MapOutcome out;
   {
     py::gil_scoped_release release;
-    out = app::compute_map(mesh, a);
+    out = app::compute_map(mesh, a, progress_callback(progress_fn));
   }
   py::dict d;
   d["status"] = out.status;
@@ -214,9 +233,11 @@ class FlowSolver {
     scheme_ = scheme_from_string(scheme);
     geometry_ = geometry_from_string(geometry);
   }
-  py::dict solve(const py::object& target, bool fixed_boundary, double tol, int max_iter, bool flips, bool warm) {
+  py::dict solve(const py::object& target, bool fixed_boundary, double tol, int max_iter, bool flips, bool warm,
+                 const py::object& progress) {
     const CurvatureTargets targets = targets_of(mesh_, target, fixed_boundary);
     FlowOptions o;
+    o.progress = progress_callback(progress);
     o.tolerance = tol;
     o.max_iterations = max_iter;
     o.delaunay_flips = flips;
@@ -250,9 +271,10 @@ class FlowSolver {
 };
 
 py::dict flow(const py::array& V, const py::array& F, const std::string& scheme, const std::string& geometry,
-              const py::object& target, bool fixed_boundary, double tol, int max_iter, bool flips) {
+              const py::object& target, bool fixed_boundary, double tol, int max_iter, bool flips,
+              const py::object& progress) {
   FlowSolver solver(V, F, scheme, geometry);
-  return solver.solve(target, fixed_boundary, tol, max_iter, flips, false);
+  return solver.solve(target, fixed_boundary, tol, max_iter, flips, false, progress);
 }
 
 }  // namespace
@@ -312,7 +334,7 @@ PYBIND11_MODULE(_ricci, m) {
   m.def("flow", &flow, py::arg("V"), py::arg("F"), py::arg("scheme") = "yamabe",
         py::arg("geometry") = "euclidean", py::arg("target") = py::str("uniform"),
         py::arg("fixed_boundary") = false, py::arg("tol") = 1e-10, py::arg("max_iter") = 100,
-        py::arg("flips") = true,
+        py::arg("flips") = true, py::arg("progress") = py::none(),
         "Discrete Ricci flow (Newton) to the target curvature: 'uniform', 'flat' or one value per "
         "vertex. Returns u, curvature, lengths per edge of the final triangulation (edges), status.");
   py::class_<FlowSolver>(m, "FlowSolver",
@@ -322,7 +344,7 @@ PYBIND11_MODULE(_ricci, m) {
            py::arg("V"), py::arg("F"), py::arg("scheme") = "yamabe", py::arg("geometry") = "euclidean")
       .def("solve", &FlowSolver::solve, py::arg("target") = py::str("uniform"),
            py::arg("fixed_boundary") = false, py::arg("tol") = 1e-10, py::arg("max_iter") = 100,
-           py::arg("flips") = true, py::arg("warm") = true,
+           py::arg("flips") = true, py::arg("warm") = true, py::arg("progress") = py::none(),
            "Flows to the target ('uniform', 'flat' or one curvature per vertex); as ricci.flow.")
       .def_property_readonly("num_vertices", &FlowSolver::num_vertices);
   m.def("conformal_map", &conformal_map, py::arg("V"), py::arg("F"), py::arg("to") = "auto",

@@ -156,3 +156,18 @@ def test_flow_solver_warm_starts_repeated_solves():
     assert warm["status"] == cold["status"] == "converged"
     assert np.allclose(warm["curvature"], cold["curvature"], atol=1e-9)
     assert warm["newton_iterations"] < cold["newton_iterations"]
+
+
+def test_progress_reaches_python_with_the_phase():
+    V, F = ricci.read_mesh(os.path.join(DATA, "double-torus.obj"))
+    seen = []
+    m = ricci.conformal_map(V, F, progress=seen.append)
+    assert m["status"] == "converged"
+    assert len(seen) == m["report"]["newton_iterations"]
+    assert seen[0]["phase"] == "H2, exact, no flips" and seen[0]["step"] == 1
+    assert seen[-1]["max_error"] < seen[0]["max_error"]
+    with pytest.raises(TypeError, match="callable"):
+        ricci.conformal_map(V, F, progress=3)
+    steps = []
+    f = ricci.flow(V, F, target="uniform", progress=steps.append)
+    assert len(steps) == f["newton_iterations"] > 0
