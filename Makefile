@@ -51,6 +51,7 @@ bench: build
 	$(BUILD)/bin/bench_io
 	$(BUILD)/bin/bench_flow
 	$(BUILD)/bin/bench_map
+	$(BUILD)/bin/bench_closed
 
 # libFuzzer targets, built with clang in their own tree. `make fuzz` runs each for FUZZ_SECONDS
 # (10 minutes); `make test` runs each for 30 s (fuzz-smoke).

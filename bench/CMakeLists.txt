@@ -33,3 +33,9 @@ if(TARGET cgal_param)
   target_compile_definitions(bench_map PRIVATE RICCI_CGAL_PARAM_PATH="$<TARGET_FILE:cgal_param>")
   add_dependencies(bench_map cgal_param)
 endif()
+
+add_executable(bench_closed bench_closed.cpp)
+target_link_libraries(bench_closed PRIVATE ricci nlohmann_json::nlohmann_json ricci_warnings)
+target_compile_definitions(bench_closed PRIVATE
+  RICCI_SHARED_MESHES_DIR="${RICCI_BENCH_SHARED_MESHES_DIR}"
+  RICCI_CLI_PATH="$<TARGET_FILE:ricci_cli>")
