@@ -93,60 +93,6 @@ Prepared prepare(const fs::path& shared, const fs::path& dir, long max_faces) {
   return p;
 }
 
-// The per-corner UVs of an OBJ written by `ricci map -o` or by cgal_param (`vt u v` lines, faces
-// `f a/ta b/tb c/tc`), in face order. Throws unless the faces are `input`'s, in the same order.
-std::vector<Vec2> read_corner_uvs(const fs::path& path, const TriangleMesh& input) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw IOError(path.string() + ": cannot open");
-  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  std::vector<Vec2> uvs;
-  std::vector<Vec2> corners;
-  corners.reserve(3 * input.triangles.size());
-  const char* p = text.data();
-  const char* const end = p + text.size();
-  int line = 0;
-  const auto fail = [&](const std::string& what) {
-    throw IOError(path.string() + ":" + std::to_string(line) + ": " + what);
-  };
-  const auto skip_blanks = [&] {
-    while (p < end && (*p == ' ' || *p == '\t')) ++p;
-  };
-  const auto number = [&](auto& value) {
-    skip_blanks();
-    const auto [next, ec] = std::from_chars(p, end, value);
-    if (ec != std::errc()) fail("not a number");
-    p = next;
-  };
-  while (p < end) {
-    ++line;
-    const char* const eol = std::find(p, end, '\n');
-    if (eol - p >= 3 && p[0] == 'v' && p[1] == 't' && p[2] == ' ') {
-      p += 3;
-      double u = 0, v = 0;
-      number(u);
-      number(v);
-      uvs.emplace_back(u, v);
-    } else if (eol - p >= 2 && p[0] == 'f' && p[1] == ' ') {
-      p += 2;
-      const std::size_t f = corners.size() / 3;
-      if (f >= input.triangles.size()) fail("more faces than the input");
-      for (int k = 0; k < 3; ++k) {
-        long vertex = 0, texture = 0;
-        number(vertex);
-        if (p >= end || *p != '/') fail("a face corner without a texture index");
-        ++p;
-        number(texture);
-        if (vertex - 1 != input.triangles[f][k]) fail("the faces are not the input's");
-        if (texture < 1 || texture > static_cast<long>(uvs.size())) fail("bad texture index");
-        corners.push_back(uvs[static_cast<std::size_t>(texture - 1)]);
-      }
-    }
-    p = eol + (eol < end ? 1 : 0);
-  }
-  if (corners.size() != 3 * input.triangles.size()) fail("fewer faces than the input");
-  return corners;
-}
-
 struct Measured {
   bool ok = false;
   double qc_mean = 0, qc_max = 0;

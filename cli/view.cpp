@@ -28,55 +28,6 @@ struct ViewArgs {
   int checks = 16;
 };
 
-// Per-corner texture coordinates of an OBJ written by `ricci map -o` (triangles `f v/vt ...`),
-// checked against the mesh's faces.
-std::vector<Vec2> read_corner_uvs(const std::string& path, const TriangleMesh& mesh) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IOError(fmt::format("{}: cannot open", path));
-  std::vector<Vec2> vt, corners;
-  std::string line;
-  std::size_t line_no = 0, face = 0;
-  auto fail = [&](const std::string& what) {
-    throw FormatError(fmt::format("{}:{}: {}", path, line_no, what));
-  };
-  while (std::getline(in, line)) {
-    ++line_no;
-    std::istringstream ss(line);
-    std::string key;
-    ss >> key;
-    if (key == "vt") {
-      double u = 0, v = 0;
-      if (!(ss >> u >> v) || !std::isfinite(u) || !std::isfinite(v)) fail("a texture coordinate needs two finite numbers");
-      vt.emplace_back(u, v);
-    } else if (key == "f") {
-      if (face >= mesh.triangles.size()) fail(fmt::format("more faces than the mesh's {}", mesh.triangles.size()));
-      for (int k = 0; k < 3; ++k) {
-        std::string token;
-        if (!(ss >> token)) fail(fmt::format("face {} has fewer than 3 corners", face));
-        const auto slash = token.find('/');
-        if (slash == std::string::npos) fail(fmt::format("face {} has no texture coordinates (v/vt)", face));
-        long long v = 0, t = 0;
-        const char* b = token.data();
-        const auto r1 = std::from_chars(b, b + slash, v);
-        const auto end = token.find('/', slash + 1);
-        const auto r2 = std::from_chars(b + slash + 1, b + (end == std::string::npos ? token.size() : end), t);
-        if (r1.ec != std::errc() || r2.ec != std::errc() || t < 1 || t > static_cast<long long>(vt.size()))
-          fail(fmt::format("face {} corner {}: '{}' is no v/vt pair of defined indices", face, k, token));
-        if (v - 1 != mesh.triangles[face][static_cast<std::size_t>(k)])
-          fail(fmt::format("face {} corner {} is vertex {}, the mesh's is {}: not the same mesh", face, k, v - 1,
-                           mesh.triangles[face][static_cast<std::size_t>(k)]));
-        corners.push_back(vt[static_cast<std::size_t>(t - 1)]);
-      }
-      std::string extra;
-      if (ss >> extra) fail(fmt::format("face {} is not a triangle", face));
-      ++face;
-    }
-  }
-  if (face != mesh.triangles.size())
-    throw FormatError(fmt::format("{}: {} faces, the mesh has {}", path, face, mesh.triangles.size()));
-  return corners;
-}
-
 std::string html_escape(const std::string& text) {
   std::string out;
   for (char c : text) {

@@ -3,6 +3,8 @@
 // every mesh of ../shared/meshes against the counts in its INDEX.tsv.
 #include <gtest/gtest.h>
 
+#include "fixtures.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -662,6 +664,37 @@ TEST(SharedMeshes, BinaryPlyRoundTripIsBitExact) {
   write_mesh(tmp.path() / "horse.obj", horse.mesh);
   expect_bit_exact(horse.mesh, read_mesh(tmp.path() / "horse.ply").mesh);
   expect_bit_exact(horse.mesh, read_mesh(tmp.path() / "horse.obj").mesh);
+}
+
+}  // namespace
+}  // namespace ricci
+
+namespace ricci {
+namespace {
+
+// Per-corner texture coordinates written with WriteOptions::corner_uvs read back exactly, and a
+// file of another mesh (or without `vt`) is refused naming the face.
+TEST(CornerUvs, RoundTripAndRefusals) {
+  const TriangleMesh m = test::grid(4, 3);
+  std::vector<Vec2> uv;
+  for (std::size_t c = 0; c < 3 * m.triangles.size(); ++c) uv.emplace_back(0.1 * static_cast<double>(c), -1.0 / (1.0 + static_cast<double>(c)));
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto path = dir / ("ricci_corner_uv_" + std::to_string(::getpid()) + ".obj");
+  WriteOptions w;
+  w.corner_uvs = uv;
+  write_mesh(path, m, w);
+  EXPECT_EQ(read_corner_uvs(path, m), uv);
+  const TriangleMesh other = test::grid(3, 4);
+  try {
+    read_corner_uvs(path, other);
+    ADD_FAILURE() << "no throw";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("face "), std::string::npos) << e.what();
+  }
+  write_mesh(path, m);  // no vt
+  EXPECT_THROW(read_corner_uvs(path, m), FormatError);
+  std::filesystem::remove(path);
+  EXPECT_THROW(read_corner_uvs(path, m), IOError);
 }
 
 }  // namespace

@@ -8,7 +8,6 @@ namespace {
 
 using C = std::complex<long double>;
 
-C act_l(const MobiusL& m, C z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); }
 C to_klein(C z) { return static_cast<long double>(2) * z / (static_cast<long double>(1) + std::norm(z)); }
 C to_poincare(C k) { return k / (static_cast<long double>(1) + std::sqrt(std::max(0.0L, 1 - std::norm(k)))); }
 long double cross(C a, C b) { return a.real() * b.imag() - a.imag() * b.real(); }
@@ -87,7 +86,7 @@ FundamentalPolygon canonical_polygon(const std::vector<MobiusL>& gens) {
   const std::size_t n = letters.size();
   std::vector<MobiusL> prefix{MobiusL::Identity()};
   for (std::size_t k = 0; k < n; ++k) prefix.push_back(prefix.back() * letters[k]);
-  for (std::size_t k = 0; k < n; ++k) P.corners.push_back(act_l(prefix[k], C(0)));
+  for (std::size_t k = 0; k < n; ++k) P.corners.push_back(act(prefix[k], C(0)));
   P.partner = partner;
   for (std::size_t k = 0; k < n; ++k) {
     const auto j = static_cast<std::size_t>(partner[k]);
@@ -135,8 +134,8 @@ std::optional<MobiusL> locate(const FundamentalPolygon& polygon, C z, int max_st
     if (side < 0) return g;  // target inside (or on the boundary)
     const MobiusL& back = polygon.pairing[static_cast<std::size_t>(polygon.partner[static_cast<std::size_t>(side)])];
     const C exit = start + best_t * (target - start);
-    start = to_klein(act_l(back, to_poincare(exit)));
-    target = to_klein(act_l(back, to_poincare(target)));
+    start = to_klein(act(back, to_poincare(exit)));
+    target = to_klein(act(back, to_poincare(target)));
     g = back * g;
     entered = polygon.partner[static_cast<std::size_t>(side)];
   }
@@ -156,7 +155,7 @@ FundamentalPolygon centred(const FundamentalPolygon& polygon, MobiusL* move) {
     MobiusL T;
     T << C(1), -p, -std::conj(p), C(1);
     T /= std::sqrt(1.0L - std::norm(p));
-    for (C& c : P.corners) c = act_l(T, c);
+    for (C& c : P.corners) c = act(T, c);
     M = T * M;
   }
   const MobiusL Mi = inverse_det1(M);

@@ -39,6 +39,9 @@ std::vector<int> bfs(const SurfaceMesh& mesh, const EdgeData<char>& cut, int roo
 }  // namespace
 
 Complex act(const Mobius& m, Complex z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); }
+std::complex<long double> act(const MobiusL& m, std::complex<long double> z) {
+  return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1));
+}
 
 Mobius frame(Complex a, Complex b) {
   const Complex w = (b - a) / (1.0 - std::conj(a) * b);  // T_a^{-1}(b)
@@ -105,7 +108,6 @@ MobiusL frame_l(CL a, CL b) {
   return MobiusL(T * R);
 }
 
-CL act_l(const MobiusL& m, CL z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); }
 
 // Face-by-face development in long double. The developed face is tracked by one of its halfedges
 // h and the isometry F from its canonical placement (tail(h) at 0, tip(h) on the positive real
@@ -211,13 +213,13 @@ std::optional<MobiusL> develop_deck_transformation(const SurfaceMesh& mesh,
   // The start: the base face's Klein centroid (its canonical placement is the identity frame).
   CL corners[3] = {CL(0), CL(d.half(y0), 0), d.apex(y0)};
   const CL start = poincare((klein(corners[0]) + klein(corners[1]) + klein(corners[2])) / L(3));
-  const CL target = act_l(approx, start);
+  const CL target = act(approx, start);
   CL entry = start;  // in the current face's canonical coordinates
   int entered = -1;  // the side of the current face the walk came in through (0: p.h)
   for (int step = 0; step <= max_faces; ++step) {
     const CL a(0), b(d.half(p.h), 0), c = d.apex(p.h);
     const CL K[3] = {klein(a), klein(b), klein(c)};
-    const CL s = klein(entry), t = klein(act_l(inverse_det1(p.F), target));
+    const CL s = klein(entry), t = klein(act(inverse_det1(p.F), target));
     // Sides: 0 = p.h (a -> b), 1 = next (b -> c), 2 = prev (c -> a). Leave through the first
     // side the segment s -> t crosses, other than the one it came in through.
     int side = -1;
@@ -241,7 +243,7 @@ std::optional<MobiusL> develop_deck_transformation(const SurfaceMesh& mesh,
     const CL x = poincare(s + best * (t - s));
     // Into the neighbour: F_new = F R1 R2; the exit point in the new canonical coordinates.
     const MobiusL R = d.rebase(p.h, exit) * d.across(exit);
-    entry = act_l(inverse_det1(R), x);
+    entry = act(inverse_det1(R), x);
     p = D::Placed{SurfaceMesh::twin(exit), MobiusL(p.F * R)};
     entered = 0;
   }

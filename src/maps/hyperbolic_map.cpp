@@ -376,7 +376,6 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   if (map.canonical && polygon.simple) {
     using CL = std::complex<long double>;
     auto to_klein = [](CL z) { return 2.0L * z / (1.0L + std::norm(z)); };
-    auto act_l = [](const MobiusL& m, CL z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); };
     MobiusL M = MobiusL::Identity();
     FundamentalPolygon centred = ricci::centred(polygon, &M);
     if (!centred.simple) {  // no inside point found after the move: keep the polygon where it is
@@ -390,7 +389,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       CL z[3];
       for (std::size_t k = 0; k < 3; ++k) {
         const Vec2& p = map.corner_uv[3 * f + k];
-        z[k] = act_l(M, CL(p.x(), p.y()));
+        z[k] = act(M, CL(p.x(), p.y()));
       }
       // The Klein centroid is not carried along by isometries: locate it again after the move
       // until the moved face's own centroid is inside. A face whose centroid lies on a side may
@@ -404,7 +403,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
           break;
         }
         if ((*g - MobiusL::Identity()).cwiseAbs().maxCoeff() < 1e-12L) break;
-        for (CL& w : z) w = act_l(*g, w);
+        for (CL& w : z) w = act(*g, w);
       }
       for (std::size_t k = 0; k < 3; ++k)
         moved[3 * f + k] = Vec2(static_cast<double>(z[k].real()), static_cast<double>(z[k].imag()));

@@ -61,6 +61,12 @@ struct WriteOptions {
 
 // The format write_mesh would use for `path`; throws FormatError for an extension it cannot
 // write. Lets a caller refuse a bad output name before doing any work.
+// The per-corner texture coordinates of an OBJ written with WriteOptions::corner_uvs (`ricci
+// map -o`, triangles `f v/vt v/vt v/vt`), 3 per face in face order, checked against `mesh`'s
+// faces. Throws IOError if it cannot be opened, FormatError naming the line and face for a
+// missing or undefined `vt`, a non-triangle, or faces that are not mesh's.
+std::vector<Vec2> read_corner_uvs(const std::filesystem::path& path, const TriangleMesh& mesh);
+
 // Writes bytes to a temporary file beside path and renames it over path, so readers never see a
 // partial file. Throws IOError naming the path and the failing step.
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
