@@ -268,6 +268,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
   nlohmann::json invariants = nlohmann::json::object();
   std::optional<TriangleMesh> domain;
   std::string relation_problem;  // hyperbolic: a group relation that does not hold
+  std::string flipped_detail;    // hyperbolic: how many are inverted as geodesic triangles
   if (to == "circle-domain") {
     CircleDomainOptions cd;
     static_cast<MapOptions&>(cd) = mo;
@@ -367,6 +368,14 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
       invariants["side_pairings"] = pairings;
     }
     invariants["domain"] = hm.domain;
+    if (hm.used_flips) {
+      invariants["tracked_edges"] = hm.tracked_edges;
+      invariants["geodesic_flipped_faces"] = hm.geodesic_flipped_faces;
+      flipped_detail = fmt::format(
+          "; as geodesic triangles (Klein model) {} are, the others are long thin faces that only "
+          "their straight Poincare-disk drawing inverts",
+          hm.geodesic_flipped_faces);
+    }
     if (!hm.canonical) invariants["relation"] = hm.relation;
     if (hm.status == FlowStatus::converged && hm.relation_error > 1e-8)
       relation_problem = fmt::format(
@@ -402,7 +411,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
         "{} input faces are flipped in the straight drawing after {} Delaunay flips and the "
         "repair of {} vertices",
         map.distortion.flipped_faces, map.flips,
-        map.untangled_vertices + map.ear_tips.size());
+        map.untangled_vertices + map.ear_tips.size()) + flipped_detail;
   } else if (converged && map.corner_uv.empty()) {
     status = "uv_unavailable";
   } else if (converged && !relation_problem.empty()) {

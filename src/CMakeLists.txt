@@ -27,10 +27,13 @@ add_library(ricci STATIC
   layout/untangle.cpp
   layout/hyperbolic_layout.cpp
   layout/fundamental_polygon.cpp
+  layout/dirichlet_domain.cpp
+  layout/harmonic_untangle.cpp
   render/domain_svg.cpp
   render/checkerboard.cpp
   topology/shortest_paths.cpp
   topology/homology.cpp
+  topology/flip_tracking.cpp
   topology/surface_word.cpp
   topology/fundamental_domain.cpp
   quality/distortion.cpp

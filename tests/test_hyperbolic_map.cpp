@@ -329,6 +329,16 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
     }
     if (!map.used_flips) {
       EXPECT_EQ(map.distortion.flipped_faces, 0);
+    } else {
+      // adis16480 needs 13972 Delaunay flips. Its input faces, placed along their edges
+      // followed through the flips and unfolded by the harmonic map, are all positive geodesic
+      // triangles (measured: none inverted; 35 long needles inverted only as straight
+      // Poincare-disk triangles, down from 1212 placed by nearest lifts in the cut-graph domain).
+      EXPECT_TRUE(map.tracked_edges);
+      EXPECT_EQ(map.domain, "dirichlet");
+      EXPECT_EQ(map.geodesic_flipped_faces, 0);
+      EXPECT_LE(map.distortion.flipped_faces, 60);
+      for (const Vec2& p : map.corner_uv) EXPECT_LT(p.norm(), 1 - 1e-8);
     }
   }
 }

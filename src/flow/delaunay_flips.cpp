@@ -112,10 +112,10 @@ QuadGeometry quad_geometry(const SurfaceMesh& mesh, const ConformalStructure& cs
 
 // Flips edges from a work queue (every edge first, then the four around each flip) while
 // new_length(e), the flipped edge's length in the background geometry, is positive; its eta
-// follows from eta_from_length.
+// follows from eta_from_length. Each flipped edge is appended to *log when given.
 template <class NewLength>
 FlipResult flip_queue(SurfaceMesh& mesh, ConformalStructure& cs, const VertexData<double>& u,
-                      int max_flips, NewLength new_length) {
+                      int max_flips, std::vector<int>* log, NewLength new_length) {
   FlipResult result;
   std::vector<int> queue;
   std::vector<char> queued(static_cast<std::size_t>(mesh.num_edges()), 1);
@@ -140,6 +140,7 @@ FlipResult flip_queue(SurfaceMesh& mesh, ConformalStructure& cs, const VertexDat
     const Vertex k = mesh.tail(hn), l = mesh.tip(hn);
     cs.eta[e] = eta_from_length(cs.geometry, cs.eps[k], cs.eps[l], u[k], u[l], l_new);
     ++result.flips;
+    if (log) log->push_back(e.idx);
     for (Edge x : around) {
       if (!queued[x.idx]) {
         queued[x.idx] = 1;
@@ -183,9 +184,9 @@ bool supports_delaunay_flips(const ConformalStructure& cs) {
 }
 
 FlipResult make_delaunay(SurfaceMesh& mesh, ConformalStructure& cs, const VertexData<double>& u,
-                         int max_flips) {
+                         int max_flips, std::vector<int>* log) {
   if (!supports_delaunay_flips(cs)) return {};
-  return flip_queue(mesh, cs, u, max_flips, [&](Edge e) {
+  return flip_queue(mesh, cs, u, max_flips, log, [&](Edge e) {
     if (!should_flip(mesh, cs, u, e)) return -1.0;
     const Halfedge h = SurfaceMesh::halfedge(e), t = SurfaceMesh::twin(h);
     const Halfedge a1 = mesh.next(h), a2 = mesh.next(a1), b1 = mesh.next(t), b2 = mesh.next(b1);
@@ -197,9 +198,9 @@ FlipResult make_delaunay(SurfaceMesh& mesh, ConformalStructure& cs, const Vertex
 }
 
 FlipResult make_power_delaunay(SurfaceMesh& mesh, ConformalStructure& cs,
-                               const VertexData<double>& u, int max_flips) {
+                               const VertexData<double>& u, int max_flips, std::vector<int>* log) {
   if (!supports_power_delaunay_flips(cs)) return {};
-  return flip_queue(mesh, cs, u, max_flips, [&](Edge e) {
+  return flip_queue(mesh, cs, u, max_flips, log, [&](Edge e) {
     const QuadGeometry q = quad_geometry(mesh, cs, u, e);
     if (!q.valid || q.weight >= -1e-12 || q.angle_i >= std::numbers::pi - 1e-9 ||
         q.angle_j >= std::numbers::pi - 1e-9)

@@ -120,14 +120,16 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   const bool flips = options.delaunay_flips && supports_delaunay_flips(r.structure);
   const bool power_flips = options.delaunay_flips && supports_power_delaunay_flips(r.structure);
   const int max_flips = 100 * mesh.num_edges() + 1000;
-  if (flips) r.flips += make_delaunay(r.triangulation, r.structure, r.u, max_flips).flips;
+  if (flips)
+    r.flips += make_delaunay(r.triangulation, r.structure, r.u, max_flips, &r.flip_log).flips;
   MetricState state = evaluate_metric(r.triangulation, r.structure, r.u);
   if (!state.valid())
     throw InvalidInput("ricci_flow: the initial metric is not valid: " + describe_invalid(state));
   // Power-Delaunay flips are isometric: curvature and area stay, only the triangulation moves.
   auto power_flip = [&] {
     if (!power_flips) return;
-    const int n = make_power_delaunay(r.triangulation, r.structure, r.u, max_flips).flips;
+    const int n =
+        make_power_delaunay(r.triangulation, r.structure, r.u, max_flips, &r.flip_log).flips;
     if (n == 0) return;
     r.flips += n;
     state = evaluate_metric(r.triangulation, r.structure, r.u);
@@ -215,10 +217,11 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       SurfaceMesh tri_trial;
       ConformalStructure cs_trial;
       int trial_flips = 0;
+      std::vector<int> trial_log;
       if (flips) {
         tri_trial = r.triangulation;
         cs_trial = r.structure;
-        trial_flips = make_delaunay(tri_trial, cs_trial, u_trial, max_flips).flips;
+        trial_flips = make_delaunay(tri_trial, cs_trial, u_trial, max_flips, &trial_log).flips;
       }
       const SurfaceMesh& tri = flips ? tri_trial : r.triangulation;
       const ConformalStructure& cs = flips ? cs_trial : r.structure;
@@ -238,6 +241,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
         r.triangulation = std::move(tri_trial);
         r.structure = std::move(cs_trial);
         r.flips += trial_flips;
+        r.flip_log.insert(r.flip_log.end(), trial_log.begin(), trial_log.end());
       }
       state = std::move(trial);
       res = std::move(res_trial);
@@ -335,6 +339,7 @@ FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, 
   s2_options.initial_u.clear();  // relative to a different start metric
   FlowResult r = newton_flow(pre.triangulation, start, geometry, scheme, targets, s2_options);
   r.flips += pre.flips;
+  r.flip_log.insert(r.flip_log.begin(), pre.flip_log.begin(), pre.flip_log.end());
   r.newton_iterations += pre.newton_iterations;
   r.seconds += pre.seconds;
   return r;

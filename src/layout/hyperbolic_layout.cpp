@@ -202,6 +202,25 @@ MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<long double>& lengths, 
   return holonomy_impl(mesh, lengths, base, loop);
 }
 
+MobiusL develop_path(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Halfedge from_ref,
+                     Halfedge start, const std::vector<Halfedge>& crossings, Halfedge end,
+                     Halfedge to_ref) {
+  const Developer<double> d{mesh, lengths};
+  if (mesh.tail(from_ref) != mesh.tail(start) || mesh.tail(end) != mesh.tail(to_ref))
+    throw InvalidInput("develop_path: the reference halfedges leave other vertices");
+  Developer<double>::Placed p = d.turn({from_ref, MobiusL::Identity()}, from_ref, start);
+  for (Halfedge x : crossings) {
+    if (mesh.face(x) != mesh.face(p.h) || mesh.is_boundary(SurfaceMesh::twin(x)))
+      throw InvalidInput(fmt::format("develop_path: halfedge {} is not on face {}", x.idx,
+                                     mesh.face(p.h).idx));
+    p = d.cross(d.normalize(p, x));
+  }
+  if (mesh.face(end) != mesh.face(p.h))
+    throw InvalidInput(fmt::format("develop_path: the path ends in face {}, not {}",
+                                   mesh.face(p.h).idx, mesh.face(end).idx));
+  return d.turn(d.normalize(p, end), end, to_ref).F;
+}
+
 std::optional<MobiusL> develop_deck_transformation(const SurfaceMesh& mesh,
                                                   const EdgeData<long double>& lengths,
                                                   Vertex base, const MobiusL& approx,

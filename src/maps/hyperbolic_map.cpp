@@ -13,6 +13,8 @@
 #include "ricci/error.hpp"
 #include "ricci/flow/polish_metric.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/layout/dirichlet_domain.hpp"
+#include "ricci/layout/harmonic_untangle.hpp"
 #include "ricci/topology/homology.hpp"
 #include "ricci/topology/shortest_paths.hpp"
 #include "ricci/topology/surface_word.hpp"
@@ -214,12 +216,6 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     canonical_gens = std::move(cr);
     if (canonical_error <= 1e-12) break;
   }
-  // The domain is laid out in the frame of the holonomies (the root vertex at 0, its halfedge
-  // along the real axis), so the generators act on its coordinates.
-  const HyperbolicLayout lay =
-      layout_hyperbolic(tri, run.result.lengths, basis.cut, tri.halfedge(basis.root));
-  for (Edge e : tri.edges()) map.domain_sides += 2 * basis.cut[e];
-
   const Word relation = boundary_word(tri, basis);
   FundamentalPolygon polygon;
   map.canonical_relation_error = canonical_error;
@@ -299,74 +295,32 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     words_up_to_3(loop_letters);
   }
 
-  // The fundamental domain on the input triangulation: the layout's corners when no flip was
-  // needed; else the input mesh cut along its own homology cut graph, its faces placed breadth-
-  // first, each vertex at the image of its developed position under the group element (a word of
-  // length <= 2 in the generators) that puts it nearest the face's placed edge.
+  // The fundamental domain: a discrete Dirichlet domain about the root (layout/dirichlet_domain.hpp),
+  // laid out in the frame of the holonomies (the root at 0, its halfedge along the real axis), so
+  // that the generators act on its coordinates; the input faces are placed in it when the flow
+  // flipped edges.
+  const DirichletDomain dirichlet = dirichlet_domain(tri, run.result.lengths, basis.root);
+  for (Edge e : tri.edges()) map.domain_sides += 2 * dirichlet.cut[e];
+  map.domain = "dirichlet";
   const auto nf = static_cast<std::size_t>(mesh.num_faces());
-  map.corner_uv.assign(3 * nf, Vec2::Zero());
   if (!map.used_flips) {
-    for (Face f : mesh.faces())
-      for (int k = 0; k < 3; ++k)
-        map.corner_uv[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)] =
-            lay.corner[Corner(3 * f.idx + k)];
+    map.corner_uv.assign(3 * nf, Vec2::Zero());
+    for (std::size_t c = 0; c < 3 * nf; ++c)
+      map.corner_uv[c] = dirichlet.layout.corner[Corner(static_cast<int>(c))];
   } else {
-    std::vector<Mobius> group{Mobius::Identity()};  // words of length <= 2 (letters: above)
-    for (std::size_t i = 0; i < letters.size(); ++i) {
-      group.push_back(letters[i]);
-      for (std::size_t j = 0; j < letters.size(); ++j)
-        if (j != (i ^ 1)) group.push_back(letters[i] * letters[j]);
-    }
-    auto pseudo_distance = [](Complex z, Complex w) {  // monotone in the hyperbolic distance
-      return std::abs(z - w) / std::abs(1.0 - std::conj(z) * w);
-    };
-    auto nearest = [&](Vertex v, Complex target) {
-      const Complex p(lay.vertex[v].x(), lay.vertex[v].y());
-      Complex best = p;
-      double best_d = pseudo_distance(p, target);
-      for (const Mobius& g : group) {
-        const Complex q = act(g, p);
-        const double d = pseudo_distance(q, target);
-        if (d < best_d) {
-          best_d = d;
-          best = q;
-        }
-      }
-      return best;
-    };
-    const HomologyBasis input_cut = homology_basis(mesh, lengths);
-    std::vector<Complex> corner(3 * nf);
-    std::vector<char> placed(nf, 0);
-    auto slot = [&](Face f, Vertex v) {
-      const auto vs = mesh.face_vertices(f);
-      return vs[0] == v ? 0 : vs[1] == v ? 1 : 2;
-    };
-    {
-      const auto vs = mesh.face_vertices(Face(0));
-      corner[0] = Complex(lay.vertex[vs[0]].x(), lay.vertex[vs[0]].y());
-      corner[1] = nearest(vs[1], corner[0]);
-      corner[2] = nearest(vs[2], corner[0]);
-      placed[0] = 1;
-    }
-    std::vector<int> queue{0};
-    for (std::size_t q = 0; q < queue.size(); ++q) {
-      const Face f(queue[q]);
-      const Halfedge h0 = mesh.halfedge(f);
-      for (Halfedge h : {h0, mesh.next(h0), mesh.next(mesh.next(h0))}) {
-        if (input_cut.cut[SurfaceMesh::edge(h)]) continue;
-        const Face g = mesh.face(SurfaceMesh::twin(h));
-        if (placed[g.idx]) continue;
-        const Vertex a = mesh.tail(h), b = mesh.tip(h);
-        const int ka = slot(g, a), kb = slot(g, b), kc = 3 - ka - kb;
-        corner[3 * g.idx + ka] = corner[3 * f.idx + slot(f, a)];
-        corner[3 * g.idx + kb] = corner[3 * f.idx + slot(f, b)];
-        corner[3 * g.idx + kc] = nearest(mesh.face_vertices(g)[static_cast<std::size_t>(kc)],
-                                         corner[3 * g.idx + ka]);
-        placed[g.idx] = 1;
-        queue.push_back(g.idx);
-      }
-    }
-    for (std::size_t c = 0; c < 3 * nf; ++c) map.corner_uv[c] = Vec2(corner[c].real(), corner[c].imag());
+    // The input edges followed through the flips give each input face's exact lift; nearest
+    // lifts are the fallback when the replay does not reproduce the flow's triangulation.
+    SurfaceMesh replayed;
+    const auto paths = track_edges(mesh, run.result.flip_log, &replayed);
+    bool same = paths.has_value() && replayed.num_faces() == tri.num_faces();
+    for (Face f : tri.faces())
+      if (same && replayed.face_vertices(f) != tri.face_vertices(f)) same = false;
+    DomainPlacement placed =
+        same ? place_tracked(dirichlet, tri, run.result.lengths, mesh, *paths) : place_in_domain(dirichlet, tri, mesh);
+    const HarmonicUntangleResult hu = harmonic_untangle(mesh, placed);
+    map.untangled_vertices = hu.moved_vertices;
+    map.tracked_edges = same;
+    map.corner_uv = std::move(placed.corner_uv);
   }
   // Into the canonical polygon, centred: the isometry M taking a centre of the polygon's corners
   // (layout/fundamental_polygon.hpp's centred) to 0 moves the polygon and the domain and conjugates the group
@@ -438,6 +392,14 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       map.vertex_uv[mesh.face_vertices(f)[static_cast<std::size_t>(k)].idx] =
           map.corner_uv[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(k)];
   map.distortion = maps_detail::input_distortion(mesh, positions, map.corner_uv);
+  for (std::size_t f = 0; f < nf; ++f) {
+    Complex k[3];
+    for (std::size_t c = 0; c < 3; ++c) {
+      const Complex z(map.corner_uv[3 * f + c].x(), map.corner_uv[3 * f + c].y());
+      k[c] = 2.0 * z / (1.0 + std::norm(z));
+    }
+    map.geodesic_flipped_faces += !(((k[1] - k[0]) * std::conj(k[2] - k[0])).imag() < 0);
+  }
   map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return map;
 }

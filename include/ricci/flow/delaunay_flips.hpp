@@ -23,6 +23,8 @@
 // (no Penner coordinates there); its flow starts from the Delaunay triangulation of the E2 flow.
 #pragma once
 
+#include <vector>
+
 #include "ricci/flow/conformal_structure.hpp"
 
 namespace ricci {
@@ -37,14 +39,16 @@ struct FlipResult {
 };
 
 // Flips non-Delaunay interior edges of `mesh` until none is left, updating cs.eta of every
-// flipped edge. O(flips + E) with a work queue.
+// flipped edge. O(flips + E) with a work queue. The flipped edges are appended to *log in order
+// when it is given (SurfaceMesh::flip of them, in that order, repeats the surgery).
 FlipResult make_delaunay(SurfaceMesh& mesh, ConformalStructure& cs, const VertexData<double>& u,
-                         int max_flips);
+                         int max_flips, std::vector<int>* log = nullptr);
 
 // Isometric power-Delaunay flips of a valid circle-packing metric, updating cs.eta of the
 // flipped edges; edges whose quad is not convex stay (complete is then still true: nothing more
 // can be done by flips). O(flips + E).
 FlipResult make_power_delaunay(SurfaceMesh& mesh, ConformalStructure& cs,
-                               const VertexData<double>& u, int max_flips);
+                               const VertexData<double>& u, int max_flips,
+                               std::vector<int>* log = nullptr);
 
 }  // namespace ricci

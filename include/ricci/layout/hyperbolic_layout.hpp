@@ -75,6 +75,18 @@ MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Verte
 MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<long double>& lengths, Vertex base,
                  const std::vector<Halfedge>& loop);
 
+// A path from tail(from_ref) to tail(to_ref) developed face by face: turning about tail(from_ref)
+// from face(from_ref) to face(start) (clockwise, as holonomy() does), crossing `crossings` in
+// order (each from face(h) into face(twin(h))), arriving in face(end), and turning about
+// tail(end) = tail(to_ref) to face(to_ref). The result maps the placement of face(to_ref) with
+// its tail at 0 and its tip on the positive real axis to the developed copy seen in the same
+// placement of face(from_ref): where the path's far end sits in the frame of its near end. In
+// long double. Throws InvalidInput if a face on the way is no hyperbolic triangle or the
+// crossings are no walk.
+MobiusL develop_path(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Halfedge from_ref,
+                     Halfedge start, const std::vector<Halfedge>& crossings, Halfedge end,
+                     Halfedge to_ref);
+
 // The deck transformation nearest `approx`, developed along a geodesic: the faces that the
 // geodesic from the centroid c of face(mesh.halfedge(base)) (holonomy()'s frame) to approx(c)
 // crosses are developed one after the other, and the result carries the first copy of that face

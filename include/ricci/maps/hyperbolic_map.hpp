@@ -58,10 +58,18 @@ struct HyperbolicMap : ConformalMap {
   std::vector<Mobius> polygon_pairings;
   // The fundamental domain drawn in corner_uv: "canonical_polygon" when the canonical 4g-gon is
   // simple and every face, by its centroid, was moved into it by the group (faces crossing a side
-  // stay whole, on the side of their centroid) with no more inverted faces than the cut-graph
-  // domain; else "cut_graph", the surface cut open along its tree-cotree loops (domain_sides
-  // sides).
-  std::string domain = "cut_graph";
+  // stay whole, on the side of their centroid) with no more inverted faces than the Dirichlet
+  // domain; else "dirichlet", the discrete Dirichlet domain about the root
+  // (layout/dirichlet_domain.hpp, domain_sides sides). After Delaunay flips the input faces are
+  // placed there along their edges followed through the flips (topology/flip_tracking.hpp;
+  // tracked_edges false: by nearest lifts) and unfolded by a harmonic map in their homotopy
+  // class (layout/harmonic_untangle.hpp), which moves untangled_vertices vertices.
+  std::string domain = "dirichlet";
+  bool tracked_edges = false;
+  // Faces inverted as geodesic triangles (their corners' orientation in the Klein model, where
+  // geodesics are straight). A long thin face can be a positive geodesic triangle and still come
+  // out inverted when drawn with straight sides in the Poincare disk (distortion.flipped_faces).
+  int geodesic_flipped_faces = 0;
   double hyperbolic_area = 0;
   double polished_curvature_error = 0;  // max |K| after the long-double polish (flow/polish_metric.hpp)
   double systole = 0;

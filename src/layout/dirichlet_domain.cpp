@@ -1,0 +1,344 @@
+#include "ricci/layout/dirichlet_domain.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <queue>
+#include <tuple>
+
+#include "ricci/error.hpp"
+#include "ricci/topology/shortest_paths.hpp"
+
+namespace ricci {
+namespace {
+
+using Complex = std::complex<double>;
+
+Complex to_complex(const Vec2& p) { return {p.x(), p.y()}; }
+
+// The hyperbolic distance between two points of the Poincare disk.
+double distance(Complex z, Complex w) {
+  const double t = std::abs(z - w) / std::abs(1.0 - std::conj(z) * w);
+  return 2 * std::atanh(std::min(t, 1.0 - 1e-16));
+}
+
+bool same_isometry(const Mobius& a, const Mobius& b) {
+  const double scale = std::max(1.0, a.cwiseAbs().maxCoeff());
+  return std::min((a - b).cwiseAbs().maxCoeff(), (a + b).cwiseAbs().maxCoeff()) < 1e-7 * scale;
+}
+
+}  // namespace
+
+DirichletDomain dirichlet_domain(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                                 Vertex centre) {
+  if (lengths.size() != static_cast<std::size_t>(mesh.num_edges()))
+    throw InvalidInput(fmt::format("dirichlet_domain: {} lengths for {} edges", lengths.size(),
+                                   mesh.num_edges()));
+  if (!centre.valid() || centre.idx >= mesh.num_vertices() || mesh.is_isolated(centre))
+    throw InvalidInput(
+        fmt::format("dirichlet_domain: centre {} is not a vertex with faces", centre.idx));
+  const ShortestPaths from_centre = shortest_paths(mesh, lengths, {centre});
+  auto key = [&](Face f) {
+    double d = 0;
+    for (Vertex v : mesh.face_vertices(f)) d += from_centre.dist[v.idx];
+    return d;
+  };
+  DirichletDomain out;
+  out.cut = EdgeData<char>(static_cast<std::size_t>(mesh.num_edges()), 1);
+  std::vector<char> in_disk(static_cast<std::size_t>(mesh.num_faces()), 0);
+  using Item = std::tuple<double, int, int>;  // key, face, edge it was reached by (-1: first)
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> front;
+  const Halfedge start = mesh.halfedge(centre);
+  front.emplace(key(mesh.face(start)), mesh.face(start).idx, -1);
+  while (!front.empty()) {
+    const auto [k, fi, via] = front.top();
+    front.pop();
+    if (in_disk[static_cast<std::size_t>(fi)]) continue;
+    in_disk[static_cast<std::size_t>(fi)] = 1;
+    if (via >= 0) out.cut[Edge(via)] = 0;
+    const Halfedge h0 = mesh.halfedge(Face(fi));
+    for (Halfedge h : {h0, mesh.next(h0), mesh.next(mesh.next(h0))}) {
+      const Halfedge t = SurfaceMesh::twin(h);
+      if (mesh.is_boundary(t)) continue;
+      const Face g = mesh.face(t);
+      if (!in_disk[static_cast<std::size_t>(g.idx)])
+        front.emplace(key(g), g.idx, SurfaceMesh::edge(h).idx);
+    }
+  }
+  out.layout = layout_hyperbolic(mesh, lengths, out.cut, start);
+  for (const Vec2& p : out.layout.corner.raw()) out.min_gap = std::min(out.min_gap, 1 - p.norm());
+  for (Edge e : mesh.edges()) {
+    if (!out.cut[e]) continue;
+    const Halfedge h = SurfaceMesh::halfedge(e), t = SurfaceMesh::twin(h);
+    if (mesh.is_boundary(h) || mesh.is_boundary(t)) continue;
+    const Complex f_tail = to_complex(out.layout.corner[mesh.corner(h)]);
+    const Complex f_tip = to_complex(out.layout.corner[mesh.corner(mesh.next(h))]);
+    const Complex g_tip = to_complex(out.layout.corner[mesh.corner(t)]);
+    const Complex g_tail = to_complex(out.layout.corner[mesh.corner(mesh.next(t))]);
+    const Mobius A = frame(f_tail, f_tip) * inverse_det1(frame(g_tail, g_tip));
+    bool known = false;
+    for (const Mobius& B : out.pairings) known = known || same_isometry(A, B);
+    if (known) continue;
+    out.pairings.push_back(A);
+    out.pairings.push_back(inverse_det1(A));
+  }
+  return out;
+}
+
+namespace {
+
+// The wavefront of placed faces: the faces next to f not yet placed, keyed by how far from 0 the
+// edge they are reached by lies (position(h): where tail(h) is placed in face(h)).
+using Front = std::priority_queue<std::tuple<double, int, int>,
+                                  std::vector<std::tuple<double, int, int>>, std::greater<>>;
+template <class Position>
+void push_neighbours(const SurfaceMesh& mesh, const std::vector<char>& placed, Face f,
+                     Position&& position, Front& front) {
+  const Halfedge h0 = mesh.halfedge(f);
+  for (Halfedge h : {h0, mesh.next(h0), mesh.next(mesh.next(h0))}) {
+    const Halfedge t = SurfaceMesh::twin(h);
+    if (mesh.is_boundary(t) || placed[static_cast<std::size_t>(mesh.face(t).idx)]) continue;
+    front.emplace(std::max(distance(position(h), 0), distance(position(mesh.next(h)), 0)),
+                  mesh.face(t).idx, t.idx);
+  }
+}
+
+// Per corner of the domain's mesh, the deck transformation H with corner = H(reference of its
+// vertex), the reference being the vertex's first corner: turning about the vertex, a cut edge
+// between two faces is crossed by the isometry matching its two placements.
+struct CornerLifts {
+  std::vector<Mobius> corner;
+  std::vector<Complex> reference;
+};
+
+CornerLifts corner_lifts(const DirichletDomain& domain, const SurfaceMesh& mesh) {
+  CornerLifts out;
+  out.corner.assign(static_cast<std::size_t>(mesh.num_corners()), Mobius::Identity());
+  out.reference.assign(static_cast<std::size_t>(mesh.num_vertices()), Complex(0));
+  auto at = [&](Halfedge h) { return to_complex(domain.layout.corner[mesh.corner(h)]); };
+  for (Vertex v : mesh.vertices()) {
+    if (mesh.is_isolated(v)) continue;
+    Mobius lift = Mobius::Identity();
+    Halfedge prev_out;
+    mesh.for_each_outgoing(v, [&](Halfedge h) {
+      if (!prev_out.valid()) {
+        out.reference[static_cast<std::size_t>(v.idx)] = at(h);
+      } else {
+        // From face(prev_out) to face(h) across edge(prev(prev_out)) = (v, w).
+        const Halfedge crossed = mesh.prev(prev_out);
+        if (domain.cut[SurfaceMesh::edge(crossed)]) {
+          const Mobius B = frame(at(prev_out), at(crossed)) *
+                           inverse_det1(frame(at(h), at(mesh.next(h))));
+          lift = inverse_det1(B) * lift;
+        }
+      }
+      prev_out = h;
+      out.corner[static_cast<std::size_t>(mesh.corner(h).idx)] = lift;
+    });
+  }
+  return out;
+}
+
+}  // namespace
+
+DomainPlacement place_in_domain(const DirichletDomain& domain, const SurfaceMesh& domain_mesh,
+                                const SurfaceMesh& other) {
+  const auto nv = static_cast<std::size_t>(other.num_vertices());
+  if (other.num_vertices() != domain_mesh.num_vertices())
+    throw InvalidInput(fmt::format("place_in_domain: {} vertices for a domain of {}",
+                                   other.num_vertices(), domain_mesh.num_vertices()));
+  const CornerLifts lifts = corner_lifts(domain, domain_mesh);
+  struct Copy {
+    Complex z;
+    Mobius lift;
+  };
+  std::vector<std::vector<Copy>> copies(nv);
+  for (Face f : domain_mesh.faces()) {
+    const auto vs = domain_mesh.face_vertices(f);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::size_t c = 3 * static_cast<std::size_t>(f.idx) + k;
+      const Complex z = to_complex(domain.layout.corner[Corner(static_cast<int>(c))]);
+      std::vector<Copy>& list = copies[static_cast<std::size_t>(vs[k].idx)];
+      bool known = false;
+      for (const Copy& q : list) known = known || std::abs(z - q.z) < 1e-13;
+      if (!known) list.push_back({z, lifts.corner[c]});
+    }
+  }
+  for (Vertex v : other.vertices())
+    if (!other.is_isolated(v) && copies[static_cast<std::size_t>(v.idx)].empty())
+      throw InvalidInput(fmt::format(
+          "place_in_domain: vertex {} has faces here but none in the domain's mesh", v.idx));
+  struct Lifts {
+    std::vector<Mobius> corner_lift;
+  } out;
+  const auto nf = static_cast<std::size_t>(other.num_faces());
+  out.corner_lift.assign(3 * nf, Mobius::Identity());
+  std::vector<Complex> corner(3 * nf);
+  // The lift of v nearest both a and b, into corner c.
+  auto nearest = [&](Vertex v, Complex a, Complex b, std::size_t c) {
+    double best_d = std::numeric_limits<double>::infinity();
+    auto consider = [&](Complex q, const Mobius& lift) {
+      const double d = distance(q, a) + distance(q, b);
+      if (d < best_d) {
+        best_d = d;
+        corner[c] = q;
+        out.corner_lift[c] = lift;
+      }
+    };
+    for (const Copy& q : copies[static_cast<std::size_t>(v.idx)]) {
+      consider(q.z, q.lift);
+      for (const Mobius& A : domain.pairings) consider(act(A, q.z), A * q.lift);
+    }
+  };
+  std::vector<char> placed(nf, 0);
+  auto slot = [&](Face f, Vertex v) {
+    const auto vs = other.face_vertices(f);
+    return vs[0] == v ? 0 : vs[1] == v ? 1 : 2;
+  };
+  Front front;
+  auto placed_at = [&](Halfedge h) {
+    return corner[3 * static_cast<std::size_t>(other.face(h).idx) +
+                  static_cast<std::size_t>(slot(other.face(h), other.tail(h)))];
+  };
+  auto push = [&](Face f) { push_neighbours(other, placed, f, placed_at, front); };
+  for (Face first : other.faces()) {
+    if (placed[static_cast<std::size_t>(first.idx)]) continue;
+    // A component's first face: at its vertex nearest 0.
+    const auto vs = other.face_vertices(first);
+    std::size_t k0 = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < 3; ++k)
+      for (const Copy& q : copies[static_cast<std::size_t>(vs[k].idx)])
+        if (std::abs(q.z) < best) {
+          best = std::abs(q.z);
+          k0 = k;
+          corner[3 * static_cast<std::size_t>(first.idx) + k] = q.z;
+          out.corner_lift[3 * static_cast<std::size_t>(first.idx) + k] = q.lift;
+        }
+    const Complex z0 = corner[3 * static_cast<std::size_t>(first.idx) + k0];
+    for (std::size_t k = 0; k < 3; ++k)
+      if (k != k0) nearest(vs[k], z0, z0, 3 * static_cast<std::size_t>(first.idx) + k);
+    placed[static_cast<std::size_t>(first.idx)] = 1;
+    push(first);
+    while (!front.empty()) {
+      const auto [d, gi, ti] = front.top();
+      front.pop();
+      const Face g(gi);
+      if (placed[static_cast<std::size_t>(gi)]) continue;
+      const Halfedge t(ti), h = SurfaceMesh::twin(t);
+      const Face f = other.face(h);
+      const Vertex a = other.tail(h), b = other.tip(h);
+      const int ka = slot(g, a), kb = slot(g, b), kc = 3 - ka - kb;
+      const Complex za = corner[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(slot(f, a))];
+      const Complex zb = corner[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(slot(f, b))];
+      const std::size_t fa = 3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(slot(f, a)),
+                        fb = 3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(slot(f, b)),
+                        g0 = 3 * static_cast<std::size_t>(gi);
+      corner[g0 + static_cast<std::size_t>(ka)] = za;
+      corner[g0 + static_cast<std::size_t>(kb)] = zb;
+      out.corner_lift[g0 + static_cast<std::size_t>(ka)] = out.corner_lift[fa];
+      out.corner_lift[g0 + static_cast<std::size_t>(kb)] = out.corner_lift[fb];
+      nearest(other.face_vertices(g)[static_cast<std::size_t>(kc)], za, zb, g0 + static_cast<std::size_t>(kc));
+      placed[static_cast<std::size_t>(gi)] = 1;
+      push(g);
+    }
+  }
+  // Vertex frames: the isometries taking 0 to the references.
+  DomainPlacement result;
+  result.offset.assign(nv, Complex(0));
+  std::vector<Mobius> vertex_frame(nv, Mobius::Identity());
+  for (std::size_t v = 0; v < nv; ++v) {
+    const Complex r = lifts.reference[v];
+    const double s = 1 / std::sqrt(1 - std::norm(r));
+    vertex_frame[v] << s, s * r, s * std::conj(r), s;
+  }
+  result.corner_frame.assign(3 * nf, Mobius::Identity());
+  result.corner_uv.resize(3 * nf);
+  for (Face f : other.faces()) {
+    const auto vs = other.face_vertices(f);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::size_t c = 3 * static_cast<std::size_t>(f.idx) + k;
+      result.corner_frame[c] = out.corner_lift[c] * vertex_frame[static_cast<std::size_t>(vs[k].idx)];
+      result.corner_uv[c] = Vec2(corner[c].real(), corner[c].imag());
+    }
+  }
+  result.edge_frame.assign(static_cast<std::size_t>(other.num_halfedges()), Mobius::Identity());
+  for (Halfedge h : other.halfedges())
+    if (!other.is_boundary(h))
+      result.edge_frame[static_cast<std::size_t>(h.idx)] =
+          inverse_det1(result.corner_frame[static_cast<std::size_t>(other.corner(h).idx)]) *
+          result.corner_frame[static_cast<std::size_t>(other.corner(other.next(h)).idx)];
+  return result;
+}
+
+DomainPlacement place_tracked(const DirichletDomain& domain, const SurfaceMesh& domain_mesh,
+                              const EdgeData<double>& lengths, const SurfaceMesh& other,
+                              const std::vector<TrackedEdge>& paths) {
+  if (paths.size() != static_cast<std::size_t>(other.num_edges()) ||
+      other.num_vertices() != domain_mesh.num_vertices())
+    throw InvalidInput(fmt::format(
+        "place_tracked: {} paths for {} edges, {} vertices for a domain of {}", paths.size(),
+        other.num_edges(), other.num_vertices(), domain_mesh.num_vertices()));
+  const auto nv = static_cast<std::size_t>(other.num_vertices());
+  const auto nf = static_cast<std::size_t>(other.num_faces());
+  auto at = [&](Halfedge h) { return to_complex(domain.layout.corner[domain_mesh.corner(h)]); };
+  // Vertex v's frame: the placement of face(r_v) with v at 0, r_v = domain_mesh.halfedge(v).
+  DomainPlacement out;
+  out.offset.assign(nv, Complex(0));
+  out.edge_frame.assign(static_cast<std::size_t>(other.num_halfedges()), Mobius::Identity());
+  for (std::size_t e = 0; e < paths.size(); ++e) {
+    const TrackedEdge& p = paths[e];
+    const Halfedge ra = domain_mesh.halfedge(p.from), rb = domain_mesh.halfedge(p.to);
+    const MobiusL G =
+        p.crossings.empty()
+            ? develop_path(domain_mesh, lengths, ra, p.along, {}, domain_mesh.next(p.along), rb)
+            : develop_path(domain_mesh, lengths, ra, p.start, p.crossings, p.end, rb);
+    const Halfedge h = SurfaceMesh::halfedge(Edge(static_cast<int>(e)));
+    out.edge_frame[static_cast<std::size_t>(h.idx)] = G.cast<Complex>();
+    out.edge_frame[static_cast<std::size_t>(SurfaceMesh::twin(h).idx)] =
+        inverse_det1(G).cast<Complex>();
+  }
+  out.corner_frame.assign(3 * nf, Mobius::Identity());
+  std::vector<char> placed(nf, 0);
+  auto frame_of = [&](Halfedge h) -> Mobius& {  // of tail(h)'s corner in face(h)
+    return out.corner_frame[static_cast<std::size_t>(other.corner(h).idx)];
+  };
+  auto position = [&](Halfedge h) { return act(frame_of(h), Complex(0)); };
+  Front front;
+  auto push = [&](Face f) { push_neighbours(other, placed, f, position, front); };
+  auto edge = [&](Halfedge h) { return out.edge_frame[static_cast<std::size_t>(h.idx)]; };
+  for (Face first : other.faces()) {
+    if (placed[static_cast<std::size_t>(first.idx)]) continue;
+    // A component's first face: its first vertex's frame as the domain lays it out.
+    const Halfedge h0 = other.halfedge(first), h1 = other.next(h0), h2 = other.next(h1);
+    const Halfedge r = domain_mesh.halfedge(other.tail(h0));
+    frame_of(h0) = frame(at(r), at(domain_mesh.next(r)));
+    frame_of(h1) = frame_of(h0) * edge(h0);
+    frame_of(h2) = frame_of(h1) * edge(h1);
+    placed[static_cast<std::size_t>(first.idx)] = 1;
+    push(first);
+    while (!front.empty()) {
+      const int gi = std::get<1>(front.top()), ti = std::get<2>(front.top());
+      front.pop();
+      if (placed[static_cast<std::size_t>(gi)]) continue;
+      // Face g across t from the placed face of twin(t) (a -> b there, b -> a here).
+      const Halfedge t(ti), h = SurfaceMesh::twin(t), n = other.next(t);
+      frame_of(t) = frame_of(other.next(h));  // b
+      frame_of(n) = frame_of(h);              // a
+      frame_of(other.next(n)) = frame_of(n) * edge(n);
+      placed[static_cast<std::size_t>(gi)] = 1;
+      push(Face(gi));
+    }
+  }
+  out.corner_uv.resize(3 * nf);
+  for (Face f : other.faces()) {
+    const Halfedge h0 = other.halfedge(f);
+    for (Halfedge h : {h0, other.next(h0), other.next(other.next(h0))}) {
+      const Complex z = position(h);
+      out.corner_uv[static_cast<std::size_t>(other.corner(h).idx)] = Vec2(z.real(), z.imag());
+    }
+  }
+  return out;
+}
+
+}  // namespace ricci
