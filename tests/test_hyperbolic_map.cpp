@@ -332,7 +332,7 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
     } else {
       // adis16480 needs 13972 Delaunay flips. Its input faces, placed along their edges
       // followed through the flips and unfolded by the harmonic map, are all positive geodesic
-      // triangles (measured: none inverted; 35 long needles inverted only as straight
+      // triangles (measured: none inverted; 23 long needles inverted only as straight
       // Poincare-disk triangles, down from 1212 placed by nearest lifts in the cut-graph domain).
       EXPECT_TRUE(map.tracked_edges);
       EXPECT_EQ(map.domain, "dirichlet");

@@ -76,7 +76,8 @@ DirichletDomain dirichlet_domain(const SurfaceMesh& mesh, const EdgeData<double>
     const Complex g_tip = to_complex(out.layout.corner[mesh.corner(t)]);
     const Complex g_tail = to_complex(out.layout.corner[mesh.corner(mesh.next(t))]);
     const Mobius A = frame(f_tail, f_tip) * inverse_det1(frame(g_tail, g_tip));
-    bool known = false;
+    // Cut edges that only fence off a vertex (dangling branches of the cut) pair nothing.
+    bool known = same_isometry(A, Mobius::Identity());
     for (const Mobius& B : out.pairings) known = known || same_isometry(A, B);
     if (known) continue;
     out.pairings.push_back(A);

@@ -3,10 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "ricci/error.hpp"
+#include "ricci/layout/untangle.hpp"
 
 namespace ricci {
 namespace {
@@ -139,6 +142,156 @@ HarmonicUntangleResult harmonic_untangle(const SurfaceMesh& mesh, DomainPlacemen
   }
   result.flipped_after = flipped();
   return result;
+}
+
+namespace {
+
+// Faces inverted when drawn straight in the Poincare disk (klein: in the Klein model, where the
+// straight drawing is the geodesic one).
+int count_flipped(const SurfaceMesh& mesh, const std::vector<Vec2>& uv, bool klein = false) {
+  int count = 0;
+  auto point = [&](const Vec2& p) { return klein ? Vec2(2 * p / (1 + p.squaredNorm())) : p; };
+  for (Face f : mesh.faces()) {
+    const std::size_t c = 3 * static_cast<std::size_t>(f.idx);
+    const Vec2 a = point(uv[c]), e1 = point(uv[c + 1]) - a, e2 = point(uv[c + 2]) - a;
+    count += !(e1.x() * e2.y() - e1.y() * e2.x() > 0);
+  }
+  return count;
+}
+
+void redraw(const SurfaceMesh& mesh, DomainPlacement& placement) {
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::size_t c = 3 * static_cast<std::size_t>(f.idx) + k;
+      const Complex z =
+          act(placement.corner_frame[c], placement.offset[static_cast<std::size_t>(vs[k].idx)]);
+      placement.corner_uv[c] = Vec2(z.real(), z.imag());
+    }
+  }
+}
+
+}  // namespace
+
+int untangle_straight(const SurfaceMesh& mesh, DomainPlacement& placement) {
+  const auto nf = static_cast<std::size_t>(mesh.num_faces());
+  const auto nv = static_cast<std::size_t>(mesh.num_vertices());
+  if (placement.corner_uv.size() != 3 * nf || placement.corner_frame.size() != 3 * nf ||
+      placement.offset.size() != nv ||
+      placement.edge_frame.size() != static_cast<std::size_t>(mesh.num_halfedges()))
+    throw InvalidInput("untangle_straight: the placement does not match the mesh");
+  int total = count_flipped(mesh, placement.corner_uv);
+  const int geodesic = count_flipped(mesh, placement.corner_uv, true);
+  int moved = 0;
+  for (Face f : mesh.faces()) {
+    if (total == 0) break;
+    auto inverted = [&](Face g) {
+      const std::size_t c = 3 * static_cast<std::size_t>(g.idx);
+      const Vec2 e1 = placement.corner_uv[c + 1] - placement.corner_uv[c],
+                 e2 = placement.corner_uv[c + 2] - placement.corner_uv[c];
+      return !(e1.x() * e2.y() - e1.y() * e2.x() > 0);
+    };
+    for (int rings = 1; rings <= 32 && inverted(f); rings *= 2) {
+      // The region, lifted to the disk: faces within 2 * rings steps of f, each placed next to
+      // the one it was reached from; a vertex met with two frames (the region wraps around a
+      // handle) gets two copies, both held.
+      struct Copy {
+        int vertex;
+        Mobius frame;
+      };
+      std::vector<Copy> copies;
+      std::vector<std::vector<int>> copies_of(nv);
+      auto copy_of = [&](int v, const Mobius& F) {
+        for (int c : copies_of[static_cast<std::size_t>(v)]) {
+          const Mobius& G = copies[static_cast<std::size_t>(c)].frame;
+          const double scale = std::max(1.0, G.cwiseAbs().maxCoeff());
+          if (std::min((F - G).cwiseAbs().maxCoeff(), (F + G).cwiseAbs().maxCoeff()) < 1e-6 * scale)
+            return c;
+        }
+        copies.push_back({v, F});
+        copies_of[static_cast<std::size_t>(v)].push_back(static_cast<int>(copies.size()) - 1);
+        return static_cast<int>(copies.size()) - 1;
+      };
+      std::vector<int> face_depth(nf, -1);
+      std::vector<std::array<int, 3>> lifted(nf);  // copy per corner (slot order)
+      std::vector<int> queue{f.idx};
+      face_depth[static_cast<std::size_t>(f.idx)] = 0;
+      {
+        const auto fv = mesh.face_vertices(f);
+        for (std::size_t k = 0; k < 3; ++k)
+          lifted[static_cast<std::size_t>(f.idx)][k] =
+              copy_of(fv[k].idx, placement.corner_frame[3 * static_cast<std::size_t>(f.idx) + k]);
+      }
+      auto slot = [&](Face g, Vertex v) {
+        const auto vs = mesh.face_vertices(g);
+        return vs[0] == v ? 0 : vs[1] == v ? 1 : 2;
+      };
+      for (std::size_t q = 0; q < queue.size(); ++q) {
+        const Face g(queue[q]);
+        if (face_depth[static_cast<std::size_t>(g.idx)] >= 2 * rings) continue;
+        const Halfedge h0 = mesh.halfedge(g);
+        for (Halfedge h : {h0, mesh.next(h0), mesh.next(mesh.next(h0))}) {
+          const Halfedge t = SurfaceMesh::twin(h);
+          if (mesh.is_boundary(t)) continue;
+          const Face n = mesh.face(t);
+          if (face_depth[static_cast<std::size_t>(n.idx)] >= 0) continue;
+          face_depth[static_cast<std::size_t>(n.idx)] = face_depth[static_cast<std::size_t>(g.idx)] + 1;
+          const Vertex a = mesh.tail(h), b = mesh.tip(h);
+          const int ca = lifted[static_cast<std::size_t>(g.idx)][static_cast<std::size_t>(slot(g, a))];
+          const int cb = lifted[static_cast<std::size_t>(g.idx)][static_cast<std::size_t>(slot(g, b))];
+          const Halfedge to_c = mesh.next(t);  // a -> c in n
+          const Mobius Fc = copies[static_cast<std::size_t>(ca)].frame *
+                            placement.edge_frame[static_cast<std::size_t>(to_c.idx)];
+          std::array<int, 3>& l = lifted[static_cast<std::size_t>(n.idx)];
+          l[static_cast<std::size_t>(slot(n, a))] = ca;
+          l[static_cast<std::size_t>(slot(n, b))] = cb;
+          l[static_cast<std::size_t>(slot(n, mesh.tip(to_c)))] = copy_of(mesh.tip(to_c).idx, Fc);
+          queue.push_back(n.idx);
+        }
+      }
+      std::vector<Triangle> patch;
+      for (int g : queue) patch.push_back(lifted[static_cast<std::size_t>(g)]);
+      const auto nc = copies.size();
+      std::optional<SurfaceMesh> sub;
+      try {
+        sub.emplace(static_cast<int>(nc), patch);
+      } catch (const TopologyError&) {
+        break;
+      }
+      std::vector<Vec2> uv(nc, Vec2::Zero());
+      std::vector<char> pinned(nc, 1);
+      for (Vertex c : sub->vertices()) {
+        const Copy& copy = copies[static_cast<std::size_t>(c.idx)];
+        const Complex z = act(copy.frame, placement.offset[static_cast<std::size_t>(copy.vertex)]);
+        uv[static_cast<std::size_t>(c.idx)] = Vec2(z.real(), z.imag());
+        pinned[static_cast<std::size_t>(c.idx)] =
+            sub->is_boundary(c) || copies_of[static_cast<std::size_t>(copy.vertex)].size() > 1;
+      }
+      const UntangleResult r = untangle(*sub, uv, pinned);
+      if (r.flipped_after >= r.flipped_before) continue;
+      const std::vector<Complex> before = placement.offset;
+      int changed = 0;
+      for (Vertex c : sub->vertices()) {
+        const auto i = static_cast<std::size_t>(c.idx);
+        if (pinned[i] || !(uv[i].norm() < 1)) continue;
+        const Copy& copy = copies[i];
+        const Complex x = act(inverse_det1(copy.frame), Complex(uv[i].x(), uv[i].y()));
+        const auto v = static_cast<std::size_t>(copy.vertex);
+        if (std::abs(x - placement.offset[v]) > 0) ++changed;
+        placement.offset[v] = x;
+      }
+      redraw(mesh, placement);
+      const int now = count_flipped(mesh, placement.corner_uv);
+      if (now < total && count_flipped(mesh, placement.corner_uv, true) <= geodesic) {
+        total = now;
+        moved += changed;
+      } else {
+        placement.offset = before;
+        redraw(mesh, placement);
+      }
+    }
+  }
+  return moved;
 }
 
 }  // namespace ricci

@@ -319,6 +319,9 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
         same ? place_tracked(dirichlet, tri, run.result.lengths, mesh, *paths) : place_in_domain(dirichlet, tri, mesh);
     const HarmonicUntangleResult hu = harmonic_untangle(mesh, placed);
     map.untangled_vertices = hu.moved_vertices;
+    if (placed.edge_frame.size() == static_cast<std::size_t>(mesh.num_halfedges()) &&
+        hu.inconsistent_edges == 0)
+      untangle_straight(mesh, placed);
     map.tracked_edges = same;
     map.corner_uv = std::move(placed.corner_uv);
   }

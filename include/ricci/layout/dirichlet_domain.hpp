@@ -37,7 +37,8 @@ namespace ricci {
 struct DirichletDomain {
   HyperbolicLayout layout;     // the triangulation laid out with the centre at 0
   EdgeData<char> cut;          // 1 on the edges of the cut (the domain's boundary sides)
-  std::vector<Mobius> pairings;  // the distinct side pairings A_e, with their inverses
+  std::vector<Mobius> pairings;  // the distinct side pairings A_e, with their inverses (not the
+                                 // identity of cut edges that only fence off a vertex)
   double min_gap = 1;            // the least 1 - |z| over the corners
 };
 

@@ -43,4 +43,13 @@ struct HarmonicUntangleResult {
 HarmonicUntangleResult harmonic_untangle(const SurfaceMesh& mesh, DomainPlacement& placement,
                                          int max_sweeps = 20000, double tolerance = 1e-10);
 
+// The straight drawing in the Poincare disk: a face that is a positive geodesic triangle can still
+// come out inverted when drawn with straight sides (a long thin face whose sides bow). Around each
+// such face the faces within k rings (k = 1, 2, 4, 8) are drawn in the disk as that face is placed
+// (lifted to the disk: faces placed next to the faces they are reached from, a vertex met in
+// two places, where the region wraps around a handle, held in both) and untangled there by convex combinations with the region's boundary pinned
+// (layout/untangle.hpp). A repair is kept when it lowers the number of inverted faces of the
+// whole drawing and inverts no more geodesic triangles (Klein model) than there were. Moves placement.offset and corner_uv in place; returns the vertices moved.
+int untangle_straight(const SurfaceMesh& mesh, DomainPlacement& placement);
+
 }  // namespace ricci

@@ -1,0 +1,151 @@
+// The discrete Dirichlet domain of a closed hyperbolic surface (layout/dirichlet_domain.hpp),
+// faces placed in it along tracked edges, and the harmonic unfolding of a folded drawing
+// (layout/harmonic_untangle.hpp), on the double torus uniformized without flips.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "fixtures.hpp"
+#include "ricci/flow/ricci_flow.hpp"
+#include "ricci/flow/targets.hpp"
+#include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/layout/dirichlet_domain.hpp"
+#include "ricci/layout/harmonic_untangle.hpp"
+#include "ricci/mesh/io.hpp"
+#include "ricci/topology/flip_tracking.hpp"
+#include "test_paths.hpp"
+
+namespace ricci {
+namespace {
+
+using Complex = std::complex<double>;
+
+double distance(Complex z, Complex w) {
+  return 2 * std::atanh(std::abs(z - w) / std::abs(1.0 - std::conj(z) * w));
+}
+
+struct Uniformized {
+  SurfaceMesh mesh;
+  EdgeData<double> lengths;
+};
+
+const Uniformized& double_torus() {
+  static const Uniformized u = [] {
+    const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+    Uniformized out{SurfaceMesh(t), {}};
+    FlowOptions fo;
+    fo.delaunay_flips = false;
+    fo.tolerance = 1e-12;
+    const FlowResult r = ricci_flow(out.mesh, edge_lengths(out.mesh, t.positions),
+                                    Geometry::hyperbolic, Scheme::yamabe,
+                                    flat_targets(out.mesh, false), fo);
+    EXPECT_EQ(r.status, FlowStatus::converged) << r.message;
+    out.lengths = r.lengths;
+    return out;
+  }();
+  return u;
+}
+
+Complex corner(const DirichletDomain& d, int c) {
+  const Vec2& p = d.layout.corner[Corner(c)];
+  return {p.x(), p.y()};
+}
+
+// Every face sits near its lift nearest 0: no side pairing brings its centroid closer by more
+// than the faces' size (the domain is discrete: its cut runs along edges, not bisectors).
+TEST(DirichletDomain, FacesSitAtTheirLiftNearestTheCentre) {
+  const Uniformized& u = double_torus();
+  const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
+  EXPECT_NEAR(std::abs(corner(d, u.mesh.corner(u.mesh.halfedge(Vertex(0))).idx)), 0, 1e-15);
+  double longest = 0;
+  for (double l : u.lengths.raw()) longest = std::max(longest, l);
+  ASSERT_GE(d.pairings.size(), 8u);  // at least the 4g sides of a genus-2 domain
+  for (const Mobius& A : d.pairings) {
+    EXPECT_NEAR(std::abs(A.determinant() - 1.0), 0, 1e-9);
+    EXPECT_GT(std::abs(A.trace().real()), 2);  // hyperbolic: a deck transformation
+  }
+  int worse = 0;
+  for (Face f : u.mesh.faces()) {
+    const Complex c = (corner(d, 3 * f.idx) + corner(d, 3 * f.idx + 1) + corner(d, 3 * f.idx + 2)) / 3.0;
+    for (const Mobius& A : d.pairings) worse += distance(act(A, c), 0) < distance(c, 0) - 2 * longest;
+  }
+  EXPECT_EQ(worse, 0);
+  EXPECT_GT(d.min_gap, 1e-3);  // compact: the tree-cotree domain of this mesh reaches further
+  int sides = 0;
+  for (Edge e : u.mesh.edges()) sides += d.cut[e];
+  EXPECT_EQ(sides, u.mesh.num_edges() - (u.mesh.num_faces() - 1));  // complement of a dual tree
+}
+
+// Placing the mesh's own faces along their (trivial) paths reproduces the layout's triangles:
+// side lengths equal the metric's, no face inverted, every edge's frames mutually inverse.
+TEST(DirichletDomain, TrackedPlacementOfTheSameTriangulationIsExact) {
+  const Uniformized& u = double_torus();
+  const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
+  const auto paths = track_edges(u.mesh, {});
+  ASSERT_TRUE(paths.has_value());
+  DomainPlacement p = place_tracked(d, u.mesh, u.lengths, u.mesh, *paths);
+  for (Face f : u.mesh.faces()) {
+    const Halfedge h0 = u.mesh.halfedge(f);
+    for (Halfedge h : {h0, u.mesh.next(h0), u.mesh.next(u.mesh.next(h0))}) {
+      const Vec2 a = p.corner_uv[static_cast<std::size_t>(u.mesh.corner(h).idx)];
+      const Vec2 b = p.corner_uv[static_cast<std::size_t>(u.mesh.corner(u.mesh.next(h)).idx)];
+      EXPECT_NEAR(distance({a.x(), a.y()}, {b.x(), b.y()}), u.lengths[SurfaceMesh::edge(h)], 1e-9);
+    }
+  }
+  const HarmonicUntangleResult r = harmonic_untangle(u.mesh, p);
+  EXPECT_EQ(r.inconsistent_edges, 0);
+  EXPECT_EQ(r.flipped_before, 0);
+  EXPECT_EQ(r.moved_vertices, 0);  // nothing folded: nothing moves
+}
+
+// A vertex pushed across its neighbours folds its star; the harmonic map of the drawing unfolds
+// it, and vertices far from it stay where the conformal drawing put them.
+TEST(HarmonicUntangle, UnfoldsAPushedVertexAndLeavesTheRest) {
+  const Uniformized& u = double_torus();
+  const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
+  const auto paths = track_edges(u.mesh, {});
+  ASSERT_TRUE(paths.has_value());
+  DomainPlacement p = place_tracked(d, u.mesh, u.lengths, u.mesh, *paths);
+  const Vertex v(100);
+  // Push v beyond a neighbour: to twice that neighbour's position in v's frame.
+  const Halfedge out = u.mesh.halfedge(v);
+  const Complex w = act(p.edge_frame[static_cast<std::size_t>(out.idx)], Complex(0));
+  p.offset[static_cast<std::size_t>(v.idx)] = 1.8 * w / (1.0 + 0.8 * std::norm(w));
+  for (Face f : u.mesh.faces()) {  // redraw
+    const auto vs = u.mesh.face_vertices(f);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::size_t c = 3 * static_cast<std::size_t>(f.idx) + k;
+      const Complex z = act(p.corner_frame[c], p.offset[static_cast<std::size_t>(vs[k].idx)]);
+      p.corner_uv[c] = Vec2(z.real(), z.imag());
+    }
+  }
+  const std::vector<Complex> before = p.offset;
+  const HarmonicUntangleResult r = harmonic_untangle(u.mesh, p);
+  EXPECT_GT(r.flipped_before, 0);
+  EXPECT_EQ(r.flipped_after, 0);
+  EXPECT_EQ(r.inconsistent_edges, 0);
+  // Far from v (beyond 4 rings) the drawing barely moves.
+  std::vector<int> depth(static_cast<std::size_t>(u.mesh.num_vertices()), -1);
+  std::vector<int> frontier{v.idx};
+  depth[static_cast<std::size_t>(v.idx)] = 0;
+  for (int k = 1; k <= 4; ++k) {
+    std::vector<int> next;
+    for (int x : frontier)
+      u.mesh.for_each_outgoing(Vertex(x), [&](Halfedge h) {
+        const auto y = static_cast<std::size_t>(u.mesh.tip(h).idx);
+        if (depth[y] < 0) {
+          depth[y] = k;
+          next.push_back(static_cast<int>(y));
+        }
+      });
+    frontier = std::move(next);
+  }
+  double far_move = 0;
+  for (std::size_t x = 0; x < before.size(); ++x)
+    if (depth[x] < 0) far_move = std::max(far_move, distance(before[x], p.offset[x]));
+  EXPECT_LT(far_move, 0.05);
+}
+
+}  // namespace
+}  // namespace ricci
