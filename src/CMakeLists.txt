@@ -47,7 +47,8 @@ add_library(ricci STATIC
   maps/cone_map.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)
+# binary128 (layout/quad.hpp): libquadmath ships with GCC.
+target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings quadmath)
 set_target_properties(ricci PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(RICCI_WITH_CHOLMOD)
   target_link_libraries(ricci PRIVATE CHOLMOD::CHOLMOD)

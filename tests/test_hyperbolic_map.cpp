@@ -306,14 +306,15 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
     int genus;
     double relation;  // measured (canonical unless noted): conv. model 1.5e-17, double torus
                       // 1.1e-15, 3holes 6.0e-15, fertility 1.6e-10, botijo 2.2e-11, adis16480
-                      // (genus 24, CAD needles; loop generators) 3.4e-5
+                      // (genus 24, CAD needles; loop generators, binary128: long double gave
+                      // 1.4e-5) 2.6e-19
     bool polygon_domain;  // the canonical polygon is simple and holds the domain
     bool canonical;       // canonical a_i, b_i reported (else the loop generators)
   };
   for (const Case& c : {Case{"hyperbolic_convergence_model.obj", 2, 1e-8, true, true},
                         Case{"double-torus.obj", 2, 1e-8, true, true}, Case{"3holes.off", 3, 1e-8, true, true},
                         Case{"fertility.off", 4, 1e-8, true, true}, Case{"botijo.off", 5, 1e-8, true, true},
-                        Case{"adis16480.stl", 24, 5e-3, false, false}}) {
+                        Case{"adis16480.stl", 24, 1e-8, false, false}}) {
     SCOPED_TRACE(c.file);
     const TriangleMesh t = read_mesh(dir / c.file).mesh;
     const SurfaceMesh m(t);
@@ -335,6 +336,11 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
       // triangles (measured: none inverted; 23 long needles inverted only as straight
       // Poincare-disk triangles, down from 1212 placed by nearest lifts in the cut-graph domain).
       EXPECT_TRUE(map.tracked_edges);
+      // Its relation needs binary128: the double-rounded generators hold it only to about
+      // e^28 x 1e-16 (the loop polygon's span), the 36-digit ones to binary128.
+      EXPECT_EQ(map.precision, "binary128");
+      EXPECT_GT(map.relation_error_rounded, 1e3 * map.relation_error);
+      EXPECT_EQ(map.generators_binary128.size(), map.generators.size());
       EXPECT_EQ(map.domain, "dirichlet");
       EXPECT_EQ(map.geodesic_flipped_faces, 0);
       EXPECT_LE(map.distortion.flipped_faces, 60);

@@ -6,10 +6,12 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <type_traits>
 
 #include "ricci/error.hpp"
 #include "ricci/flow/metric_state.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
+#include "polish_quad.hpp"
 
 namespace ricci {
 
@@ -17,47 +19,58 @@ namespace {
 
 using L = long double;
 
-// Lengths and curvature residual K - Kbar at u (long double); +inf if a face is no triangle.
-L residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vector<L>& u,
-           const VertexData<double>& target, EdgeData<L>& lengths, std::vector<L>& r,
+template <class T>
+T pi_of() {
+  if constexpr (std::is_same_v<T, quad::Q>)
+    return quad::Q(4) * quad::atan(quad::Q(1));
+  else
+    return std::numbers::pi_v<T>;
+}
+
+// Lengths and curvature residual K - Kbar at u (in T); +inf if a face is no triangle.
+template <class T>
+T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vector<T>& u,
+           const VertexData<double>& target, EdgeData<T>& lengths, std::vector<T>& r,
            int* bad_face = nullptr) {
+  using std::abs, std::asinh, std::atan, std::exp, std::sinh, std::sqrt;
   for (Edge e : mesh.edges()) {
     const Halfedge h = SurfaceMesh::halfedge(e);
-    lengths[e] = 2 * std::asinh(std::sqrt(2 * static_cast<L>(cs.eta[e]) *
-                                          std::exp(u[static_cast<std::size_t>(mesh.tail(h).idx)] +
-                                                   u[static_cast<std::size_t>(mesh.tip(h).idx)])));
+    lengths[e] = T(2) * asinh(sqrt(T(2) * T(cs.eta[e]) *
+                                   exp(u[static_cast<std::size_t>(mesh.tail(h).idx)] +
+                                       u[static_cast<std::size_t>(mesh.tip(h).idx)])));
   }
-  constexpr L pi = std::numbers::pi_v<L>;
+  const T pi = pi_of<T>();
   for (Vertex v : mesh.vertices())
-    r[static_cast<std::size_t>(v.idx)] = (mesh.is_boundary(v) ? pi : 2 * pi) - static_cast<L>(target[v]);
+    r[static_cast<std::size_t>(v.idx)] = (mesh.is_boundary(v) ? pi : T(2) * pi) - T(target[v]);
   for (Face f : mesh.faces()) {
     const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
-    const L a = lengths[SurfaceMesh::edge(h0)], b = lengths[SurfaceMesh::edge(h1)],
-            c = lengths[SurfaceMesh::edge(h2)], s = (a + b + c) / 2;
-    if (!(s - a > 0) || !(s - b > 0) || !(s - c > 0)) {
+    const T a = lengths[SurfaceMesh::edge(h0)], b = lengths[SurfaceMesh::edge(h1)],
+            c = lengths[SurfaceMesh::edge(h2)], s = (a + b + c) / T(2);
+    if (!(s - a > T(0)) || !(s - b > T(0)) || !(s - c > T(0))) {
       if (bad_face) *bad_face = f.idx;
-      return std::numeric_limits<L>::infinity();
+      return T(std::numeric_limits<double>::infinity());
     }
     // The angle opposite x, between y and z.
-    auto angle = [&](L x, L y, L z) {
-      return 2 * std::atan(std::sqrt(std::sinh(s - y) * std::sinh(s - z) / (std::sinh(s) * std::sinh(s - x))));
+    auto angle = [&](T x, T y, T z) {
+      return T(2) * atan(sqrt(sinh(s - y) * sinh(s - z) / (sinh(s) * sinh(s - x))));
     };
     // tail(h0) is opposite h1, tail(h1) opposite h2, tail(h2) opposite h0.
     r[static_cast<std::size_t>(mesh.tail(h0).idx)] -= angle(b, a, c);
     r[static_cast<std::size_t>(mesh.tail(h1).idx)] -= angle(c, a, b);
     r[static_cast<std::size_t>(mesh.tail(h2).idx)] -= angle(a, b, c);
   }
-  L worst = 0;
+  T worst = T(0);
   for (Vertex v : mesh.vertices())
-    if (!mesh.is_isolated(v)) worst = std::max(worst, std::abs(r[static_cast<std::size_t>(v.idx)]));
+    if (!mesh.is_isolated(v)) {
+      const T x = abs(r[static_cast<std::size_t>(v.idx)]);
+      if (worst < x) worst = x;
+    }
   return worst;
 }
 
-}  // namespace
-
-PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
-                                        const VertexData<double>& u,
-                                        const VertexData<double>& target, int max_steps) {
+template <class T, class Result>
+Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const VertexData<double>& u,
+              const VertexData<double>& target, int max_steps) {
   const auto nv = static_cast<std::size_t>(mesh.num_vertices());
   if (cs.geometry != Geometry::hyperbolic || cs.scheme != Scheme::yamabe)
     throw InvalidInput("polish_hyperbolic_metric: needs a hyperbolic vertex-scaling structure");
@@ -65,17 +78,17 @@ PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const Conformal
     throw InvalidInput(fmt::format(
         "polish_hyperbolic_metric: {} factors, {} targets and {} eta for {} vertices and {} edges",
         u.size(), target.size(), cs.eta.size(), nv, mesh.num_edges()));
-  PolishedMetric p;
+  Result p;
   p.u.assign(u.raw().begin(), u.raw().end());
-  p.lengths = EdgeData<L>(static_cast<std::size_t>(mesh.num_edges()), 0.0L);
-  std::vector<L> r(nv);
+  p.lengths = EdgeData<T>(static_cast<std::size_t>(mesh.num_edges()), T(0));
+  std::vector<T> r(nv);
   int bad_face = -1;
   p.initial_error = p.max_error = residual(mesh, cs, p.u, target, p.lengths, r, &bad_face);
   if (!std::isfinite(static_cast<double>(p.max_error)))
     throw InvalidInput(fmt::format(
-        "polish_hyperbolic_metric: u is no valid metric in long double: face {} breaks the "
+        "polish_hyperbolic_metric: u is no valid metric in {}: face {} breaks the "
         "triangle inequality",
-        bad_face));
+        std::is_same_v<T, quad::Q> ? "binary128" : "long double", bad_face));
   const MetricState state = evaluate_metric(mesh, cs, u);
   if (!state.valid()) throw InvalidInput("polish_hyperbolic_metric: u is no valid metric");
   // Rows of the referenced vertices.
@@ -94,16 +107,16 @@ PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const Conformal
   H.setFromTriplets(triplets.begin(), triplets.end());
   SparseCholesky cholesky;
   if (!cholesky.factorize(H)) return p;
-  EdgeData<L> trial_lengths = p.lengths;
-  std::vector<L> trial_u = p.u, trial_r(nv);
-  for (int step = 0; step < max_steps && p.max_error > 0; ++step) {
+  EdgeData<T> trial_lengths = p.lengths;
+  std::vector<T> trial_u = p.u, trial_r(nv);
+  for (int step = 0; step < max_steps && p.max_error > T(0); ++step) {
     Eigen::VectorXd rhs(n);
     for (std::size_t v = 0; v < nv; ++v)
       if (row[v] >= 0) rhs[row[v]] = static_cast<double>(-r[v]);
     const Eigen::VectorXd du = cholesky.solve(rhs);
     for (std::size_t v = 0; v < nv; ++v)
-      if (row[v] >= 0) trial_u[v] = p.u[v] + static_cast<L>(du[row[v]]);
-    const L worst = residual(mesh, cs, trial_u, target, trial_lengths, trial_r);
+      if (row[v] >= 0) trial_u[v] = p.u[v] + T(du[row[v]]);
+    const T worst = residual(mesh, cs, trial_u, target, trial_lengths, trial_r);
     if (!(worst < p.max_error)) break;
     p.max_error = worst;
     p.u = trial_u;
@@ -112,6 +125,22 @@ PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const Conformal
     ++p.steps;
   }
   return p;
+}
+
+}  // namespace
+
+PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                                        const VertexData<double>& u,
+                                        const VertexData<double>& target, int max_steps) {
+  return polish<L, PolishedMetric>(mesh, cs, u, target, max_steps);
+}
+
+PolishedMetricQuad polish_hyperbolic_metric_quad(const SurfaceMesh& mesh,
+                                                 const ConformalStructure& cs,
+                                                 const VertexData<double>& u,
+                                                 const VertexData<double>& target,
+                                                 int max_steps) {
+  return polish<quad::Q, PolishedMetricQuad>(mesh, cs, u, target, max_steps);
 }
 
 }  // namespace ricci

@@ -7,6 +7,7 @@
 #include "ricci/error.hpp"
 #include "ricci/geometry/triangle.hpp"
 #include "develop.hpp"
+#include "developer.hpp"
 
 namespace ricci {
 namespace {
@@ -97,93 +98,20 @@ namespace {
 using L = long double;
 using CL = std::complex<L>;
 
-// frame() in long double.
-MobiusL frame_l(CL a, CL b) {
-  const CL w = (b - a) / (L(1) - std::conj(a) * b);
-  const L theta = std::arg(w);
-  const L s = 1 / std::sqrt(1 - std::norm(a));
-  MobiusL T, R;
-  T << s, s * a, s * std::conj(a), s;
-  R << std::polar(L(1), theta / 2), CL(0), CL(0), std::polar(L(1), -theta / 2);
-  return MobiusL(T * R);
+// Mat2 -> Eigen.
+MobiusL to_eigen(const quad::Mat2<L>& m) {
+  MobiusL r;
+  r << m.a, m.b, m.c, m.d;
+  return r;
 }
 
-
-// Face-by-face development in long double. The developed face is tracked by one of its halfedges
-// h and the isometry F from its canonical placement (tail(h) at 0, tip(h) on the positive real
-// axis) to the current copy. Every step is computed in canonical coordinates near 0 and composed
-// into F, so no point is ever developed near the ideal boundary, where the disk model loses
-// precision.
 template <class Real>
-struct Developer {
-  const SurfaceMesh& mesh;
-  const EdgeData<Real>& lengths;
-
-  struct Placed {
-    Halfedge h;
-    MobiusL F;
-  };
-
-  L length(Halfedge h) const { return static_cast<L>(lengths[SurfaceMesh::edge(h)]); }
-  L half(Halfedge h) const { return std::tanh(length(h) / 2); }
-  // The third corner in the canonical placement of h.
-  CL apex(Halfedge h) const {
-    const Halfedge hn = mesh.next(h), hp = mesh.next(hn);
-    // The angle at tail(h), opposite A = l(next h), by the hyperbolic half-angle law in long
-    // double: tan^2(alpha / 2) = sinh(s - b) sinh(s - c) / (sinh(s) sinh(s - a)).
-    const L A = length(hn), B = length(h), C = length(hp), S = (A + B + C) / 2;
-    if (!(S - A > 0) || !(S - B > 0) || !(S - C > 0))
-      throw InvalidInput(
-          fmt::format("holonomy: face {} is no hyperbolic triangle", mesh.face(h).idx));
-    const L alpha = 2 * std::atan(std::sqrt(std::sinh(S - B) * std::sinh(S - C) /
-                                            (std::sinh(S) * std::sinh(S - A))));
-    return std::polar(half(hp), alpha);
-  }
-  // The frame change to another halfedge of the same face: F_want = F R.
-  MobiusL rebase(Halfedge h, Halfedge want) const {
-    if (want == h) return MobiusL::Identity();
-    const CL a(0, 0), b(half(h), 0), c = apex(h);
-    if (want == mesh.next(h)) return frame_l(b, c);
-    return frame_l(c, a);
-  }
-  Placed normalize(const Placed& q, Halfedge want) const {
-    return Placed{want, MobiusL(q.F * rebase(q.h, want))};
-  }
-  // Into the face across q.h: its twin runs tip -> tail.
-  MobiusL across(Halfedge h) const { return frame_l(CL(half(h), 0), CL(0, 0)); }
-  Placed cross(const Placed& q) const {
-    return Placed{SurfaceMesh::twin(q.h), MobiusL(q.F * across(q.h))};
-  }
-  // Clockwise about a vertex from outgoing halfedge `from` (of the current face) to `to`:
-  // crossing each outgoing halfedge y enters face(twin(y)), whose halfedge out of the vertex is
-  // next(twin(y)).
-  Placed turn(Placed q, Halfedge from, Halfedge to) const {
-    q = normalize(q, from);
-    Halfedge y = from;
-    int guard = 0;
-    while (y != to) {
-      q = cross(q);
-      y = mesh.next(SurfaceMesh::twin(y));
-      q = normalize(q, y);
-      if (++guard > mesh.num_halfedges()) throw InvalidInput("holonomy: turning never ends");
-    }
-    return q;
-  }
-};
+using Dev = layout_detail::Developer<Real, L>;
 
 template <class Real>
 MobiusL holonomy_impl(const SurfaceMesh& mesh, const EdgeData<Real>& lengths, Vertex base,
                       const std::vector<Halfedge>& loop) {
-  const Developer<Real> d{mesh, lengths};
-  const Halfedge y0 = mesh.halfedge(base);
-  typename Developer<Real>::Placed p{y0, MobiusL::Identity()};
-  Halfedge out = y0;
-  for (Halfedge h : loop) {
-    p = d.turn(p, out, h);
-    out = mesh.next(h);  // along h: the outgoing halfedge at its tip in face(h)
-  }
-  p = d.turn(p, out, y0);
-  return p.F;
+  return to_eigen(Dev<Real>{mesh, lengths}.holonomy(base, loop));
 }
 
 L cross2(CL a, CL b) { return a.real() * b.imag() - a.imag() * b.real(); }
@@ -205,10 +133,10 @@ MobiusL holonomy(const SurfaceMesh& mesh, const EdgeData<long double>& lengths, 
 MobiusL develop_path(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Halfedge from_ref,
                      Halfedge start, const std::vector<Halfedge>& crossings, Halfedge end,
                      Halfedge to_ref) {
-  const Developer<double> d{mesh, lengths};
+  const Dev<double> d{mesh, lengths};
   if (mesh.tail(from_ref) != mesh.tail(start) || mesh.tail(end) != mesh.tail(to_ref))
     throw InvalidInput("develop_path: the reference halfedges leave other vertices");
-  Developer<double>::Placed p = d.turn({from_ref, MobiusL::Identity()}, from_ref, start);
+  Dev<double>::Placed p = d.turn({from_ref, quad::Mat2<L>::identity()}, from_ref, start);
   for (Halfedge x : crossings) {
     if (mesh.face(x) != mesh.face(p.h) || mesh.is_boundary(SurfaceMesh::twin(x)))
       throw InvalidInput(fmt::format("develop_path: halfedge {} is not on face {}", x.idx,
@@ -218,17 +146,17 @@ MobiusL develop_path(const SurfaceMesh& mesh, const EdgeData<double>& lengths, H
   if (mesh.face(end) != mesh.face(p.h))
     throw InvalidInput(fmt::format("develop_path: the path ends in face {}, not {}",
                                    mesh.face(p.h).idx, mesh.face(end).idx));
-  return d.turn(d.normalize(p, end), end, to_ref).F;
+  return to_eigen(d.turn(d.normalize(p, end), end, to_ref).F);
 }
 
 std::optional<MobiusL> develop_deck_transformation(const SurfaceMesh& mesh,
                                                   const EdgeData<long double>& lengths,
                                                   Vertex base, const MobiusL& approx,
                                                   int max_faces) {
-  using D = Developer<long double>;
+  using D = Dev<long double>;
   const D d{mesh, lengths};
   const Halfedge y0 = mesh.halfedge(base);
-  D::Placed p{y0, MobiusL::Identity()};
+  D::Placed p{y0, quad::Mat2<L>::identity()};
   // The start: the base face's Klein centroid (its canonical placement is the identity frame).
   CL corners[3] = {CL(0), CL(d.half(y0), 0), d.apex(y0)};
   const CL start = poincare((klein(corners[0]) + klein(corners[1]) + klein(corners[2])) / L(3));
@@ -238,7 +166,7 @@ std::optional<MobiusL> develop_deck_transformation(const SurfaceMesh& mesh,
   for (int step = 0; step <= max_faces; ++step) {
     const CL a(0), b(d.half(p.h), 0), c = d.apex(p.h);
     const CL K[3] = {klein(a), klein(b), klein(c)};
-    const CL s = klein(entry), t = klein(act(inverse_det1(p.F), target));
+    const CL s = klein(entry), t = klein(p.F.inverse_det1().act(target));
     // Sides: 0 = p.h (a -> b), 1 = next (b -> c), 2 = prev (c -> a). Leave through the first
     // side the segment s -> t crosses, other than the one it came in through.
     int side = -1;
@@ -256,14 +184,14 @@ std::optional<MobiusL> develop_deck_transformation(const SurfaceMesh& mesh,
     }
     if (side < 0) {  // the target is in this face
       if (mesh.face(p.h) != mesh.face(y0)) return std::nullopt;
-      return d.normalize(p, y0).F;
+      return to_eigen(d.normalize(p, y0).F);
     }
     const Halfedge exit = side == 0 ? p.h : side == 1 ? mesh.next(p.h) : mesh.next(mesh.next(p.h));
     const CL x = poincare(s + best * (t - s));
     // Into the neighbour: F_new = F R1 R2; the exit point in the new canonical coordinates.
-    const MobiusL R = d.rebase(p.h, exit) * d.across(exit);
-    entry = act(inverse_det1(R), x);
-    p = D::Placed{SurfaceMesh::twin(exit), MobiusL(p.F * R)};
+    const quad::Mat2<L> R = d.rebase(p.h, exit) * d.across(exit);
+    entry = R.inverse_det1().act(x);
+    p = D::Placed{SurfaceMesh::twin(exit), p.F * R};
     entered = 0;
   }
   return std::nullopt;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <array>
 #include <optional>
 
 #include "map_common.hpp"
@@ -14,6 +15,8 @@
 #include "ricci/flow/polish_metric.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/dirichlet_domain.hpp"
+#include "../flow/polish_quad.hpp"
+#include "../layout/developer.hpp"
 #include "ricci/layout/harmonic_untangle.hpp"
 #include "ricci/topology/homology.hpp"
 #include "ricci/topology/shortest_paths.hpp"
@@ -257,6 +260,67 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     map.relation = relation;
     map.relation_error =
         std::isfinite(loop_error) ? loop_error : std::numeric_limits<double>::max();
+    // Beyond long double: where the relation amplifies rounding too much (adis16480: the loop
+    // polygon spans about 28 hyperbolic units, so by e^28), the metric is polished and the
+    // holonomies developed again in binary128 (layout/quad.hpp).
+    if (!(map.relation_error <= 1e-10)) {
+      try {
+        using quad::Q;
+        const PolishedMetricQuad pq = polish_hyperbolic_metric_quad(
+            tri, run.result.structure, run.result.u,
+            VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0));
+        const layout_detail::Developer<Q, Q> dq{tri, pq.lengths};
+        std::vector<quad::Mat2<Q>> xq;
+        for (const auto& loop : basis.loops) xq.push_back(dq.holonomy(basis.root, loop));
+        auto error_of = [&](const std::vector<quad::Mat2<Q>>& g) {
+          quad::Mat2<Q> P = quad::Mat2<Q>::identity();
+          for (int l : relation) {
+            const quad::Mat2<Q>& m = g[static_cast<std::size_t>(std::abs(l) - 1)];
+            P = P * (l > 0 ? m : m.inverse_det1());
+          }
+          Q plus = 0, minus = 0;
+          for (const auto& [z, one] : {std::pair{P.a, 1}, {P.b, 0}, {P.c, 0}, {P.d, 1}}) {
+            plus = std::max(plus, std::abs(z - std::complex<Q>(Q(one))));
+            minus = std::max(minus, std::abs(z + std::complex<Q>(Q(one))));
+          }
+          return static_cast<double>(std::min(plus, minus));
+        };
+        const double eq = error_of(xq);
+        if (eq < map.relation_error) {
+          map.relation_error = eq;
+          map.precision = "binary128";
+          map.polished_curvature_error = static_cast<double>(pq.max_error);
+          // The generators as reported (rounded to double), their relation still in binary128.
+          std::vector<quad::Mat2<Q>> rounded;
+          map.generators.clear();
+          for (const quad::Mat2<Q>& m : xq) {
+            auto d = [](const std::complex<Q>& z) {
+              return std::complex<double>(static_cast<double>(z.real()), static_cast<double>(z.imag()));
+            };
+            Mobius g;
+            g << d(m.a), d(m.b), d(m.c), d(m.d);
+            map.generators.push_back(g);
+            auto q = [](std::complex<double> z) { return std::complex<Q>(Q(z.real()), Q(z.imag())); };
+            rounded.push_back({q(g(0, 0)), q(g(0, 1)), q(g(1, 0)), q(g(1, 1))});
+          }
+          map.relation_error_rounded = error_of(rounded);
+          for (const quad::Mat2<Q>& m : xq) {
+            std::array<std::string, 8> digits;
+            const std::complex<Q> e[4] = {m.a, m.b, m.c, m.d};
+            for (std::size_t k = 0; k < 4; ++k)
+              for (std::size_t part = 0; part < 2; ++part) {
+                char buffer[64];
+                quadmath_snprintf(buffer, sizeof buffer, "%.36Qg",
+                                  (part == 0 ? e[k].real() : e[k].imag()).v);
+                digits[2 * k + part] = buffer;
+              }
+            map.generators_binary128.push_back(digits);
+          }
+        }
+      } catch (const InvalidInput&) {
+        // A face that is a triangle in long double but not in binary128: keep long double.
+      }
+    }
   }
 
   // Systole over reduced words of length <= 3 in the generators and their inverses, and (the

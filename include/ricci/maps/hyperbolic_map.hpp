@@ -70,6 +70,13 @@ struct HyperbolicMap : ConformalMap {
   // geodesics are straight). A long thin face can be a positive geodesic triangle and still come
   // out inverted when drawn with straight sides in the Poincare disk (distortion.flipped_faces).
   int geodesic_flipped_faces = 0;
+  // "long double", or "binary128" when the relation needed the metric polished and the
+  // holonomies developed in binary128 (it then holds to relation_error in binary128;
+  // relation_error_rounded is the same product of the generators as reported, rounded to double).
+  std::string precision = "long double";
+  double relation_error_rounded = 0;
+  // With binary128: the generators to 36 digits, re and im of the entries a, b, c, d.
+  std::vector<std::array<std::string, 8>> generators_binary128;
   double hyperbolic_area = 0;
   double polished_curvature_error = 0;  // max |K| after the long-double polish (flow/polish_metric.hpp)
   double systole = 0;

@@ -1,0 +1,107 @@
+// binary128 where long double runs out (src/layout/quad.hpp, src/flow/polish_quad.hpp,
+// src/layout/developer.hpp): arithmetic, the metric polish and the holonomies, on the double
+// torus, against long double and against the group relation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "../src/flow/polish_quad.hpp"
+#include "../src/layout/developer.hpp"
+#include "ricci/flow/polish_metric.hpp"
+#include "ricci/flow/ricci_flow.hpp"
+#include "ricci/flow/targets.hpp"
+#include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/layout/hyperbolic_layout.hpp"
+#include "ricci/mesh/io.hpp"
+#include "ricci/topology/homology.hpp"
+#include "test_paths.hpp"
+
+namespace ricci {
+namespace {
+
+using quad::Q;
+
+TEST(Quad, ArithmeticHoldsThirtyThreeDigits) {
+  const Q two(2);
+  EXPECT_LT(static_cast<double>(quad::abs(quad::sqrt(two) * quad::sqrt(two) - two)), 1e-32);
+  const Q pi = Q(4) * quad::atan(Q(1));
+  const Q pi_digits(strtoflt128("3.14159265358979323846264338327950288", nullptr));
+  EXPECT_LT(static_cast<double>(quad::abs(pi - pi_digits)), 1e-33);
+  // sinh and asinh are inverse; tanh(x) = sinh(x) / cosh(x) at a point where double gives 16
+  // digits only.
+  const Q x(0.7);
+  EXPECT_LT(static_cast<double>(quad::abs(quad::asinh(quad::sinh(x)) - x)), 1e-32);
+  const std::complex<Q> z(Q(0.3), Q(0.4));
+  EXPECT_LT(static_cast<double>(quad::abs(std::abs(z) - Q(0.5))), 1e-16);  // 0.3, 0.4 in double
+}
+
+struct Flowed {
+  SurfaceMesh mesh;
+  FlowResult flow;
+};
+
+const Flowed& double_torus() {
+  static const Flowed f = [] {
+    const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+    Flowed out{SurfaceMesh(t), {}};
+    FlowOptions fo;
+    fo.delaunay_flips = false;
+    fo.tolerance = 1e-12;
+    out.flow = ricci_flow(out.mesh, edge_lengths(out.mesh, t.positions), Geometry::hyperbolic,
+                          Scheme::yamabe, flat_targets(out.mesh, false), fo);
+    return out;
+  }();
+  return f;
+}
+
+// The binary128 polish drives max |K| far below long double's floor, to the same metric.
+TEST(Quad, PolishReachesBinary128) {
+  const Flowed& f = double_torus();
+  ASSERT_EQ(f.flow.status, FlowStatus::converged);
+  const VertexData<double> zero(static_cast<std::size_t>(f.mesh.num_vertices()), 0.0);
+  const PolishedMetric pl = polish_hyperbolic_metric(f.mesh, f.flow.structure, f.flow.u, zero);
+  const PolishedMetricQuad pq =
+      polish_hyperbolic_metric_quad(f.mesh, f.flow.structure, f.flow.u, zero);
+  EXPECT_GT(pq.steps, 0);
+  EXPECT_LT(static_cast<double>(pq.max_error), 1e-26);
+  EXPECT_LT(static_cast<double>(pq.max_error), 1e-6 * static_cast<double>(pl.max_error));
+  for (Edge e : f.mesh.edges())
+    EXPECT_NEAR(static_cast<double>(pq.lengths[e]), static_cast<double>(pl.lengths[e]), 1e-14);
+}
+
+// Holonomies in binary128 agree with long double, and their group relation holds to what
+// binary128 allows (long double: about 1e-15 here).
+TEST(Quad, HolonomiesSatisfyTheRelation) {
+  const Flowed& f = double_torus();
+  const VertexData<double> zero(static_cast<std::size_t>(f.mesh.num_vertices()), 0.0);
+  const PolishedMetric pl = polish_hyperbolic_metric(f.mesh, f.flow.structure, f.flow.u, zero);
+  const PolishedMetricQuad pq =
+      polish_hyperbolic_metric_quad(f.mesh, f.flow.structure, f.flow.u, zero);
+  const HomologyBasis b = homology_basis(f.mesh, f.flow.lengths);
+  const layout_detail::Developer<Q, Q> dq{f.mesh, pq.lengths};
+  std::vector<quad::Mat2<Q>> xq;
+  for (const auto& loop : b.loops) {
+    xq.push_back(dq.holonomy(b.root, loop));
+    const MobiusL xl = holonomy(f.mesh, pl.lengths, b.root, loop);
+    const double scale = static_cast<double>(xl.cwiseAbs().maxCoeff());
+    EXPECT_NEAR(static_cast<double>(xq.back().a.real()), static_cast<double>(xl(0, 0).real()),
+                1e-12 * scale);
+    EXPECT_NEAR(static_cast<double>(xq.back().b.imag()), static_cast<double>(xl(0, 1).imag()),
+                1e-12 * scale);
+  }
+  quad::Mat2<Q> P = quad::Mat2<Q>::identity();
+  for (int l : boundary_word(f.mesh, b)) {
+    const quad::Mat2<Q>& m = xq[static_cast<std::size_t>(std::abs(l) - 1)];
+    P = P * (l > 0 ? m : m.inverse_det1());
+  }
+  double err = 0;
+  const double sign = static_cast<double>(P.a.real()) > 0 ? 1 : -1;
+  err = std::max({static_cast<double>(std::abs(P.a - std::complex<Q>(Q(sign)))),
+                  static_cast<double>(std::abs(P.b)), static_cast<double>(std::abs(P.c)),
+                  static_cast<double>(std::abs(P.d - std::complex<Q>(Q(sign))))});
+  EXPECT_LT(err, 1e-24);
+}
+
+}  // namespace
+}  // namespace ricci
