@@ -147,5 +147,20 @@ TEST(HarmonicUntangle, UnfoldsAPushedVertexAndLeavesTheRest) {
   EXPECT_LT(far_move, 0.05);
 }
 
+// The straight-triangle repairs change nothing in a drawing without inverted faces (the
+// double torus placed exactly); on adis16480 they take the last 35 to 0
+// (HyperbolicMapShared.EveryClosedHigherGenusMesh).
+TEST(HarmonicUntangle, StraightRepairsLeaveAValidDrawingAlone) {
+  const Uniformized& u = double_torus();
+  const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
+  const auto paths = track_edges(u.mesh, {});
+  ASSERT_TRUE(paths.has_value());
+  DomainPlacement p = place_tracked(d, u.mesh, u.lengths, u.mesh, *paths);
+  const std::vector<Vec2> before = p.corner_uv;
+  EXPECT_EQ(untangle_straight(u.mesh, p), 0);
+  EXPECT_EQ(unfold_straight(u.mesh, p), 0);
+  for (std::size_t c = 0; c < before.size(); ++c) EXPECT_EQ(p.corner_uv[c], before[c]);
+}
+
 }  // namespace
 }  // namespace ricci

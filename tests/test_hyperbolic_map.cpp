@@ -331,19 +331,21 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
     if (!map.used_flips) {
       EXPECT_EQ(map.distortion.flipped_faces, 0);
     } else {
-      // adis16480 needs 13972 Delaunay flips. Its input faces, placed along their edges
-      // followed through the flips and unfolded by the harmonic map, are all positive geodesic
-      // triangles (measured: none inverted; 23 long needles inverted only as straight
-      // Poincare-disk triangles, down from 1212 placed by nearest lifts in the cut-graph domain).
+      // adis16480 needs 13972 Delaunay flips. Its input faces are placed along their edges
+      // followed through the flips (1212 faces were inverted with nearest lifts in the
+      // tree-cotree domain), unfolded by the harmonic map (none inverted as a geodesic
+      // triangle, 38 -> 35 as straight ones) and then repaired as straight triangles (35 -> 0,
+      // at the price of 7 inverted as geodesic triangles).
       EXPECT_TRUE(map.tracked_edges);
+      EXPECT_EQ(map.domain, "dirichlet");
+      EXPECT_EQ(map.distortion.flipped_faces, 0);
+      EXPECT_LE(map.geodesic_flipped_faces, 20);
+      EXPECT_GT(map.untangled_vertices, 0);
       // Its relation needs binary128: the double-rounded generators hold it only to about
       // e^28 x 1e-16 (the loop polygon's span), the 36-digit ones to binary128.
       EXPECT_EQ(map.precision, "binary128");
       EXPECT_GT(map.relation_error_rounded, 1e3 * map.relation_error);
       EXPECT_EQ(map.generators_binary128.size(), map.generators.size());
-      EXPECT_EQ(map.domain, "dirichlet");
-      EXPECT_EQ(map.geodesic_flipped_faces, 0);
-      EXPECT_LE(map.distortion.flipped_faces, 60);
       for (const Vec2& p : map.corner_uv) EXPECT_LT(p.norm(), 1 - 1e-8);
     }
   }

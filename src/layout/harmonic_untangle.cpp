@@ -294,4 +294,128 @@ int untangle_straight(const SurfaceMesh& mesh, DomainPlacement& placement) {
   return moved;
 }
 
+int unfold_straight(const SurfaceMesh& mesh, DomainPlacement& placement, int max_sweeps) {
+  const auto nf = static_cast<std::size_t>(mesh.num_faces());
+  const auto nv = static_cast<std::size_t>(mesh.num_vertices());
+  if (placement.corner_uv.size() != 3 * nf || placement.corner_frame.size() != 3 * nf ||
+      placement.offset.size() != nv)
+    throw InvalidInput("unfold_straight: the placement does not match the mesh");
+  std::vector<Complex>& x = placement.offset;
+  auto corner_z = [&](std::size_t c, std::size_t v) { return act(placement.corner_frame[c], x[v]); };
+  auto area = [&](Face f) {
+    const auto vs = mesh.face_vertices(f);
+    const std::size_t c = 3 * static_cast<std::size_t>(f.idx);
+    const Complex a = corner_z(c, static_cast<std::size_t>(vs[0].idx)),
+                  b = corner_z(c + 1, static_cast<std::size_t>(vs[1].idx)),
+                  d = corner_z(c + 2, static_cast<std::size_t>(vs[2].idx));
+    return 0.5 * (std::conj(b - a) * (d - a)).imag();
+  };
+  // Targets: a thin positive triangle for the inverted faces (1e-4 of the square of its longest
+  // straight side); the others must not get thinner than half of what they are.
+  std::vector<double> target(nf, 0);
+  std::vector<int> inverted_faces;
+  for (Face f : mesh.faces()) {
+    const std::size_t c = 3 * static_cast<std::size_t>(f.idx);
+    const Vec2 &a = placement.corner_uv[c], &b = placement.corner_uv[c + 1], &d = placement.corner_uv[c + 2];
+    const double side = std::max({(b - a).norm(), (d - b).norm(), (a - d).norm()});
+    const double a0 = area(f);
+    target[static_cast<std::size_t>(f.idx)] = a0 > 0 ? std::min(1e-4 * side * side, 0.5 * a0) : 1e-4 * side * side;
+    if (!(a0 > 0)) inverted_faces.push_back(f.idx);
+  }
+  if (inverted_faces.empty()) return 0;
+  // The free vertices: within 2 rings of an inverted face.
+  std::vector<int> free;
+  std::vector<char> is_free(nv, 0);
+  auto free_around = [&](const std::vector<int>& faces) {
+    std::vector<int> depth(nv, -1), frontier;
+    for (int f : faces)
+      for (Vertex v : mesh.face_vertices(Face(f)))
+        if (depth[static_cast<std::size_t>(v.idx)] < 0) {
+          depth[static_cast<std::size_t>(v.idx)] = 0;
+          frontier.push_back(v.idx);
+        }
+    for (int d = 1; d <= 2; ++d) {
+      std::vector<int> next;
+      for (int v : frontier)
+        mesh.for_each_outgoing(Vertex(v), [&](Halfedge h) {
+          const auto w = static_cast<std::size_t>(mesh.tip(h).idx);
+          if (depth[w] < 0) {
+            depth[w] = d;
+            next.push_back(static_cast<int>(w));
+          }
+        });
+      frontier = std::move(next);
+    }
+    for (std::size_t v = 0; v < nv; ++v)
+      if (depth[v] >= 0 && !is_free[v]) {
+        is_free[v] = 1;
+        free.push_back(static_cast<int>(v));
+      }
+  };
+  free_around(inverted_faces);
+  const std::vector<Complex> start = x;
+  auto penalty = [&](Face f) {
+    const double t = target[static_cast<std::size_t>(f.idx)];
+    const double gap = std::max(0.0, t - area(f)) / t;
+    return gap * gap;
+  };
+  auto local_energy = [&](Vertex v) {
+    double e = 0;
+    mesh.for_each_outgoing(v, [&](Halfedge h) { e += penalty(mesh.face(h)); });
+    const Complex dx = x[static_cast<std::size_t>(v.idx)] - start[static_cast<std::size_t>(v.idx)];
+    return e + 1e-6 * std::norm(dx) / std::max(1e-300, std::norm(dx) + 1e-6);
+  };
+  int sweeps = 0;
+  for (; sweeps < max_sweeps; ++sweeps) {
+    bool any_inverted = false;
+    for (int f : inverted_faces) any_inverted = any_inverted || !(area(Face(f)) > 0);
+    if (!any_inverted) {
+      bool all = true;
+      for (Face f : mesh.faces()) all = all && area(f) > 0;
+      if (all) break;
+      inverted_faces.clear();
+      for (Face f : mesh.faces())
+        if (!(area(f) > 0)) inverted_faces.push_back(f.idx);
+      free_around(inverted_faces);
+    }
+    for (int vi : free) {
+      const Vertex v(vi);
+      const auto i = static_cast<std::size_t>(vi);
+      // The gradient of the faces' penalties in v's frame (z = F(x), dz = F'(x) dx).
+      Complex grad = 0;
+      double scale = std::numeric_limits<double>::infinity();
+      mesh.for_each_outgoing(v, [&](Halfedge h) {
+        const Face f = mesh.face(h);
+        const double t = target[static_cast<std::size_t>(f.idx)];
+        const double gap = std::max(0.0, t - area(f)) / t;
+        const std::size_t c = static_cast<std::size_t>(mesh.corner(h).idx);
+        const Complex z = corner_z(c, i);
+        const Complex zn = corner_z(static_cast<std::size_t>(mesh.corner(mesh.next(h)).idx),
+                                    static_cast<std::size_t>(mesh.tip(h).idx));
+        const Complex zp = corner_z(static_cast<std::size_t>(mesh.corner(mesh.prev(h)).idx),
+                                    static_cast<std::size_t>(mesh.tail(mesh.prev(h)).idx));
+        // d area / d z at the first corner of (z, zn, zp): 1/2 (Y_n - Y_p, X_p - X_n).
+        const Complex dA(0.5 * (zn.imag() - zp.imag()), 0.5 * (zp.real() - zn.real()));
+        const Mobius& F = placement.corner_frame[c];
+        const Complex fp = 1.0 / ((F(1, 0) * x[i] + F(1, 1)) * (F(1, 0) * x[i] + F(1, 1)));
+        if (gap > 0) grad += (-2 * gap / t) * std::conj(fp) * dA;
+        scale = std::min(scale, std::abs(zn - z) / std::max(std::abs(fp), 1e-300));
+      });
+      if (!(std::abs(grad) > 0) || !std::isfinite(scale)) continue;
+      const double e0 = local_energy(v);
+      const Complex x0 = x[i];
+      double step = 0.2 * scale / std::abs(grad);
+      for (int k = 0; k < 30; ++k, step /= 2) {
+        x[i] = x0 - step * grad;
+        if (std::abs(x[i]) < 0.99 && local_energy(v) < e0) break;
+        x[i] = x0;
+      }
+    }
+  }
+  int moved = 0;
+  for (int v : free) moved += x[static_cast<std::size_t>(v)] != start[static_cast<std::size_t>(v)];
+  redraw(mesh, placement);
+  return moved;
+}
+
 }  // namespace ricci

@@ -385,7 +385,10 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     map.untangled_vertices = hu.moved_vertices;
     if (placed.edge_frame.size() == static_cast<std::size_t>(mesh.num_halfedges()) &&
         hu.inconsistent_edges == 0)
+    {
       untangle_straight(mesh, placed);
+      unfold_straight(mesh, placed);
+    }
     map.tracked_edges = same;
     map.corner_uv = std::move(placed.corner_uv);
   }

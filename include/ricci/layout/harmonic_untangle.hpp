@@ -52,4 +52,11 @@ HarmonicUntangleResult harmonic_untangle(const SurfaceMesh& mesh, DomainPlacemen
 // whole drawing and inverts no more geodesic triangles (Klein model) than there were. Moves placement.offset and corner_uv in place; returns the vertices moved.
 int untangle_straight(const SurfaceMesh& mesh, DomainPlacement& placement);
 
+// What is left inverted in the straight drawing, by penalties: each vertex within 2 rings of an
+// inverted face is moved, in turn, down the gradient of sum over its faces of
+// ((t_f - area_f)_+ / t_f)^2 (straight signed areas in the disk; t_f a thin positive area for
+// an inverted face, half its area for the others) with a backtracking line search, sweep after
+// sweep until no face is inverted or max_sweeps. Returns the vertices moved.
+int unfold_straight(const SurfaceMesh& mesh, DomainPlacement& placement, int max_sweeps = 2000);
+
 }  // namespace ricci
