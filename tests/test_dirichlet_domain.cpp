@@ -5,6 +5,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <stdexcept>
 
 #include "fixtures.hpp"
 #include "ricci/flow/ricci_flow.hpp"
@@ -47,6 +48,14 @@ const Uniformized& double_torus() {
   return u;
 }
 
+// The double torus's own faces placed in its Dirichlet domain along their (trivial) paths.
+DomainPlacement placed_in_own_domain(const Uniformized& u) {
+  const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
+  const auto paths = track_edges(u.mesh, {});
+  if (!paths) throw std::runtime_error("no paths");
+  return place_tracked(d, u.mesh, u.lengths, u.mesh, *paths);
+}
+
 Complex corner(const DirichletDomain& d, int c) {
   const Vec2& p = d.layout.corner[Corner(c)];
   return {p.x(), p.y()};
@@ -81,10 +90,7 @@ TEST(DirichletDomain, FacesSitAtTheirLiftNearestTheCentre) {
 // side lengths equal the metric's, no face inverted, every edge's frames mutually inverse.
 TEST(DirichletDomain, TrackedPlacementOfTheSameTriangulationIsExact) {
   const Uniformized& u = double_torus();
-  const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
-  const auto paths = track_edges(u.mesh, {});
-  ASSERT_TRUE(paths.has_value());
-  DomainPlacement p = place_tracked(d, u.mesh, u.lengths, u.mesh, *paths);
+  DomainPlacement p = placed_in_own_domain(u);
   for (Face f : u.mesh.faces()) {
     const Halfedge h0 = u.mesh.halfedge(f);
     for (Halfedge h : {h0, u.mesh.next(h0), u.mesh.next(u.mesh.next(h0))}) {
@@ -103,10 +109,7 @@ TEST(DirichletDomain, TrackedPlacementOfTheSameTriangulationIsExact) {
 // it, and vertices far from it stay where the conformal drawing put them.
 TEST(HarmonicUntangle, UnfoldsAPushedVertexAndLeavesTheRest) {
   const Uniformized& u = double_torus();
-  const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
-  const auto paths = track_edges(u.mesh, {});
-  ASSERT_TRUE(paths.has_value());
-  DomainPlacement p = place_tracked(d, u.mesh, u.lengths, u.mesh, *paths);
+  DomainPlacement p = placed_in_own_domain(u);
   const Vertex v(100);
   // Push v beyond a neighbour: to twice that neighbour's position in v's frame.
   const Halfedge out = u.mesh.halfedge(v);
@@ -152,10 +155,7 @@ TEST(HarmonicUntangle, UnfoldsAPushedVertexAndLeavesTheRest) {
 // (HyperbolicMapShared.EveryClosedHigherGenusMesh).
 TEST(HarmonicUntangle, StraightRepairsLeaveAValidDrawingAlone) {
   const Uniformized& u = double_torus();
-  const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
-  const auto paths = track_edges(u.mesh, {});
-  ASSERT_TRUE(paths.has_value());
-  DomainPlacement p = place_tracked(d, u.mesh, u.lengths, u.mesh, *paths);
+  DomainPlacement p = placed_in_own_domain(u);
   const std::vector<Vec2> before = p.corner_uv;
   EXPECT_EQ(untangle_straight(u.mesh, p), 0);
   EXPECT_EQ(unfold_straight(u.mesh, p), 0);
