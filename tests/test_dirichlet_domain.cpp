@@ -5,11 +5,14 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <numbers>
+#include <random>
 #include <stdexcept>
 
 #include "fixtures.hpp"
 #include "ricci/flow/ricci_flow.hpp"
 #include "ricci/flow/targets.hpp"
+#include "ricci/geometry/triangle.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/dirichlet_domain.hpp"
 #include "ricci/layout/harmonic_untangle.hpp"
@@ -21,6 +24,7 @@ namespace ricci {
 namespace {
 
 using Complex = std::complex<double>;
+constexpr double pi = std::numbers::pi;
 
 double distance(Complex z, Complex w) {
   return 2 * std::atanh(std::abs(z - w) / std::abs(1.0 - std::conj(z) * w));
@@ -46,6 +50,18 @@ const Uniformized& double_torus() {
     return out;
   }();
   return u;
+}
+
+// Every placed face has the metric's side lengths (hyperbolic distances between its corners).
+void expect_input_triangles(const Uniformized& u, const DomainPlacement& p) {
+  for (Face f : u.mesh.faces()) {
+    const Halfedge h0 = u.mesh.halfedge(f);
+    for (Halfedge h : {h0, u.mesh.next(h0), u.mesh.next(u.mesh.next(h0))}) {
+      const Vec2 a = p.corner_uv[static_cast<std::size_t>(u.mesh.corner(h).idx)];
+      const Vec2 b = p.corner_uv[static_cast<std::size_t>(u.mesh.corner(u.mesh.next(h)).idx)];
+      EXPECT_NEAR(distance({a.x(), a.y()}, {b.x(), b.y()}), u.lengths[SurfaceMesh::edge(h)], 1e-9);
+    }
+  }
 }
 
 // The double torus's own faces placed in its Dirichlet domain along their (trivial) paths.
@@ -91,14 +107,7 @@ TEST(DirichletDomain, FacesSitAtTheirLiftNearestTheCentre) {
 TEST(DirichletDomain, TrackedPlacementOfTheSameTriangulationIsExact) {
   const Uniformized& u = double_torus();
   DomainPlacement p = placed_in_own_domain(u);
-  for (Face f : u.mesh.faces()) {
-    const Halfedge h0 = u.mesh.halfedge(f);
-    for (Halfedge h : {h0, u.mesh.next(h0), u.mesh.next(u.mesh.next(h0))}) {
-      const Vec2 a = p.corner_uv[static_cast<std::size_t>(u.mesh.corner(h).idx)];
-      const Vec2 b = p.corner_uv[static_cast<std::size_t>(u.mesh.corner(u.mesh.next(h)).idx)];
-      EXPECT_NEAR(distance({a.x(), a.y()}, {b.x(), b.y()}), u.lengths[SurfaceMesh::edge(h)], 1e-9);
-    }
-  }
+  expect_input_triangles(u, p);
   const HarmonicUntangleResult r = harmonic_untangle(u.mesh, p);
   EXPECT_EQ(r.inconsistent_edges, 0);
   EXPECT_EQ(r.flipped_before, 0);
@@ -160,6 +169,79 @@ TEST(HarmonicUntangle, StraightRepairsLeaveAValidDrawingAlone) {
   EXPECT_EQ(untangle_straight(u.mesh, p), 0);
   EXPECT_EQ(unfold_straight(u.mesh, p), 0);
   for (std::size_t c = 0; c < before.size(); ++c) EXPECT_EQ(p.corner_uv[c], before[c]);
+}
+
+// Isometric flips of the hyperbolic metric (the other diagonal of each unfolded quad, by the
+// cosine law) change the triangulation but not the surface: the input faces placed along their
+// edges' tracked paths through the flipped triangulation must be the input triangles again.
+TEST(DirichletDomain, InputFacesComeBackThroughIsometricFlips) {
+  const Uniformized& u = double_torus();
+  EdgeData<double> lengths = u.lengths;
+  SurfaceMesh cur = u.mesh;
+  std::mt19937 rng(2);
+  std::uniform_int_distribution<int> pick(0, u.mesh.num_edges() - 1);
+  auto angle = [](double opposite, double b, double c) {
+    return triangle_angles(Geometry::hyperbolic, {opposite, b, c})[0];
+  };
+  std::vector<int> flips;
+  for (int tries = 0; flips.size() < 2000 && tries < 400000; ++tries) {
+    const Edge e(pick(rng));
+    const Halfedge h = SurfaceMesh::halfedge(e), t = SurfaceMesh::twin(h);
+    const Halfedge a1 = cur.next(h), a2 = cur.next(a1), b1 = cur.next(t), b2 = cur.next(b1);
+    const Edge side[4] = {SurfaceMesh::edge(a1), SurfaceMesh::edge(a2), SurfaceMesh::edge(b1),
+                          SurfaceMesh::edge(b2)};
+    bool distinct = cur.face(h) != cur.face(t);
+    for (int i = 0; i < 4; ++i) {
+      distinct = distinct && side[i] != e;
+      for (int j = i + 1; j < 4; ++j) distinct = distinct && side[i] != side[j];
+    }
+    if (!distinct) continue;
+    const double lij = lengths[e], ljk = lengths[side[0]], lki = lengths[side[1]],
+                 lil = lengths[side[2]], llj = lengths[side[3]];
+    const double at_i = angle(ljk, lij, lki) + angle(llj, lij, lil);
+    const double at_j = angle(lki, lij, ljk) + angle(lil, lij, llj);
+    if (!(at_i < pi - 1e-3 && at_j < pi - 1e-3)) continue;  // a convex quad
+    const double lkl = std::acosh(std::cosh(lki) * std::cosh(lil) -
+                                  std::sinh(lki) * std::sinh(lil) * std::cos(at_i));
+    if (!is_valid_triangle(Geometry::hyperbolic, {lkl, lki, lil}) ||
+        !is_valid_triangle(Geometry::hyperbolic, {lkl, ljk, llj}) || !(lkl > lij) ||
+        !cur.flip(e))
+      continue;  // longer diagonals only, so the paths wander
+    lengths[e] = lkl;
+    flips.push_back(e.idx);
+  }
+  ASSERT_GT(flips.size(), 1000u);
+  SurfaceMesh flipped;
+  const auto paths = track_edges(u.mesh, flips, &flipped);
+  ASSERT_TRUE(paths.has_value());
+  std::size_t crossings = 0;
+  for (const TrackedEdge& path : *paths) crossings += path.crossings.size();
+  EXPECT_GT(crossings, 1000u);
+  const DirichletDomain d = dirichlet_domain(flipped, lengths, Vertex(0));
+  DomainPlacement p = place_tracked(d, flipped, lengths, u.mesh, *paths);
+  EXPECT_EQ(p.open_faces, 0);
+  for (Edge e : u.mesh.edges()) {  // each edge, developed, has its input length
+    const Mobius& G = p.edge_frame[static_cast<std::size_t>(SurfaceMesh::halfedge(e).idx)];
+    EXPECT_NEAR(distance(0, act(G, 0)), u.lengths[e], 1e-8) << "edge " << e.idx;
+  }
+  int inverted = 0;
+  for (Face f : u.mesh.faces()) {
+    const std::size_t c = 3 * static_cast<std::size_t>(f.idx);
+    const Vec2 e1 = p.corner_uv[c + 1] - p.corner_uv[c], e2 = p.corner_uv[c + 2] - p.corner_uv[c];
+    inverted += !(e1.x() * e2.y() - e1.y() * e2.x() > 0);
+  }
+  EXPECT_EQ(inverted, 0);
+}
+
+// Nearest lifts (the fallback) are right for faces much smaller than the injectivity radius:
+// the double torus's own faces come out as its triangles, uninverted.
+TEST(DirichletDomain, NearestLiftsPlaceSmallFaces) {
+  const Uniformized& u = double_torus();
+  const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
+  const DomainPlacement p = place_in_domain(d, u.mesh, u.mesh);
+  expect_input_triangles(u, p);
+  DomainPlacement q = p;
+  EXPECT_EQ(harmonic_untangle(u.mesh, q).flipped_before, 0);
 }
 
 }  // namespace

@@ -85,6 +85,7 @@ TEST(FlipTracking, FlipsUndoneInReverseGiveTheEdgesBack) {
       const TrackedEdge& p = (*round_trip)[static_cast<std::size_t>(e.idx)];
       EXPECT_TRUE(p.crossings.empty()) << "edge " << e.idx;
       ASSERT_TRUE(p.along.valid());
+      EXPECT_EQ(SurfaceMesh::edge(p.along), e);  // the very edge, not a parallel one
       EXPECT_EQ(back.tail(p.along), mesh.tail(SurfaceMesh::halfedge(e)));
       EXPECT_EQ(back.tip(p.along), mesh.tip(SurfaceMesh::halfedge(e)));
     }

@@ -339,7 +339,7 @@ TEST(HyperbolicMapShared, EveryClosedHigherGenusMesh) {
       EXPECT_TRUE(map.tracked_edges);
       EXPECT_EQ(map.domain, "dirichlet");
       EXPECT_EQ(map.distortion.flipped_faces, 0);
-      EXPECT_LE(map.geodesic_flipped_faces, 20);
+      EXPECT_LE(map.geodesic_flipped_faces, 10);
       EXPECT_GT(map.untangled_vertices, 0);
       // Its relation needs binary128: the double-rounded generators hold it only to about
       // e^28 x 1e-16 (the loop polygon's span), the 36-digit ones to binary128.

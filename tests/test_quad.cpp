@@ -85,10 +85,12 @@ TEST(Quad, HolonomiesSatisfyTheRelation) {
     xq.push_back(dq.holonomy(b.root, loop));
     const MobiusL xl = holonomy(f.mesh, pl.lengths, b.root, loop);
     const double scale = static_cast<double>(xl.cwiseAbs().maxCoeff());
-    EXPECT_NEAR(static_cast<double>(xq.back().a.real()), static_cast<double>(xl(0, 0).real()),
-                1e-12 * scale);
-    EXPECT_NEAR(static_cast<double>(xq.back().b.imag()), static_cast<double>(xl(0, 1).imag()),
-                1e-12 * scale);
+    const std::complex<Q> q[4] = {xq.back().a, xq.back().b, xq.back().c, xq.back().d};
+    for (int k = 0; k < 4; ++k) {
+      const std::complex<long double> l = xl(k / 2, k % 2);
+      EXPECT_NEAR(static_cast<double>(q[k].real()), static_cast<double>(l.real()), 1e-12 * scale);
+      EXPECT_NEAR(static_cast<double>(q[k].imag()), static_cast<double>(l.imag()), 1e-12 * scale);
+    }
   }
   quad::Mat2<Q> P = quad::Mat2<Q>::identity();
   for (int l : boundary_word(f.mesh, b)) {

@@ -67,6 +67,11 @@ DirichletDomain dirichlet_domain(const SurfaceMesh& mesh, const EdgeData<double>
   }
   out.layout = layout_hyperbolic(mesh, lengths, out.cut, start);
   for (const Vec2& p : out.layout.corner.raw()) out.min_gap = std::min(out.min_gap, 1 - p.norm());
+  if (!(out.min_gap > 0))
+    throw InvalidInput(fmt::format(
+        "dirichlet_domain: the layout reaches the unit circle (1 - |z| = {:.3g}): the disk "
+        "model cannot hold it in double precision",
+        out.min_gap));
   for (Edge e : mesh.edges()) {
     if (!out.cut[e]) continue;
     const Halfedge h = SurfaceMesh::halfedge(e), t = SurfaceMesh::twin(h);
@@ -282,6 +287,17 @@ DomainPlacement place_tracked(const DirichletDomain& domain, const SurfaceMesh& 
         other.num_edges(), other.num_vertices(), domain_mesh.num_vertices()));
   const auto nv = static_cast<std::size_t>(other.num_vertices());
   const auto nf = static_cast<std::size_t>(other.num_faces());
+  for (Vertex v : other.vertices())
+    if (!other.is_isolated(v) && domain_mesh.is_isolated(v))
+      throw InvalidInput(fmt::format(
+          "place_tracked: vertex {} has faces here but none in the domain's mesh", v.idx));
+  for (const TrackedEdge& p : paths) {
+    auto bad = [&](Halfedge h) { return !h.valid() || h.idx >= domain_mesh.num_halfedges(); };
+    bool wrong = p.crossings.empty() ? bad(p.along) : bad(p.start) || bad(p.end);
+    for (Halfedge h : p.crossings) wrong = wrong || bad(h);
+    if (wrong)
+      throw InvalidInput("place_tracked: a path names a halfedge the domain's mesh does not have");
+  }
   auto at = [&](Halfedge h) { return to_complex(domain.layout.corner[domain_mesh.corner(h)]); };
   // Vertex v's frame: the placement of face(r_v) with v at 0, r_v = domain_mesh.halfedge(v).
   DomainPlacement out;
@@ -298,6 +314,15 @@ DomainPlacement place_tracked(const DirichletDomain& domain, const SurfaceMesh& 
     out.edge_frame[static_cast<std::size_t>(h.idx)] = G.cast<Complex>();
     out.edge_frame[static_cast<std::size_t>(SurfaceMesh::twin(h).idx)] =
         inverse_det1(G).cast<Complex>();
+  }
+  for (Face f : other.faces()) {  // the three frames of a face compose to the identity
+    const Halfedge h0 = other.halfedge(f), h1 = other.next(h0), h2 = other.next(h1);
+    const Mobius P = out.edge_frame[static_cast<std::size_t>(h0.idx)] *
+                     out.edge_frame[static_cast<std::size_t>(h1.idx)] *
+                     out.edge_frame[static_cast<std::size_t>(h2.idx)];
+    const double scale = std::max(1.0, P.cwiseAbs().maxCoeff());
+    out.open_faces += !(std::min((P - Mobius::Identity()).cwiseAbs().maxCoeff(),
+                                 (P + Mobius::Identity()).cwiseAbs().maxCoeff()) < 1e-6 * scale);
   }
   out.corner_frame.assign(3 * nf, Mobius::Identity());
   std::vector<char> placed(nf, 0);

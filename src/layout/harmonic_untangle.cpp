@@ -319,7 +319,8 @@ int unfold_straight(const SurfaceMesh& mesh, DomainPlacement& placement, int max
     const Vec2 &a = placement.corner_uv[c], &b = placement.corner_uv[c + 1], &d = placement.corner_uv[c + 2];
     const double side = std::max({(b - a).norm(), (d - b).norm(), (a - d).norm()});
     const double a0 = area(f);
-    target[static_cast<std::size_t>(f.idx)] = a0 > 0 ? std::min(1e-4 * side * side, 0.5 * a0) : 1e-4 * side * side;
+    target[static_cast<std::size_t>(f.idx)] =
+        std::max(a0 > 0 ? std::min(1e-4 * side * side, 0.5 * a0) : 1e-4 * side * side, 1e-300);
     if (!(a0 > 0)) inverted_faces.push_back(f.idx);
   }
   if (inverted_faces.empty()) return 0;

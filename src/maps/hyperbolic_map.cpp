@@ -379,16 +379,16 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     bool same = paths.has_value() && replayed.num_faces() == tri.num_faces();
     for (Face f : tri.faces())
       if (same && replayed.face_vertices(f) != tri.face_vertices(f)) same = false;
-    DomainPlacement placed =
-        same ? place_tracked(dirichlet, tri, run.result.lengths, mesh, *paths) : place_in_domain(dirichlet, tri, mesh);
+    DomainPlacement placed;
+    if (same) {
+      placed = place_tracked(dirichlet, tri, run.result.lengths, mesh, *paths);
+      same = placed.open_faces == 0;
+    }
+    if (!same) placed = place_in_domain(dirichlet, tri, mesh);
     const HarmonicUntangleResult hu = harmonic_untangle(mesh, placed);
     map.untangled_vertices = hu.moved_vertices;
-    if (placed.edge_frame.size() == static_cast<std::size_t>(mesh.num_halfedges()) &&
-        hu.inconsistent_edges == 0)
-    {
-      untangle_straight(mesh, placed);
-      unfold_straight(mesh, placed);
-    }
+    if (hu.inconsistent_edges == 0)
+      map.untangled_vertices += untangle_straight(mesh, placed) + unfold_straight(mesh, placed);
     map.tracked_edges = same;
     map.corner_uv = std::move(placed.corner_uv);
   }

@@ -81,7 +81,7 @@ struct FlowResult {
   int newton_iterations = 0;
   int flips = 0;
   // The flipped edges in order: SurfaceMesh::flip of them, in this order, takes the input
-  // triangulation to `triangulation` (layout/edge_tracking.hpp follows the input edges along).
+  // triangulation to `triangulation` (topology/flip_tracking.hpp follows the input edges along).
   std::vector<int> flip_log;
   int changed_edges = 0;  // tangential / Thurston: input lengths the scheme could not keep
   std::vector<double> residual_history;  // max error before each step, then the final one

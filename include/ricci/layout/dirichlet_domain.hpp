@@ -4,7 +4,8 @@
 //
 // The domain. With d_c the shortest-path distance from c over the edges (under `lengths`), the
 // disk grows like a wavefront: among the faces next to it, the one with the smallest
-// d_c(u) + d_c(v) + d_c(w) joins it across the edge by which it was first reached. The faces
+// d_c(u) + d_c(v) + d_c(w) joins it (across the edge of least index among those of its sides
+// that touch the disk then). The faces
 // thus cross to the disk from the side of the centre, the edges never crossed (the cut) lie where
 // wavefronts from two sides meet - the cut locus of c, the boundary of its Dirichlet domain
 //     D = { z : d(z, 0) <= d(z, g(0)) for every deck transformation g }
@@ -43,8 +44,8 @@ struct DirichletDomain {
 };
 
 // Precondition: one closed connected surface whose faces are valid hyperbolic triangles under
-// `lengths`. Throws InvalidInput for a wrong number of lengths, an invalid face or a centre that
-// is no vertex with faces. O(F log F).
+// `lengths`. Throws InvalidInput for a wrong number of lengths, an invalid face, a centre that
+// is no vertex with faces, or a layout that reaches the unit circle. O(F log F).
 DirichletDomain dirichlet_domain(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                                  Vertex centre);
 
@@ -56,6 +57,8 @@ struct DomainPlacement {
   std::vector<Mobius> edge_frame;   // per halfedge of `other`: its tip's frame in its tail's
   std::vector<Mobius> corner_frame;  // per corner: its vertex's frame in the domain, so that
                                      // corner_uv = corner_frame(offset of its vertex)
+  int open_faces = 0;  // place_tracked: faces whose three edge frames do not compose to the
+                       // identity (to 1e-6 of their size): paths that went wrong
 };
 
 // The faces of `other`, a closed triangulation of the same vertices as the domain's, placed in
@@ -68,8 +71,10 @@ DomainPlacement place_in_domain(const DirichletDomain& domain, const SurfaceMesh
 // topology/flip_tracking.hpp) say which faces of the domain's mesh each of its edges crosses, and
 // developing along them gives the lift of its tip next to its tail. Nearest lifts can be wrong
 // where faces are larger than the injectivity radius (CAD needles spanning thin handles). The
-// faces are placed in the same wavefront order. Throws InvalidInput for a wrong number of paths.
-// Each path is developed face by face (hyperbolic_layout.hpp's develop_crossings, under the
+// faces are placed in the same wavefront order, and every face's three edge frames are checked to
+// compose to the identity (open_faces). Throws InvalidInput for a wrong number of paths, a path
+// halfedge out of range, or a vertex with faces in `other` but none in the domain's mesh.
+// Each path is developed face by face (hyperbolic_layout.hpp's develop_path, under the
 // domain mesh's `lengths`), not through the side pairings: a path winding about a thin handle
 // crosses the cut back and forth, and a product of pairings of size e^15 loses all precision.
 DomainPlacement place_tracked(const DirichletDomain& domain, const SurfaceMesh& domain_mesh,
