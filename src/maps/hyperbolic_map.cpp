@@ -363,7 +363,18 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   // laid out in the frame of the holonomies (the root at 0, its halfedge along the real axis), so
   // that the generators act on its coordinates; the input faces are placed in it when the flow
   // flipped edges.
-  const DirichletDomain dirichlet = dirichlet_domain(tri, run.result.lengths, basis.root);
+  std::optional<DirichletDomain> domain;
+  try {
+    domain = dirichlet_domain(tri, run.result.lengths, basis.root);
+  } catch (const InvalidInput& e) {
+    // The metric and the group are fine; only the picture cannot be drawn.
+    map.message = e.what();
+    map.corner_uv.clear();
+    map.vertex_uv.clear();
+    map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return map;
+  }
+  const DirichletDomain& dirichlet = *domain;
   for (Edge e : tri.edges()) map.domain_sides += 2 * dirichlet.cut[e];
   map.domain = "dirichlet";
   const auto nf = static_cast<std::size_t>(mesh.num_faces());
@@ -591,7 +602,7 @@ HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   // along chords is the union of its split faces, which the cut of the domain may have laid out
   // in different copies: each is brought next to the first by the isometry matching their shared
   // edge, and the input corners are read from the pieces so assembled.
-  if (map.status == FlowStatus::converged) {
+  if (map.status == FlowStatus::converged && !map.corner_uv.empty()) {
     const auto nf = static_cast<std::size_t>(mesh.num_faces());
     std::vector<std::vector<std::size_t>> pieces(nf);
     for (std::size_t sf = 0; sf < split_faces.size(); ++sf)
