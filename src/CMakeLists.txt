@@ -44,6 +44,7 @@ add_library(ricci STATIC
   maps/sphere_map.cpp
   maps/torus_map.cpp
   maps/hyperbolic_map.cpp
+  maps/binary128_generators.cpp
   maps/cone_map.cpp
 )
 target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -19,6 +19,7 @@
 #include "ricci/mesh/io.hpp"
 #include "ricci/topology/flip_tracking.hpp"
 #include "test_paths.hpp"
+#include "uniformized.hpp"
 
 namespace ricci {
 namespace {
@@ -26,30 +27,16 @@ namespace {
 using Complex = std::complex<double>;
 constexpr double pi = std::numbers::pi;
 
-double distance(Complex z, Complex w) {
-  return 2 * std::atanh(std::abs(z - w) / std::abs(1.0 - std::conj(z) * w));
-}
 
 struct Uniformized {
-  SurfaceMesh mesh;
-  EdgeData<double> lengths;
+  const SurfaceMesh& mesh;
+  const EdgeData<double>& lengths;
 };
 
-const Uniformized& double_torus() {
-  static const Uniformized u = [] {
-    const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
-    Uniformized out{SurfaceMesh(t), {}};
-    FlowOptions fo;
-    fo.delaunay_flips = false;
-    fo.tolerance = 1e-12;
-    const FlowResult r = ricci_flow(out.mesh, edge_lengths(out.mesh, t.positions),
-                                    Geometry::hyperbolic, Scheme::yamabe,
-                                    flat_targets(out.mesh, false), fo);
-    EXPECT_EQ(r.status, FlowStatus::converged) << r.message;
-    out.lengths = r.lengths;
-    return out;
-  }();
-  return u;
+Uniformized double_torus() {
+  const test::Uniformized& u = test::uniformized_double_torus();
+  EXPECT_EQ(u.flow.status, FlowStatus::converged) << u.flow.message;
+  return {u.mesh, u.flow.lengths};
 }
 
 // Every placed face has the metric's side lengths (hyperbolic distances between its corners).
@@ -59,7 +46,7 @@ void expect_input_triangles(const Uniformized& u, const DomainPlacement& p) {
     for (Halfedge h : {h0, u.mesh.next(h0), u.mesh.next(u.mesh.next(h0))}) {
       const Vec2 a = p.corner_uv[static_cast<std::size_t>(u.mesh.corner(h).idx)];
       const Vec2 b = p.corner_uv[static_cast<std::size_t>(u.mesh.corner(u.mesh.next(h)).idx)];
-      EXPECT_NEAR(distance({a.x(), a.y()}, {b.x(), b.y()}), u.lengths[SurfaceMesh::edge(h)], 1e-9);
+      EXPECT_NEAR(hyperbolic_distance({a.x(), a.y()}, {b.x(), b.y()}), u.lengths[SurfaceMesh::edge(h)], 1e-9);
     }
   }
 }
@@ -80,7 +67,7 @@ Complex corner(const DirichletDomain& d, int c) {
 // Every face sits near its lift nearest 0: no side pairing brings its centroid closer by more
 // than the faces' size (the domain is discrete: its cut runs along edges, not bisectors).
 TEST(DirichletDomain, FacesSitAtTheirLiftNearestTheCentre) {
-  const Uniformized& u = double_torus();
+  const Uniformized u = double_torus();
   const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
   EXPECT_NEAR(std::abs(corner(d, u.mesh.corner(u.mesh.halfedge(Vertex(0))).idx)), 0, 1e-15);
   double longest = 0;
@@ -93,7 +80,7 @@ TEST(DirichletDomain, FacesSitAtTheirLiftNearestTheCentre) {
   int worse = 0;
   for (Face f : u.mesh.faces()) {
     const Complex c = (corner(d, 3 * f.idx) + corner(d, 3 * f.idx + 1) + corner(d, 3 * f.idx + 2)) / 3.0;
-    for (const Mobius& A : d.pairings) worse += distance(act(A, c), 0) < distance(c, 0) - 2 * longest;
+    for (const Mobius& A : d.pairings) worse += hyperbolic_distance(act(A, c), 0) < hyperbolic_distance(c, 0) - 2 * longest;
   }
   EXPECT_EQ(worse, 0);
   EXPECT_GT(d.min_gap, 1e-3);  // compact: the tree-cotree domain of this mesh reaches further
@@ -105,7 +92,7 @@ TEST(DirichletDomain, FacesSitAtTheirLiftNearestTheCentre) {
 // Placing the mesh's own faces along their (trivial) paths reproduces the layout's triangles:
 // side lengths equal the metric's, no face inverted, every edge's frames mutually inverse.
 TEST(DirichletDomain, TrackedPlacementOfTheSameTriangulationIsExact) {
-  const Uniformized& u = double_torus();
+  const Uniformized u = double_torus();
   DomainPlacement p = placed_in_own_domain(u);
   expect_input_triangles(u, p);
   const HarmonicUntangleResult r = harmonic_untangle(u.mesh, p);
@@ -117,7 +104,7 @@ TEST(DirichletDomain, TrackedPlacementOfTheSameTriangulationIsExact) {
 // A vertex pushed across its neighbours folds its star; the harmonic map of the drawing unfolds
 // it, and vertices far from it stay where the conformal drawing put them.
 TEST(HarmonicUntangle, UnfoldsAPushedVertexAndLeavesTheRest) {
-  const Uniformized& u = double_torus();
+  const Uniformized u = double_torus();
   DomainPlacement p = placed_in_own_domain(u);
   const Vertex v(100);
   // Push v beyond a neighbour: to twice that neighbour's position in v's frame.
@@ -155,7 +142,7 @@ TEST(HarmonicUntangle, UnfoldsAPushedVertexAndLeavesTheRest) {
   }
   double far_move = 0;
   for (std::size_t x = 0; x < before.size(); ++x)
-    if (depth[x] < 0) far_move = std::max(far_move, distance(before[x], p.offset[x]));
+    if (depth[x] < 0) far_move = std::max(far_move, hyperbolic_distance(before[x], p.offset[x]));
   EXPECT_LT(far_move, 0.05);
 }
 
@@ -163,7 +150,7 @@ TEST(HarmonicUntangle, UnfoldsAPushedVertexAndLeavesTheRest) {
 // double torus placed exactly); on adis16480 they take the last 35 to 0
 // (HyperbolicMapShared.EveryClosedHigherGenusMesh).
 TEST(HarmonicUntangle, StraightRepairsLeaveAValidDrawingAlone) {
-  const Uniformized& u = double_torus();
+  const Uniformized u = double_torus();
   DomainPlacement p = placed_in_own_domain(u);
   const std::vector<Vec2> before = p.corner_uv;
   EXPECT_EQ(untangle_straight(u.mesh, p), 0);
@@ -175,7 +162,7 @@ TEST(HarmonicUntangle, StraightRepairsLeaveAValidDrawingAlone) {
 // cosine law) change the triangulation but not the surface: the input faces placed along their
 // edges' tracked paths through the flipped triangulation must be the input triangles again.
 TEST(DirichletDomain, InputFacesComeBackThroughIsometricFlips) {
-  const Uniformized& u = double_torus();
+  const Uniformized u = double_torus();
   EdgeData<double> lengths = u.lengths;
   SurfaceMesh cur = u.mesh;
   std::mt19937 rng(2);
@@ -222,7 +209,7 @@ TEST(DirichletDomain, InputFacesComeBackThroughIsometricFlips) {
   EXPECT_EQ(p.open_faces, 0);
   for (Edge e : u.mesh.edges()) {  // each edge, developed, has its input length
     const Mobius& G = p.edge_frame[static_cast<std::size_t>(SurfaceMesh::halfedge(e).idx)];
-    EXPECT_NEAR(distance(0, act(G, 0)), u.lengths[e], 1e-8) << "edge " << e.idx;
+    EXPECT_NEAR(hyperbolic_distance(0, act(G, 0)), u.lengths[e], 1e-8) << "edge " << e.idx;
   }
   int inverted = 0;
   for (Face f : u.mesh.faces()) {
@@ -236,7 +223,7 @@ TEST(DirichletDomain, InputFacesComeBackThroughIsometricFlips) {
 // Nearest lifts (the fallback) are right for faces much smaller than the injectivity radius:
 // the double torus's own faces come out as its triangles, uninverted.
 TEST(DirichletDomain, NearestLiftsPlaceSmallFaces) {
-  const Uniformized& u = double_torus();
+  const Uniformized u = double_torus();
   const DirichletDomain d = dirichlet_domain(u.mesh, u.lengths, Vertex(0));
   const DomainPlacement p = place_in_domain(d, u.mesh, u.mesh);
   expect_input_triangles(u, p);

@@ -16,6 +16,7 @@
 #include "ricci/mesh/io.hpp"
 #include "ricci/topology/homology.hpp"
 #include "test_paths.hpp"
+#include "uniformized.hpp"
 
 namespace ricci {
 namespace {
@@ -36,24 +37,8 @@ TEST(Quad, ArithmeticHoldsThirtyThreeDigits) {
   EXPECT_LT(static_cast<double>(quad::abs(std::abs(z) - Q(0.5))), 1e-16);  // 0.3, 0.4 in double
 }
 
-struct Flowed {
-  SurfaceMesh mesh;
-  FlowResult flow;
-};
-
-const Flowed& double_torus() {
-  static const Flowed f = [] {
-    const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
-    Flowed out{SurfaceMesh(t), {}};
-    FlowOptions fo;
-    fo.delaunay_flips = false;
-    fo.tolerance = 1e-12;
-    out.flow = ricci_flow(out.mesh, edge_lengths(out.mesh, t.positions), Geometry::hyperbolic,
-                          Scheme::yamabe, flat_targets(out.mesh, false), fo);
-    return out;
-  }();
-  return f;
-}
+using Flowed = test::Uniformized;
+const Flowed& double_torus() { return test::uniformized_double_torus(); }
 
 // The binary128 polish drives max |K| far below long double's floor, to the same metric.
 TEST(Quad, PolishReachesBinary128) {

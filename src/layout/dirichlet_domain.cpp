@@ -16,16 +16,6 @@ using Complex = std::complex<double>;
 
 Complex to_complex(const Vec2& p) { return {p.x(), p.y()}; }
 
-// The hyperbolic distance between two points of the Poincare disk.
-double distance(Complex z, Complex w) {
-  const double t = std::abs(z - w) / std::abs(1.0 - std::conj(z) * w);
-  return 2 * std::atanh(std::min(t, 1.0 - 1e-16));
-}
-
-bool same_isometry(const Mobius& a, const Mobius& b) {
-  const double scale = std::max(1.0, a.cwiseAbs().maxCoeff());
-  return std::min((a - b).cwiseAbs().maxCoeff(), (a + b).cwiseAbs().maxCoeff()) < 1e-7 * scale;
-}
 
 }  // namespace
 
@@ -104,7 +94,8 @@ void push_neighbours(const SurfaceMesh& mesh, const std::vector<char>& placed, F
   for (Halfedge h : {h0, mesh.next(h0), mesh.next(mesh.next(h0))}) {
     const Halfedge t = SurfaceMesh::twin(h);
     if (mesh.is_boundary(t) || placed[static_cast<std::size_t>(mesh.face(t).idx)]) continue;
-    front.emplace(std::max(distance(position(h), 0), distance(position(mesh.next(h)), 0)),
+    front.emplace(std::max(hyperbolic_distance(position(h), 0),
+                           hyperbolic_distance(position(mesh.next(h)), 0)),
                   mesh.face(t).idx, t.idx);
   }
 }
@@ -184,7 +175,7 @@ DomainPlacement place_in_domain(const DirichletDomain& domain, const SurfaceMesh
   auto nearest = [&](Vertex v, Complex a, Complex b, std::size_t c) {
     double best_d = std::numeric_limits<double>::infinity();
     auto consider = [&](Complex q, const Mobius& lift) {
-      const double d = distance(q, a) + distance(q, b);
+      const double d = hyperbolic_distance(q, a) + hyperbolic_distance(q, b);
       if (d < best_d) {
         best_d = d;
         corner[c] = q;
@@ -320,9 +311,7 @@ DomainPlacement place_tracked(const DirichletDomain& domain, const SurfaceMesh& 
     const Mobius P = out.edge_frame[static_cast<std::size_t>(h0.idx)] *
                      out.edge_frame[static_cast<std::size_t>(h1.idx)] *
                      out.edge_frame[static_cast<std::size_t>(h2.idx)];
-    const double scale = std::max(1.0, P.cwiseAbs().maxCoeff());
-    out.open_faces += !(std::min((P - Mobius::Identity()).cwiseAbs().maxCoeff(),
-                                 (P + Mobius::Identity()).cwiseAbs().maxCoeff()) < 1e-6 * scale);
+    out.open_faces += !same_isometry(P, Mobius::Identity(), 1e-6);
   }
   out.corner_frame.assign(3 * nf, Mobius::Identity());
   std::vector<char> placed(nf, 0);

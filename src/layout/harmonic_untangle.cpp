@@ -30,10 +30,6 @@ Complex exp0(Complex v) {
   return r > 0 ? v * (std::tanh(r / 2) / r) : Complex(0);
 }
 
-bool same_isometry(const Mobius& a, const Mobius& b) {
-  const double scale = std::max(1.0, a.cwiseAbs().maxCoeff());
-  return std::min((a - b).cwiseAbs().maxCoeff(), (a + b).cwiseAbs().maxCoeff()) < 1e-7 * scale;
-}
 
 }  // namespace
 
@@ -98,7 +94,7 @@ HarmonicUntangleResult harmonic_untangle(const SurfaceMesh& mesh, DomainPlacemen
   for (Halfedge h : mesh.halfedges()) {
     if (mesh.is_boundary(h)) continue;
     const Complex xi = x[static_cast<std::size_t>(mesh.tail(h).idx)];
-    const double d = std::max(std::abs(log0(from(xi, neighbour(h)))), 1e-300);
+    const double d = std::max(hyperbolic_distance(xi, neighbour(h)), 1e-300);
     // The angles at tail(h) of face(h) and of the face across h (where next(twin h) leaves it).
     const Halfedge other = mesh.next(SurfaceMesh::twin(h));
     weight[static_cast<std::size_t>(h.idx)] =
@@ -128,7 +124,7 @@ HarmonicUntangleResult harmonic_untangle(const SurfaceMesh& mesh, DomainPlacemen
     if (largest < tolerance || (sweep % 10 == 9 && flipped() == 0)) break;
   }
   for (std::size_t v = 0; v < nv; ++v) {
-    const double moved = std::abs(log0(from(start[v], x[v])));
+    const double moved = hyperbolic_distance(start[v], x[v]);
     result.max_move = std::max(result.max_move, moved);
     result.moved_vertices += moved > 1e-6;
   }
@@ -203,10 +199,7 @@ int untangle_straight(const SurfaceMesh& mesh, DomainPlacement& placement) {
       std::vector<std::vector<int>> copies_of(nv);
       auto copy_of = [&](int v, const Mobius& F) {
         for (int c : copies_of[static_cast<std::size_t>(v)]) {
-          const Mobius& G = copies[static_cast<std::size_t>(c)].frame;
-          const double scale = std::max(1.0, G.cwiseAbs().maxCoeff());
-          if (std::min((F - G).cwiseAbs().maxCoeff(), (F + G).cwiseAbs().maxCoeff()) < 1e-6 * scale)
-            return c;
+          if (same_isometry(copies[static_cast<std::size_t>(c)].frame, F, 1e-6)) return c;
         }
         copies.push_back({v, F});
         copies_of[static_cast<std::size_t>(v)].push_back(static_cast<int>(copies.size()) - 1);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "ricci/error.hpp"
@@ -42,6 +43,17 @@ std::vector<int> bfs(const SurfaceMesh& mesh, const EdgeData<char>& cut, int roo
 Complex act(const Mobius& m, Complex z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); }
 std::complex<long double> act(const MobiusL& m, std::complex<long double> z) {
   return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1));
+}
+
+double hyperbolic_distance(Complex z, Complex w) {
+  const double t = std::abs(z - w) / std::abs(1.0 - std::conj(z) * w);
+  return 2 * std::atanh(std::min(t, 1.0 - 1e-16));
+}
+
+bool same_isometry(const Mobius& a, const Mobius& b, double tolerance) {
+  const double scale = std::max(1.0, a.cwiseAbs().maxCoeff());
+  return std::min((a - b).cwiseAbs().maxCoeff(), (a + b).cwiseAbs().maxCoeff()) <
+         tolerance * scale;
 }
 
 Mobius frame(Complex a, Complex b) {

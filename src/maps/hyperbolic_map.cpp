@@ -7,7 +7,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <array>
 #include <optional>
 
 #include "map_common.hpp"
@@ -15,8 +14,7 @@
 #include "ricci/flow/polish_metric.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/dirichlet_domain.hpp"
-#include "../flow/polish_quad.hpp"
-#include "../layout/developer.hpp"
+#include "binary128_generators.hpp"
 #include "ricci/layout/harmonic_untangle.hpp"
 #include "ricci/topology/homology.hpp"
 #include "ricci/topology/shortest_paths.hpp"
@@ -260,65 +258,16 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     map.relation = relation;
     map.relation_error =
         std::isfinite(loop_error) ? loop_error : std::numeric_limits<double>::max();
-    // Beyond long double: where the relation amplifies rounding too much (adis16480: the loop
-    // polygon spans about 28 hyperbolic units, so by e^28), the metric is polished and the
-    // holonomies developed again in binary128 (layout/quad.hpp).
+    // Beyond long double (binary128_generators.hpp).
     if (!(map.relation_error <= 1e-10)) {
-      try {
-        using quad::Q;
-        const PolishedMetricQuad pq = polish_hyperbolic_metric_quad(
-            tri, run.result.structure, run.result.u,
-            VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0));
-        const layout_detail::Developer<Q, Q> dq{tri, pq.lengths};
-        std::vector<quad::Mat2<Q>> xq;
-        for (const auto& loop : basis.loops) xq.push_back(dq.holonomy(basis.root, loop));
-        auto error_of = [&](const std::vector<quad::Mat2<Q>>& g) {
-          quad::Mat2<Q> P = quad::Mat2<Q>::identity();
-          for (int l : relation) {
-            const quad::Mat2<Q>& m = g[static_cast<std::size_t>(std::abs(l) - 1)];
-            P = P * (l > 0 ? m : m.inverse_det1());
-          }
-          Q plus = 0, minus = 0;
-          for (const auto& [z, one] : {std::pair{P.a, 1}, {P.b, 0}, {P.c, 0}, {P.d, 1}}) {
-            plus = std::max(plus, std::abs(z - std::complex<Q>(Q(one))));
-            minus = std::max(minus, std::abs(z + std::complex<Q>(Q(one))));
-          }
-          return static_cast<double>(std::min(plus, minus));
-        };
-        const double eq = error_of(xq);
-        if (eq < map.relation_error) {
-          map.relation_error = eq;
-          map.precision = "binary128";
-          map.polished_curvature_error = static_cast<double>(pq.max_error);
-          // The generators as reported (rounded to double), their relation still in binary128.
-          std::vector<quad::Mat2<Q>> rounded;
-          map.generators.clear();
-          for (const quad::Mat2<Q>& m : xq) {
-            auto d = [](const std::complex<Q>& z) {
-              return std::complex<double>(static_cast<double>(z.real()), static_cast<double>(z.imag()));
-            };
-            Mobius g;
-            g << d(m.a), d(m.b), d(m.c), d(m.d);
-            map.generators.push_back(g);
-            auto q = [](std::complex<double> z) { return std::complex<Q>(Q(z.real()), Q(z.imag())); };
-            rounded.push_back({q(g(0, 0)), q(g(0, 1)), q(g(1, 0)), q(g(1, 1))});
-          }
-          map.relation_error_rounded = error_of(rounded);
-          for (const quad::Mat2<Q>& m : xq) {
-            std::array<std::string, 8> digits;
-            const std::complex<Q> e[4] = {m.a, m.b, m.c, m.d};
-            for (std::size_t k = 0; k < 4; ++k)
-              for (std::size_t part = 0; part < 2; ++part) {
-                char buffer[64];
-                quadmath_snprintf(buffer, sizeof buffer, "%.36Qg",
-                                  (part == 0 ? e[k].real() : e[k].imag()).v);
-                digits[2 * k + part] = buffer;
-              }
-            map.generators_binary128.push_back(digits);
-          }
-        }
-      } catch (const InvalidInput&) {
-        // A face that is a triangle in long double but not in binary128: keep long double.
+      const auto quad = maps_detail::binary128_loop_generators(tri, run.result, basis, relation);
+      if (quad && quad->relation_error < map.relation_error) {
+        map.relation_error = quad->relation_error;
+        map.relation_error_rounded = quad->relation_error_rounded;
+        map.precision = "binary128";
+        map.polished_curvature_error = quad->curvature_error;
+        map.generators = quad->generators;
+        map.generators_binary128 = quad->digits;
       }
     }
   }
@@ -396,10 +345,16 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       same = placed.open_faces == 0;
     }
     if (!same) placed = place_in_domain(dirichlet, tri, mesh);
-    const HarmonicUntangleResult hu = harmonic_untangle(mesh, placed);
-    map.untangled_vertices = hu.moved_vertices;
-    if (hu.inconsistent_edges == 0)
-      map.untangled_vertices += untangle_straight(mesh, placed) + unfold_straight(mesh, placed);
+    // Unfolded by the harmonic map, then repaired as straight triangles; untangled_vertices
+    // counts the vertices that all of it moved by more than 1e-6 (hyperbolic distance).
+    const std::vector<std::complex<double>> conformal = placed.offset;
+    if (harmonic_untangle(mesh, placed).inconsistent_edges == 0) {
+      untangle_straight(mesh, placed);
+      unfold_straight(mesh, placed);
+    }
+    map.untangled_vertices = 0;
+    for (std::size_t v = 0; v < conformal.size(); ++v)
+      map.untangled_vertices += hyperbolic_distance(conformal[v], placed.offset[v]) > 1e-6;
     map.tracked_edges = same;
     map.corner_uv = std::move(placed.corner_uv);
   }

@@ -40,6 +40,14 @@ M inverse_det1(const M& m) {
   return r;
 }
 
+// The hyperbolic distance between two points of the Poincare disk,
+// 2 atanh(|z - w| / |1 - conj(z) w|).
+double hyperbolic_distance(std::complex<double> z, std::complex<double> w);
+
+// Whether a and b (determinant 1) are the same isometry, +-1 alike: entries within
+// tolerance x max(1, largest entry of a).
+bool same_isometry(const Mobius& a, const Mobius& b, double tolerance = 1e-7);
+
 // F_{a,b}: 0 -> a, the positive real axis -> the geodesic ray from a through b (a != b, |a|,
 // |b| < 1).
 Mobius frame(std::complex<double> a, std::complex<double> b);
