@@ -165,11 +165,9 @@ DomainPlacement place_in_domain(const DirichletDomain& domain, const SurfaceMesh
     if (!other.is_isolated(v) && copies[static_cast<std::size_t>(v.idx)].empty())
       throw InvalidInput(fmt::format(
           "place_in_domain: vertex {} has faces here but none in the domain's mesh", v.idx));
-  struct Lifts {
-    std::vector<Mobius> corner_lift;
-  } out;
+  std::vector<Mobius> corner_lift;  // per corner of `other`: H with corner = H(reference)
   const auto nf = static_cast<std::size_t>(other.num_faces());
-  out.corner_lift.assign(3 * nf, Mobius::Identity());
+  corner_lift.assign(3 * nf, Mobius::Identity());
   std::vector<Complex> corner(3 * nf);
   // The lift of v nearest both a and b, into corner c.
   auto nearest = [&](Vertex v, Complex a, Complex b, std::size_t c) {
@@ -179,7 +177,7 @@ DomainPlacement place_in_domain(const DirichletDomain& domain, const SurfaceMesh
       if (d < best_d) {
         best_d = d;
         corner[c] = q;
-        out.corner_lift[c] = lift;
+        corner_lift[c] = lift;
       }
     };
     for (const Copy& q : copies[static_cast<std::size_t>(v.idx)]) {
@@ -210,7 +208,7 @@ DomainPlacement place_in_domain(const DirichletDomain& domain, const SurfaceMesh
           best = std::abs(q.z);
           k0 = k;
           corner[3 * static_cast<std::size_t>(first.idx) + k] = q.z;
-          out.corner_lift[3 * static_cast<std::size_t>(first.idx) + k] = q.lift;
+          corner_lift[3 * static_cast<std::size_t>(first.idx) + k] = q.lift;
         }
     const Complex z0 = corner[3 * static_cast<std::size_t>(first.idx) + k0];
     for (std::size_t k = 0; k < 3; ++k)
@@ -233,8 +231,8 @@ DomainPlacement place_in_domain(const DirichletDomain& domain, const SurfaceMesh
                         g0 = 3 * static_cast<std::size_t>(gi);
       corner[g0 + static_cast<std::size_t>(ka)] = za;
       corner[g0 + static_cast<std::size_t>(kb)] = zb;
-      out.corner_lift[g0 + static_cast<std::size_t>(ka)] = out.corner_lift[fa];
-      out.corner_lift[g0 + static_cast<std::size_t>(kb)] = out.corner_lift[fb];
+      corner_lift[g0 + static_cast<std::size_t>(ka)] = corner_lift[fa];
+      corner_lift[g0 + static_cast<std::size_t>(kb)] = corner_lift[fb];
       nearest(other.face_vertices(g)[static_cast<std::size_t>(kc)], za, zb, g0 + static_cast<std::size_t>(kc));
       placed[static_cast<std::size_t>(gi)] = 1;
       push(g);
@@ -255,7 +253,7 @@ DomainPlacement place_in_domain(const DirichletDomain& domain, const SurfaceMesh
     const auto vs = other.face_vertices(f);
     for (std::size_t k = 0; k < 3; ++k) {
       const std::size_t c = 3 * static_cast<std::size_t>(f.idx) + k;
-      result.corner_frame[c] = out.corner_lift[c] * vertex_frame[static_cast<std::size_t>(vs[k].idx)];
+      result.corner_frame[c] = corner_lift[c] * vertex_frame[static_cast<std::size_t>(vs[k].idx)];
       result.corner_uv[c] = Vec2(corner[c].real(), corner[c].imag());
     }
   }

@@ -356,8 +356,7 @@ int unfold_straight(const SurfaceMesh& mesh, DomainPlacement& placement, int max
   auto local_energy = [&](Vertex v) {
     double e = 0;
     mesh.for_each_outgoing(v, [&](Halfedge h) { e += penalty(mesh.face(h)); });
-    const Complex dx = x[static_cast<std::size_t>(v.idx)] - start[static_cast<std::size_t>(v.idx)];
-    return e + 1e-6 * std::norm(dx) / std::max(1e-300, std::norm(dx) + 1e-6);
+    return e;
   };
   int sweeps = 0;
   for (; sweeps < max_sweeps; ++sweeps) {
