@@ -1,12 +1,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <complex>
 #include <map>
 #include <sstream>
 #include <tuple>
 
 #include "map_job.hpp"
+
 #include "ricci/error.hpp"
 #include "ricci/maps/annulus_map.hpp"
 #include "ricci/maps/circle_domain_map.hpp"
@@ -225,6 +227,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
                        const std::function<void(const FlowProgress&)>& progress) {
   const MapArgs* a = &args;
   if (!(a->tol > 0)) throw InvalidInput(fmt::format("--tol must be positive, not {}", a->tol));
+  const auto validation_start = std::chrono::steady_clock::now();
   require_manifold(validate_mesh(input), "ricci map");
   const SurfaceMesh mesh(input);
   MapOutcome out;
@@ -258,6 +261,8 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
           "ricci map --to auto: no canonical target for {}",
           topology_name(static_cast<int>(c.genus), c.boundaries)));
   }
+  const double validation_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - validation_start).count();
   MapOptions mo;
   mo.tolerance = a->tol;
   mo.max_iterations = a->max_iter;
@@ -462,6 +467,12 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     j["crowded_faces"] = map.crowded_faces.size();
     j["outer_iterations"] = map.outer_iterations;
     j["seconds"] = map.seconds;
+    // Where the time went; `ricci map` adds the reading and the writing of the files.
+    j["phases_s"] = {{"validation", validation_s},
+                     {"flow", map.seconds_flow},
+                     {"layout", std::max(0.0, map.seconds - map.seconds_flow)}};
+    j["factorizations"] = map.factorizations;
+    j["cg_iterations"] = map.krylov_iterations;
     if (converged && !map.corner_uv.empty())  // no image, nothing to measure
       j["distortion"] = {{"qc_mean", map.distortion.qc_mean},
                          {"qc_max", map.distortion.qc_max},

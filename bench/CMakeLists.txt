@@ -9,7 +9,8 @@ target_compile_definitions(bench_io PRIVATE
 add_executable(bench_flow bench_flow.cpp)
 target_link_libraries(bench_flow PRIVATE ricci fmt::fmt nlohmann_json::nlohmann_json ricci_warnings)
 target_compile_definitions(bench_flow PRIVATE RICCI_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
-  RICCI_SHARED_MESHES_DIR="${RICCI_BENCH_SHARED_MESHES_DIR}")
+  RICCI_SHARED_MESHES_DIR="${RICCI_BENCH_SHARED_MESHES_DIR}" RICCI_CLI_PATH="$<TARGET_FILE:ricci_cli>")
+add_dependencies(bench_flow ricci_cli)
 
 # CGAL's parameterizations (GPL-3.0+) as a baseline: only cgal_param includes CGAL, and only
 # bench_map runs it, as a separate program. Nothing else links CGAL. Without CGAL, bench_map says

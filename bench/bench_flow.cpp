@@ -1,28 +1,42 @@
-// Discrete Ricci flow at scale: for a disk (flat, fixed boundary), a closed genus-0 surface
-// (uniform) and a closed genus-2 surface (hyperbolic, flat) at about 10k, 100k and 1M faces -
-// shipped meshes refined by midpoint subdivision - the Newton steps, flips, seconds, peak memory
-// per face, and the ratio of the whole solve to the floor: one numeric Cholesky factorization plus
-// one solve of the final Hessian, timed in the same process. Each case runs in a child process so
-// its peak RSS is its own. `bench_flow --max-faces N` skips larger cases; `--json PATH` also
-// writes the rows, the machine and each family's growth exponent (the slope of log seconds
-// against log faces from its smallest to its largest case) as JSON (make bench: bench/results.json).
+// Uniformization at scale, whole process: `ricci map IN --to auto -o OUT.obj --report R.json` on
+// a disk, a closed genus-0 and a closed genus-2 surface at about 10k, 100k, 1M and 4M faces
+// (shipped meshes refined by midpoint subdivision), each run as its own process so that its
+// seconds and peak RSS (ru_maxrss) are the user's. The report gives the seconds per phase (read,
+// validation, flow, layout, output), Newton steps, Cholesky factorizations, conjugate-gradient
+// iterations and flips.
+//
+// The floor, timed in the same run (in a child of its own): one numeric Cholesky factorization
+// plus one solve of the Hessian of the same system (vertex scaling at the input metric on the
+// input triangulation: interior vertices free for the disk, every vertex but one for genus 0,
+// every vertex in H2 for genus 2), after its symbolic analysis, best of two, with the solver the
+// flow uses (CHOLMOD supernodal, AMD). `ratio` is the whole process over the floor, `flow/floor`
+// the flow phase alone. The growth exponent of each family is the log-log slope of the whole
+// process's seconds against faces from its smallest to its largest case.
+//
+// `bench_flow --max-faces N` skips larger cases, `--case K` runs case K only, `--json PATH`
+// writes the rows, the machine and the growth exponents (make bench: bench/results.json).
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <map>
-#include <thread>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "bench_util.hpp"
+#include "ricci/flow/conformal_structure.hpp"
+#include "ricci/flow/hessian_assembly.hpp"
 #include "ricci/flow/metric_state.hpp"
 #include "ricci/flow/ricci_flow.hpp"
+#include "ricci/flow/targets.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 #include "ricci/mesh/io.hpp"
@@ -30,140 +44,163 @@
 
 namespace {
 
+namespace fs = std::filesystem;
 using namespace ricci;
 using Clock = std::chrono::steady_clock;
 
 struct Case {
   const char* family;
-  const char* file;
+  const char* file;  // in tests/data
+  int base_faces;
   int levels;
   Geometry geometry;
   bool closed;
 };
 
-struct Row {
-  int faces = 0, steps = 0, flips = 0;
-  double flow_s = 0, floor_s = 0, assembly_s = 0, factor_s = 0, search_s = 0;
-  char status[32] = {};
+const Case kCases[] = {
+    {"disk", "hemisphere.obj", 4000, 1, Geometry::euclidean, false},       // 16k
+    {"disk", "hemisphere.obj", 4000, 3, Geometry::euclidean, false},       // 256k
+    {"disk", "hemisphere.obj", 4000, 4, Geometry::euclidean, false},       // 1.02M
+    {"disk", "hemisphere.obj", 4000, 5, Geometry::euclidean, false},       // 4.1M
+    {"genus 0", "spot_lowres.obj", 1654, 1, Geometry::euclidean, true},    // 6.6k
+    {"genus 0", "spot_lowres.obj", 1654, 3, Geometry::euclidean, true},    // 106k
+    {"genus 0", "spot_lowres.obj", 1654, 5, Geometry::euclidean, true},    // 1.69M
+    {"genus 0", "spot_lowres.obj", 1654, 6, Geometry::euclidean, true},    // 6.8M
+    {"genus 2", "double-torus.obj", 6144, 0, Geometry::hyperbolic, true},  // 6.1k
+    {"genus 2", "double-torus.obj", 6144, 2, Geometry::hyperbolic, true},  // 98k
+    {"genus 2", "double-torus.obj", 6144, 4, Geometry::hyperbolic, true},  // 1.57M
+};
+
+struct Prepared {
+  int faces = 0;
+  double floor_s = 0, analysis_s = 0;
+  char error[160] = {};
 };
 
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-Row run(const Case& c) {
-  Row row;
+// In a child: the refined mesh written to `path`, and the floor.
+Prepared prepare(const Case& c, const fs::path& path) {
+  Prepared p;
   const TriangleMesh mesh = subdivide_midpoint(
       read_mesh(std::string(RICCI_BENCH_DATA_DIR) + "/" + c.file).mesh, c.levels);
+  write_mesh(path, mesh);
   const SurfaceMesh sm(mesh);
-  row.faces = sm.num_faces();
+  p.faces = sm.num_faces();
   const CurvatureTargets targets = c.geometry == Geometry::hyperbolic ? flat_targets(sm, false)
                                    : c.closed                         ? uniform_targets(sm)
                                                                       : flat_targets(sm, true);
   const EdgeData<double> lengths =
       initial_lengths(sm, edge_lengths(sm, mesh.positions), c.geometry, targets);
-  const FlowResult r = ricci_flow(sm, lengths, c.geometry, Scheme::yamabe, targets);
-  row.flow_s = r.seconds;
-  row.assembly_s = r.seconds_assembly;
-  row.factor_s = r.seconds_factorization;
-  row.search_s = r.seconds_line_search;
-  row.steps = r.newton_iterations;
-  row.flips = r.flips;
-  std::snprintf(row.status, sizeof row.status, "%s", to_string(r.status));
-
-  // The floor: the same Hessian (final triangulation, free vertices, gauge as in the flow).
-  const MetricState state = evaluate_metric(r.triangulation, r.structure, r.u);
-  const Eigen::SparseMatrix<double> H = curvature_hessian(r.triangulation, state, c.geometry);
-  std::vector<int> keep;
-  for (Vertex v : r.triangulation.vertices())
-    if (!targets.fixed[v] && !r.triangulation.is_isolated(v)) keep.push_back(v.idx);
-  if (c.geometry == Geometry::euclidean && c.closed) keep.erase(keep.begin());
-  std::vector<int> row_of(static_cast<std::size_t>(H.rows()), -1);
-  for (std::size_t k = 0; k < keep.size(); ++k) row_of[keep[k]] = static_cast<int>(k);
-  std::vector<Eigen::Triplet<double>> t;
-  for (int col = 0; col < H.outerSize(); ++col)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(H, col); it; ++it)
-      if (row_of[it.row()] >= 0 && row_of[col] >= 0)
-        t.emplace_back(row_of[it.row()], row_of[col], it.value());
-  const auto n = static_cast<Eigen::Index>(keep.size());
-  Eigen::SparseMatrix<double> A(n, n);
-  A.setFromTriplets(t.begin(), t.end());
+  const StructureInit init = make_conformal_structure(sm, lengths, c.geometry, Scheme::yamabe);
+  const MetricState state = evaluate_metric(sm, init.structure, init.u);
+  std::vector<int> row_of(static_cast<std::size_t>(sm.num_vertices()), -1);
+  int n = 0;
+  for (Vertex v : sm.vertices())
+    if (!targets.fixed[v] && !(c.closed && c.geometry == Geometry::euclidean && v.idx == 0))
+      row_of[static_cast<std::size_t>(v.idx)] = n++;
+  HessianAssembler H(sm, row_of, n);
+  H.fill(sm, state, c.geometry);
   SparseCholesky chol;
-  chol.analyze(A);
+  const auto analysis_start = Clock::now();
+  chol.analyze(H.lower());
+  p.analysis_s = seconds_since(analysis_start);
   const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
   double best = 1e300;
   for (int rep = 0; rep < 2; ++rep) {
     const auto start = Clock::now();
-    chol.factorize(A);
+    const bool ok = chol.factorize(H.lower());
     const Eigen::VectorXd x = chol.solve(b);
     best = std::min(best, seconds_since(start));
-    if (!x.allFinite()) std::snprintf(row.status, sizeof row.status, "floor-failed");
+    if (!ok || !x.allFinite()) std::snprintf(p.error, sizeof p.error, "floor failed");
   }
-  row.floor_s = best;
-  return row;
+  p.floor_s = best;
+  return p;
+}
+
+double phase(const nlohmann::json& r, const char* name) {
+  return r.contains("phases_s") && r["phases_s"].contains(name) ? r["phases_s"][name].get<double>()
+                                                                : 0.0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  long max_faces = 2000000;
+  long max_faces = 8000000;
   std::string json_path;
+  int only = -1;
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--max-faces") == 0) max_faces = std::atol(argv[i + 1]);
     if (std::strcmp(argv[i], "--json") == 0) json_path = argv[i + 1];
+    if (std::strcmp(argv[i], "--case") == 0) only = std::atoi(argv[i + 1]);
   }
+  const fs::path dir = fs::temp_directory_path() / ("ricci-bench-flow-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  std::printf("ricci map --to auto, whole process, on refined meshes; floor: one Cholesky "
+              "factorization + solve (%s)\n",
+              SparseCholesky::backend());
+  std::printf("%-7s %-16s %8s %5s %4s %4s %7s %6s %6s %7s %7s %6s %7s %7s %6s %6s %5s  %s\n",
+              "family", "mesh", "faces", "steps", "chol", "cg", "flips", "read", "valid", "flow",
+              "layout", "output", "total", "floor", "ratio", "flow/f", "B/f", "status");
   nlohmann::json rows = nlohmann::json::array();
   std::map<std::string, std::vector<std::pair<double, double>>> growth;  // family: (faces, s)
-  const std::vector<Case> cases = {
-      {"disk", "hemisphere.obj", 1, Geometry::euclidean, false},       // 16k
-      {"disk", "hemisphere.obj", 3, Geometry::euclidean, false},       // 256k
-      {"disk", "hemisphere.obj", 4, Geometry::euclidean, false},       // 1.02M
-      {"genus 0", "spot_lowres.obj", 2, Geometry::euclidean, true},    // 26k
-      {"genus 0", "spot_lowres.obj", 3, Geometry::euclidean, true},    // 106k
-      {"genus 0", "spot_lowres.obj", 5, Geometry::euclidean, true},    // 1.69M
-      {"genus 2", "double-torus.obj", 1, Geometry::hyperbolic, true},  // 25k
-      {"genus 2", "double-torus.obj", 2, Geometry::hyperbolic, true},  // 98k
-      {"genus 2", "double-torus.obj", 4, Geometry::hyperbolic, true},  // 1.57M
-  };
-  const int base_faces[] = {4000, 4000, 4000, 1654, 1654, 1654, 6144, 6144, 6144};
-  std::printf("Ricci flow (vertex scaling, Newton with flips to max|Kbar-K| < 1e-10); backend %s\n",
-              SparseCholesky::backend());
-  std::printf("%-8s %-17s %9s %6s %7s %9s %8s %8s %8s %9s %7s %9s  %s\n", "family", "mesh", "faces",
-              "steps", "flips", "flow s", "assem s", "factor s", "search s", "floor s", "ratio",
-              "B/face", "status");
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    const Case& c = cases[i];
-    if (static_cast<long>(base_faces[i]) << (2 * c.levels) > max_faces) continue;
+  for (int i = 0; i < static_cast<int>(std::size(kCases)); ++i) {
+    const Case& c = kCases[i];
+    if (static_cast<long>(c.base_faces) << (2 * c.levels) > max_faces) continue;
+    if (only >= 0 && i != only) continue;
+    const fs::path in = dir / "in.obj", out = dir / "out.obj", report = dir / "report.json";
+    const std::optional<Prepared> prepared = bench::run_in_child([&] {
+      Prepared p;
+      try {
+        p = prepare(c, in);
+      } catch (const std::exception& e) {
+        std::snprintf(p.error, sizeof p.error, "%s", e.what());
+      }
+      return p;
+    });
+    const Prepared p = prepared.value_or(Prepared{});
+    std::string status = !prepared ? "prepare crashed" : p.error;
+    nlohmann::json r;
     bench::ChildUsage usage;
-    const std::optional<Row> got = bench::run_in_child(
-        [&] {
-          Row row;
-          try {
-            row = run(c);
-          } catch (const std::exception& e) {
-            std::snprintf(row.status, sizeof row.status, "error");
-            std::fprintf(stderr, "%s: %s\n", c.file, e.what());
-          }
-          return row;
-        },
-        &usage);
-    Row row = got.value_or(Row{});
-    if (!got) std::snprintf(row.status, sizeof row.status, "crashed");
-    const double bytes_per_face = row.faces ? usage.peak_mb * 1024.0 * 1024.0 / row.faces : 0.0;
-    std::printf("%-8s %-17s %9d %6d %7d %9.3f %8.3f %8.3f %8.3f %9.3f %7.2f %9.0f  %s\n", c.family,
-                c.file, row.faces, row.steps, row.flips, row.flow_s, row.assembly_s, row.factor_s,
-                row.search_s, row.floor_s, row.floor_s > 0 ? row.flow_s / row.floor_s : 0.0,
-                bytes_per_face, row.status);
+    if (status.empty()) {
+      usage = bench::run_program({RICCI_CLI_PATH, "map", in.string(), "--to", "auto", "-o",
+                                  out.string(), "--report", report.string(), "--quiet"},
+                                 dir / "log.txt");
+      std::ifstream rs(report);
+      if (rs) r = nlohmann::json::parse(rs, nullptr, false);
+      status = r.is_object() && r.contains("status") ? r["status"].get<std::string>()
+                                                    : usage.describe();
+      if (!usage.exited_ok()) status += " (" + usage.describe() + ")";
+    }
+    auto get = [&](const char* k) { return r.is_object() && r.contains(k) ? r[k].get<double>() : 0.0; };
+    const double total = usage.seconds, flow = phase(r, "flow");
+    const double ratio = p.floor_s > 0 ? total / p.floor_s : 0.0;
+    const double flow_ratio = p.floor_s > 0 ? flow / p.floor_s : 0.0;
+    const double bytes_per_face = p.faces ? usage.peak_mb * 1024.0 * 1024.0 / p.faces : 0.0;
+    std::printf("%-7s %-16s %8d %5.0f %4.0f %4.0f %7.0f %6.2f %6.2f %7.2f %7.2f %6.2f %7.2f %7.3f "
+                "%6.2f %6.2f %5.0f  %s\n",
+                c.family, c.file, p.faces, get("newton_iterations"), get("factorizations"),
+                get("cg_iterations"), get("flips"), phase(r, "read"), phase(r, "validation"), flow,
+                phase(r, "layout"), phase(r, "output"), total, p.floor_s, ratio, flow_ratio,
+                bytes_per_face, status.c_str());
     std::fflush(stdout);
-    rows.push_back({{"family", c.family}, {"mesh", c.file}, {"faces", row.faces},
-                    {"newton_steps", row.steps}, {"flips", row.flips}, {"flow_s", row.flow_s},
-                    {"assembly_s", row.assembly_s}, {"factorization_s", row.factor_s},
-                    {"line_search_s", row.search_s}, {"floor_s", row.floor_s},
-                    {"ratio_to_floor", row.floor_s > 0 ? row.flow_s / row.floor_s : 0.0},
-                    {"peak_bytes_per_face", bytes_per_face}, {"status", row.status}});
-    if (row.faces > 0 && row.flow_s > 0 && std::string(row.status) == "converged")
-      growth[c.family].emplace_back(row.faces, row.flow_s);
+    rows.push_back({{"family", c.family}, {"mesh", c.file}, {"levels", c.levels},
+                    {"faces", p.faces}, {"newton_steps", get("newton_iterations")},
+                    {"factorizations", get("factorizations")}, {"cg_iterations", get("cg_iterations")},
+                    {"flips", get("flips")},
+                    {"phases_s", r.is_object() && r.contains("phases_s") ? r["phases_s"] : nlohmann::json()},
+                    {"total_s", total}, {"floor_s", p.floor_s}, {"floor_analysis_s", p.analysis_s},
+                    {"ratio_to_floor", ratio}, {"flow_ratio_to_floor", flow_ratio},
+                    {"peak_bytes_per_face", bytes_per_face}, {"status", status}});
+    if (p.faces > 0 && total > 0 && usage.exited_ok()) growth[c.family].emplace_back(p.faces, total);
+    std::error_code ec;
+    fs::remove(in, ec);
+    fs::remove(out, ec);
+    fs::remove(report, ec);
   }
+  fs::remove_all(dir);
   nlohmann::json exponents = nlohmann::json::object();
   for (const auto& [family, points] : growth) {
     if (points.size() < 2) continue;

@@ -1,7 +1,8 @@
 // Conformal maps of disks against CGAL: `ricci map --to disk` beside CGAL's Discrete Conformal Map
 // (Discrete_conformal_map_parameterizer_3, circular border by arc length) and LSCM (free border),
-// on the same meshes of about 20k and 200k faces: camelhead (22.7k, slivers) and face (34k) from
-// ../shared/meshes, face subdivided once (137k) and hemisphere subdivided three times (256k).
+// on the same meshes of about 20k to 1M faces: camelhead (22.7k, slivers) and face (34k) from
+// ../shared/meshes, face subdivided once (137k) and hemisphere subdivided three and four times
+// (256k, 1.02M).
 //
 // Each method runs as its own process on the same OFF file: `ricci map IN --to disk -o OUT.obj
 // --report R.json` and `cgal_param --method dcm|lscm IN OUT.obj` (bench/cgal_param.cpp, the only
@@ -53,6 +54,7 @@ const Case kCases[] = {
     {"face", "face.obj", 0},                   // 34k
     {"face-sub1", "face.obj", 1},              // 137k
     {"hemisphere-sub3", "hemisphere.obj", 3},  // 256k
+    {"hemisphere-sub4", "hemisphere.obj", 4},  // 1.02M
 };
 constexpr int kNumCases = static_cast<int>(std::size(kCases));
 
@@ -209,7 +211,7 @@ Result run_method(Method method, const fs::path& dir, const Case& c, int runs) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  long max_faces = 1000000;
+  long max_faces = 1100000;
   int small_runs = 3;
   bool keep = false;
   for (int i = 1; i < argc; ++i) {

@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <chrono>
 #include <complex>
 #include <map>
 #include <sstream>
@@ -30,7 +31,10 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
     throw FormatError(fmt::format("{}: -o writes texture coordinates, which need .obj", a->out));
   if (!a->domain_out.empty()) writable_format(a->domain_out);
   if (!(a->tol > 0)) throw InvalidInput(fmt::format("--tol must be positive, not {}", a->tol));
+  const auto read_start = std::chrono::steady_clock::now();
   const ReadResult file = read_mesh(a->mesh);
+  const double read_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
   app::MapOutcome outcome =
       app::compute_map(file.mesh, args, progress_printer("map", a->progress, a->quiet || a->silent));
   const SurfaceMesh mesh(file.mesh);
@@ -40,8 +44,14 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
   const std::string& status = outcome.status;
   const std::string& message = outcome.message;
   std::optional<TriangleMesh>& domain = outcome.domain;
-  if (!a->report.empty()) write_file_atomic(a->report, outcome.report.dump(2) + "\n");
-  if (report_out) *report_out = outcome.report;
+  if (outcome.report.contains("phases_s")) outcome.report["phases_s"]["read"] = read_s;
+  // The report goes last, with the seconds the other files took.
+  auto write_report = [&] {
+    if (!a->report.empty()) write_file_atomic(a->report, outcome.report.dump(2) + "\n");
+    if (report_out) *report_out = outcome.report;
+  };
+  if (!converged) write_report();
+  const auto output_start = std::chrono::steady_clock::now();
   if (!converged) {
     if (!a->silent) fmt::print(stderr, "ricci map: {}: {}\n", status, message);
     return 1;
@@ -97,6 +107,10 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
     }
     write_png(a->png, render_checkerboard(file.mesh, map.corner_uv, co));
   }
+  if (outcome.report.contains("phases_s"))
+    outcome.report["phases_s"]["output"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - output_start).count();
+  write_report();
   if (!a->quiet && !a->silent) {
     fmt::print(
         "{}: {} in {} Newton steps ({} flips), qc mean {:.4f} max {:.4f}, {} flipped "

@@ -43,7 +43,7 @@ find_file(RICCI_QUADMATH_H quadmath.h PATHS ${RICCI_GCC_INCLUDE} NO_DEFAULT_PATH
 file(COPY ${RICCI_QUADMATH_H} DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/quadmath-only)
 target_include_directories(ricci_all_fuzz SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/quadmath-only)
 target_link_libraries(ricci_all_fuzz PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt
-                      quadmath ${RICCI_MPFR} ${RICCI_GMP} PRIVATE ricci_warnings)
+                      quadmath TBB::tbb ${RICCI_MPFR} ${RICCI_GMP} PRIVATE ricci_warnings)
 if(RICCI_WITH_CHOLMOD)
   target_link_libraries(ricci_all_fuzz PUBLIC CHOLMOD::CHOLMOD)
   target_compile_definitions(ricci_all_fuzz PRIVATE RICCI_WITH_CHOLMOD=1)

@@ -20,6 +20,7 @@ add_library(ricci STATIC
   flow/metric_state.cpp
   flow/targets.cpp
   flow/delaunay_flips.cpp
+  flow/hessian_assembly.cpp
   flow/ricci_flow.cpp
   flow/polish_metric.cpp
   flow/ricci_energy.cpp
@@ -55,7 +56,7 @@ target_include_directories(ricci PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # (libmpfr-dev, LGPL-3, linked dynamically).
 find_library(RICCI_MPFR mpfr REQUIRED)
 find_library(RICCI_GMP gmp REQUIRED)
-target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings quadmath
+target_link_libraries(ricci PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings quadmath TBB::tbb
                       ${RICCI_MPFR} ${RICCI_GMP})
 set_target_properties(ricci PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(RICCI_WITH_CHOLMOD)

@@ -1,6 +1,10 @@
 #include "ricci/flow/delaunay_flips.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 
@@ -195,6 +199,19 @@ FlipResult make_delaunay(SurfaceMesh& mesh, ConformalStructure& cs, const Vertex
     return length_of_lambda(cs.geometry,
                             (L(b1) * L(a1) + L(b2) * L(a2)) / lambda_length(mesh, cs, u, e));
   });
+}
+
+bool is_delaunay(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                 const VertexData<double>& u) {
+  if (!supports_delaunay_flips(cs)) return true;
+  std::atomic<bool> flip{false};
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int e = r.begin(); e != r.end() && !flip.load(std::memory_order_relaxed);
+                           ++e)
+                        if (should_flip(mesh, cs, u, Edge(e))) flip = true;
+                    });
+  return !flip;
 }
 
 FlipResult make_power_delaunay(SurfaceMesh& mesh, ConformalStructure& cs,

@@ -7,10 +7,13 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "ricci/error.hpp"
 #include "ricci/flow/delaunay_flips.hpp"
+#include "ricci/flow/hessian_assembly.hpp"
 #include "ricci/flow/metric_state.hpp"
+#include "ricci/linalg/conjugate_gradients.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 
 namespace ricci {
@@ -23,21 +26,6 @@ Eigen::VectorXd residual(const MetricState& s, const CurvatureTargets& t,
   for (std::size_t k = 0; k < free.size(); ++k)
     r[static_cast<Eigen::Index>(k)] = t.curvature.raw()[free[k]] - s.curvature.raw()[free[k]];
   return r;
-}
-
-// H restricted to the rows and columns with row_of[v] >= 0.
-Eigen::SparseMatrix<double> restrict_matrix(const Eigen::SparseMatrix<double>& H,
-                                            const std::vector<int>& row_of, int n) {
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(static_cast<std::size_t>(H.nonZeros()));
-  for (int c = 0; c < H.outerSize(); ++c) {
-    if (row_of[c] < 0) continue;
-    for (Eigen::SparseMatrix<double>::InnerIterator it(H, c); it; ++it)
-      if (row_of[it.row()] >= 0) triplets.emplace_back(row_of[it.row()], row_of[c], it.value());
-  }
-  Eigen::SparseMatrix<double> R(n, n);
-  R.setFromTriplets(triplets.begin(), triplets.end());
-  return R;
 }
 
 std::string describe_invalid(const MetricState& s) {
@@ -125,6 +113,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   MetricState state = evaluate_metric(r.triangulation, r.structure, r.u);
   if (!state.valid())
     throw InvalidInput("ricci_flow: the initial metric is not valid: " + describe_invalid(state));
+  int version = 0;  // of the triangulation: counts the accepted steps that flipped edges
   // Power-Delaunay flips are isometric: curvature and area stay, only the triangulation moves.
   auto power_flip = [&] {
     if (!power_flips) return;
@@ -132,6 +121,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
         make_power_delaunay(r.triangulation, r.structure, r.u, max_flips, &r.flip_log).flips;
     if (n == 0) return;
     r.flips += n;
+    ++version;
     state = evaluate_metric(r.triangulation, r.structure, r.u);
   };
   power_flip();
@@ -146,6 +136,10 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   for (std::size_t k = gauge ? 1 : 0; k < free.size(); ++k) row_of[free[k]] = unknowns++;
 
   SparseCholesky cholesky;
+  // The Hessian's pattern follows the triangulation: rebuilt when flips change it (version).
+  std::optional<HessianAssembler> hessian;
+  int hessian_version = -1;
+  bool refactorize = true;  // the next step factorizes its own Hessian
   Eigen::VectorXd res = residual(state, targets, free);
   int stalled = 0;  // consecutive steps accepted only at lengths below 1/64
   for (int iter = 0;; ++iter) {
@@ -168,8 +162,11 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       clock = now;
       return dt;
     };
-    const Eigen::SparseMatrix<double> H =
-        restrict_matrix(curvature_hessian(r.triangulation, state, geometry), row_of, unknowns);
+    if (!hessian || hessian_version != version) {
+      hessian.emplace(r.triangulation, row_of, unknowns);
+      hessian_version = version;
+    }
+    hessian->fill(r.triangulation, state, geometry);
     r.seconds_assembly += lap();
     // With the gauge, the residual's mean is the rounding error of Gauss-Bonnet (sum K = 2 pi chi
     // holds exactly in exact arithmetic, so no u changes it); removing it spreads that error
@@ -180,11 +177,13 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       if (row_of[free[k]] >= 0) rhs[row_of[free[k]]] = res[static_cast<Eigen::Index>(k)] - mean;
     Eigen::VectorXd step;
     if (geometry == Geometry::spherical) {
+      const Eigen::SparseMatrix<double>& H = hessian->lower();
       double diag = 0;
       for (int k = 0; k < unknowns; ++k) diag = std::max(diag, std::abs(H.coeff(k, k)));
       Eigen::SparseMatrix<double> I(unknowns, unknowns);
       I.setIdentity();
-      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H + (1e-10 * diag) * I);
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt(H + (1e-10 * diag) * I);
+      ++r.factorizations;
       r.seconds_factorization += lap();
       if (ldlt.info() != Eigen::Success) {
         r.status = FlowStatus::solver_failed;
@@ -194,15 +193,37 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       step = ldlt.solve(rhs);
       r.seconds_solve += lap();
     } else {
-      const bool factorized = cholesky.factorize(H);
-      r.seconds_factorization += lap();
-      if (!factorized) {
-        r.status = FlowStatus::solver_failed;
-        r.message = "the Hessian is not positive definite (numerically)";
-        break;
+      // Inexact Newton: conjugate gradients on this step's Hessian, preconditioned by the last
+      // factorization, to the forcing tolerance min(0.1, err) err (superlinear convergence), but
+      // at least 1e-3 of the flow's tolerance, so that the last step lands well below it as an
+      // exact step would; a fresh factorization when they would not get there in max_krylov
+      // iterations.
+      bool direct = refactorize || options.max_krylov <= 0 || !cholesky.factorized();
+      if (!direct) {
+        const double tol = std::max(std::min(0.1, err) * err, 1e-3 * options.tolerance);
+        const CgResult cg = preconditioned_cg(
+            [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) { hessian->multiply(x, y); },
+            [&](const Eigen::VectorXd& b) { return cholesky.solve(b); }, rhs, tol,
+            options.max_krylov, step);
+        r.krylov_iterations += cg.iterations;
+        r.seconds_solve += lap();
+        direct = !cg.converged;
+        // Slow convergence: the factorization is stale; the next step makes a fresh one.
+        refactorize = cg.iterations > options.max_krylov / 2;
       }
-      step = cholesky.solve(rhs);
-      r.seconds_solve += lap();
+      if (direct) {
+        const bool factorized = cholesky.factorize(hessian->lower());
+        ++r.factorizations;
+        r.seconds_factorization += lap();
+        if (!factorized) {
+          r.status = FlowStatus::solver_failed;
+          r.message = "the Hessian is not positive definite (numerically)";
+          break;
+        }
+        step = cholesky.solve(rhs);
+        refactorize = false;
+        r.seconds_solve += lap();
+      }
     }
 
     // Backtracking on the residual norm, keeping the metric valid.
@@ -218,13 +239,15 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       ConformalStructure cs_trial;
       int trial_flips = 0;
       std::vector<int> trial_log;
-      if (flips) {
+      // A flipped copy only where the trial metric is not Delaunay on the current triangulation.
+      const bool flipping = flips && !is_delaunay(r.triangulation, r.structure, u_trial);
+      if (flipping) {
         tri_trial = r.triangulation;
         cs_trial = r.structure;
         trial_flips = make_delaunay(tri_trial, cs_trial, u_trial, max_flips, &trial_log).flips;
       }
-      const SurfaceMesh& tri = flips ? tri_trial : r.triangulation;
-      const ConformalStructure& cs = flips ? cs_trial : r.structure;
+      const SurfaceMesh& tri = flipping ? tri_trial : r.triangulation;
+      const ConformalStructure& cs = flipping ? cs_trial : r.structure;
       MetricState trial = evaluate_metric(tri, cs, u_trial);
       if (!trial.valid()) {
         last_failure = describe_invalid(trial);
@@ -237,11 +260,12 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
         continue;
       }
       r.u = std::move(u_trial);
-      if (flips) {
+      if (flipping) {
         r.triangulation = std::move(tri_trial);
         r.structure = std::move(cs_trial);
         r.flips += trial_flips;
         r.flip_log.insert(r.flip_log.end(), trial_log.begin(), trial_log.end());
+        if (trial_flips > 0) ++version;
       }
       state = std::move(trial);
       res = std::move(res_trial);

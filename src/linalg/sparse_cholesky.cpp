@@ -79,6 +79,12 @@ struct SparseCholesky::Impl {
     // A simplicial LDL' (CHOLMOD's default for small problems) succeeds on indefinite matrices;
     // LL' fails on them, as factorize() promises.
     common.final_ll = true;
+    // AMD only. CHOLMOD's default also tries METIS on large meshes and keeps the better
+    // ordering: on a 1M-face disk METIS's numeric factorization is about 20% faster (1.8 s
+    // against 2.3 s here), but its analysis takes 2.9 s against AMD's 0.9 s, and a flow makes
+    // one or two factorizations per analysis (bench_flow).
+    common.nmethods = 1;
+    common.method[0].ordering = CHOLMOD_AMD;
   }
   ~Impl() {
     cholmod_l_free_factor(&factor, &common);

@@ -104,6 +104,7 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
     if (run.result.status == FlowStatus::converged || !options.allow_flips) return run;
     run.discarded_iterations = run.result.newton_iterations;
+    run.discarded_seconds = run.result.seconds;
     fo.initial_u.clear();  // the failed run's u may be far off
   }
   fo.delaunay_flips = true;
@@ -218,6 +219,9 @@ void take_flow(ConformalMap& map, const FlowRun& run) {
   map.message = run.result.message;
   map.max_curvature_error = run.result.max_curvature_error;
   map.newton_iterations += run.result.newton_iterations + run.discarded_iterations;
+  map.seconds_flow += run.result.seconds + run.discarded_seconds;
+  map.factorizations += run.result.factorizations;
+  map.krylov_iterations += run.result.krylov_iterations;
   map.flips = run.result.flips;
   map.used_flips = map.used_flips || run.used_flips;
 }

@@ -13,6 +13,7 @@ struct FlowRun {
   FlowResult result;
   bool used_flips = false;
   int discarded_iterations = 0;  // Newton steps of a failed attempt on the input triangulation
+  double discarded_seconds = 0;  // and its seconds
 };
 
 // Vertex scaling in E2 to `targets`, on the input triangulation first (at most 30 steps when a

@@ -11,7 +11,9 @@
 // vertices without faces. Gauss-Bonnet: sum K_i + e * area = 2 pi chi (e = curvature_sign).
 #pragma once
 
+#include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <array>
 #include <vector>
 
 #include "ricci/flow/conformal_structure.hpp"
@@ -43,7 +45,16 @@ MetricState evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& c
 double gauss_bonnet_error(const SurfaceMesh& mesh, const VertexData<double>& curvature, double area,
                           Geometry geometry);
 
-// H = dK/du, V x V, for a valid state. O(F).
+// Face f's part of H: block(i, m) = dK_{v_i} / du_{v_m} for the corners i, m of f, where corner k
+// is the tail of h[k] (h[0] = mesh.halfedge(f), h[k + 1] = next(h[k])).
+struct FaceHessianBlock {
+  std::array<Halfedge, 3> h;
+  Eigen::Matrix3d block;
+};
+FaceHessianBlock curvature_hessian_block(const SurfaceMesh& mesh, const MetricState& state,
+                                         Geometry geometry, Face f);
+
+// H = dK/du, V x V, for a valid state: the sum of the face blocks. O(F).
 Eigen::SparseMatrix<double> curvature_hessian(const SurfaceMesh& mesh, const MetricState& state,
                                               Geometry geometry);
 

@@ -2,7 +2,9 @@
 // whose vertex curvatures reach prescribed targets (Gu, Luo, Yau, Zeng; Zhang et al. 2014;
 // DESIGN.md section 3).
 //
-// Each step solves H du = Kbar - K on the free vertices (H = dK/du, metric_state.hpp) and
+// Each step solves H du = Kbar - K on the free vertices (H = dK/du, metric_state.hpp;
+// assembled in place, hessian_assembly.hpp) - exactly by a Cholesky factorization, or inexactly
+// by conjugate gradients preconditioned with the last factorization (FlowOptions::max_krylov) - and
 // takes the longest step t in (1, 1/2, 1/4, ...) at which the metric stays valid (after Delaunay
 // flips, where the scheme has them) and the residual's 2-norm decreases. In E2 with no fixed u,
 // the global scale is the null space of H: one vertex's u is held (the gauge), and at the end u
@@ -64,6 +66,11 @@ struct FlowOptions {
   // Entries of fixed vertices are ignored (their u comes from the targets), and so is the whole
   // vector when the spherical start applies.
   std::vector<double> initial_u;
+  // Inexact Newton (E2, H2): after the first step, each step's system is solved by conjugate
+  // gradients preconditioned with the last Cholesky factorization, up to this many iterations;
+  // a fresh factorization is made when they would need more (and for the step after one that
+  // needed more than half). 0: a factorization every step (exact Newton).
+  int max_krylov = 24;
 };
 
 struct FlowResult {
@@ -79,6 +86,8 @@ struct FlowResult {
   double gauss_bonnet_error = 0;   // sum K + e * area - 2 pi chi of the final metric
   double max_curvature_error = 0;  // max |Kbar - K| over the free vertices
   int newton_iterations = 0;
+  int factorizations = 0;      // numeric Cholesky (or S2 LDL^T) factorizations
+  int krylov_iterations = 0;   // preconditioned conjugate-gradient iterations, all steps
   int flips = 0;
   // The flipped edges in order: SurfaceMesh::flip of them, in this order, takes the input
   // triangulation to `triangulation` (topology/flip_tracking.hpp follows the input edges along).

@@ -46,6 +46,9 @@ struct ConformalMap {
   std::vector<int> crowded_faces;
   int outer_iterations = 0;  // boundary-shape iterations (disk), else 1
   double seconds = 0;
+  // Of those seconds, the flows' (failed attempts included); the rest is layout and measuring.
+  double seconds_flow = 0;
+  int factorizations = 0, krylov_iterations = 0;  // over all flows (ricci_flow.hpp)
   std::optional<double> modulus;  // the conformal module, where the target has one
 };
 

@@ -1,0 +1,43 @@
+// The Newton system's matrix without triplets: the lower triangle of H = dK/du restricted to the
+// unknowns, in compressed columns whose pattern is built once per triangulation and whose values
+// are refilled in place at every Newton step (no allocation, faces in parallel).
+//
+// Entries (metric_state.hpp): face f with corners k = 0, 1, 2 at vertices v_k contributes
+//     B_f(i, m) = dK_{v_i} / du_{v_m} = - sum_k (d theta_i / d l_k)(d l_k / d u_{v_m})
+// to H(v_i, v_m); H is their sum over faces. The lower triangle (row >= column, in the unknowns'
+// numbering row_of[v]) holds every entry CHOLMOD reads; a vertex pair joined by several edges
+// (possible after intrinsic flips) shares one entry, and a loop edge's two ends add to the
+// diagonal, exactly as summing the full matrix would.
+//
+// multiply() applies the symmetric H (from its lower triangle) to a vector: the Krylov solver of
+// ricci_flow.cpp needs only that and an earlier factorization.
+#pragma once
+
+#include <Eigen/SparseCore>
+#include <vector>
+
+#include "ricci/flow/metric_state.hpp"
+
+namespace ricci {
+
+class HessianAssembler {
+ public:
+  // Pattern of the triangulation `mesh` for the unknowns row_of[v] >= 0 (rows 0 .. unknowns-1).
+  HessianAssembler(const SurfaceMesh& mesh, const std::vector<int>& row_of, int unknowns);
+
+  // Values of H for `state` (a valid metric on the same triangulation), in place. O(F).
+  void fill(const SurfaceMesh& mesh, const MetricState& state, Geometry geometry);
+
+  // Row >= column entries, compressed, rows sorted in each column (diagonal first).
+  const Eigen::SparseMatrix<double>& lower() const { return lower_; }
+  // y = H x with the symmetric H. O(nonzeros).
+  void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
+
+ private:
+  Eigen::SparseMatrix<double> lower_;
+  std::vector<int> row_of_;
+  std::vector<int> edge_slot_;  // value index of each edge's below-diagonal entry, or -1
+  std::vector<double> blocks_;  // 9 per face: the face's B_f, filled in parallel, then summed
+};
+
+}  // namespace ricci

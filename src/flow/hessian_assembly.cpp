@@ -1,0 +1,126 @@
+#include "ricci/flow/hessian_assembly.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+
+namespace ricci {
+
+HessianAssembler::HessianAssembler(const SurfaceMesh& mesh, const std::vector<int>& row_of,
+                                   int unknowns)
+    : row_of_(row_of), edge_slot_(static_cast<std::size_t>(mesh.num_edges()), -1) {
+  // Column c holds its diagonal, then the rows r > c of its neighbours, sorted and distinct.
+  const auto n = static_cast<std::size_t>(unknowns);
+  std::vector<int> count(n + 1, 0);
+  auto ends = [&](Edge e, int& lo, int& hi) {
+    const Halfedge h = SurfaceMesh::halfedge(e);
+    const int a = row_of_[static_cast<std::size_t>(mesh.tail(h).idx)];
+    const int b = row_of_[static_cast<std::size_t>(mesh.tip(h).idx)];
+    lo = std::min(a, b);
+    hi = std::max(a, b);
+    return lo >= 0 && lo != hi;
+  };
+  for (Edge e : mesh.edges()) {
+    int lo = 0, hi = 0;
+    if (ends(e, lo, hi)) ++count[static_cast<std::size_t>(lo)];
+  }
+  std::vector<int> start(n + 1, 0);
+  for (std::size_t c = 0; c < n; ++c) start[c + 1] = start[c] + count[c] + 1;
+  std::vector<int> rows(static_cast<std::size_t>(start[n]));
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (std::size_t c = 0; c < n; ++c) rows[static_cast<std::size_t>(fill[c]++)] = static_cast<int>(c);
+  for (Edge e : mesh.edges()) {
+    int lo = 0, hi = 0;
+    if (ends(e, lo, hi)) rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(lo)]++)] = hi;
+  }
+  // Sort and deduplicate each column in place, compacting the columns to the front.
+  std::vector<int> outer(n + 1, 0);
+  std::size_t out = 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    const auto b = rows.begin() + start[c], e = rows.begin() + start[c + 1];
+    std::sort(b + 1, e);
+    const auto last = std::unique(b, e);
+    for (auto it = b; it != last; ++it) rows[out++] = *it;
+    outer[c + 1] = static_cast<int>(out);
+  }
+  lower_ = Eigen::SparseMatrix<double>(unknowns, unknowns);
+  lower_.resizeNonZeros(static_cast<Eigen::Index>(out));
+  std::copy(outer.begin(), outer.end(), lower_.outerIndexPtr());
+  std::copy(rows.begin(), rows.begin() + static_cast<std::ptrdiff_t>(out), lower_.innerIndexPtr());
+  std::fill(lower_.valuePtr(), lower_.valuePtr() + out, 0.0);
+  for (Edge e : mesh.edges()) {
+    int lo = 0, hi = 0;
+    if (!ends(e, lo, hi)) continue;
+    const int* first = lower_.innerIndexPtr() + outer[static_cast<std::size_t>(lo)];
+    const int* last = lower_.innerIndexPtr() + outer[static_cast<std::size_t>(lo) + 1];
+    edge_slot_[static_cast<std::size_t>(e.idx)] =
+        static_cast<int>(std::lower_bound(first, last, hi) - lower_.innerIndexPtr());
+  }
+}
+
+void HessianAssembler::fill(const SurfaceMesh& mesh, const MetricState& state, Geometry geometry) {
+  double* value = lower_.valuePtr();
+  const int* outer = lower_.outerIndexPtr();
+  std::fill(value, value + lower_.nonZeros(), 0.0);
+  // Blocks of a chunk of faces in parallel, then summed into the entries in order (the sum is
+  // then the same whatever the thread count).
+  constexpr int chunk = 1 << 18;
+  blocks_.resize(9 * static_cast<std::size_t>(std::min(chunk, mesh.num_faces())));
+  for (int f0 = 0; f0 < mesh.num_faces(); f0 += chunk) {
+    const int f1 = std::min(mesh.num_faces(), f0 + chunk);
+    tbb::parallel_for(tbb::blocked_range<int>(f0, f1, 1024), [&](const tbb::blocked_range<int>& r) {
+      for (int f = r.begin(); f != r.end(); ++f) {
+        const FaceHessianBlock b = curvature_hessian_block(mesh, state, geometry, Face(f));
+        double* out = &blocks_[9 * static_cast<std::size_t>(f - f0)];
+        for (int i = 0; i < 3; ++i)
+          for (int m = 0; m < 3; ++m) out[3 * i + m] = b.block(i, m);
+      }
+    });
+    for (int f = f0; f < f1; ++f) {
+      const double* b = &blocks_[9 * static_cast<std::size_t>(f - f0)];
+      Halfedge h[3];
+      h[0] = mesh.halfedge(Face(f));
+      h[1] = mesh.next(h[0]);
+      h[2] = mesh.next(h[1]);
+      int r[3];
+      for (int k = 0; k < 3; ++k) r[k] = row_of_[static_cast<std::size_t>(mesh.tail(h[k]).idx)];
+      for (int i = 0; i < 3; ++i) {
+        if (r[i] < 0) continue;
+        for (int m = 0; m < 3; ++m) {
+          if (r[m] < 0 || r[i] < r[m]) continue;
+          if (r[i] == r[m]) {
+            value[outer[r[i]]] += b[3 * i + m];  // the diagonal leads its column
+            continue;
+          }
+          // The edge between corners i and m: h[i] when m follows i, else h[m].
+          const Edge e = SurfaceMesh::edge(m == (i + 1) % 3 ? h[i] : h[m]);
+          value[edge_slot_[static_cast<std::size_t>(e.idx)]] += b[3 * i + m];
+        }
+      }
+    }
+  }
+}
+
+void HessianAssembler::multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+  y.setZero(lower_.rows());
+  const int* outer = lower_.outerIndexPtr();
+  const int* inner = lower_.innerIndexPtr();
+  const double* value = lower_.valuePtr();
+  for (Eigen::Index c = 0; c < lower_.outerSize(); ++c) {
+    double yc = 0;
+    const double xc = x[c];
+    for (int k = outer[c]; k < outer[c + 1]; ++k) {
+      const int r = inner[k];
+      if (r == c) {
+        yc += value[k] * xc;
+      } else {
+        y[r] += value[k] * xc;
+        yc += value[k] * x[r];
+      }
+    }
+    y[c] += yc;
+  }
+}
+
+}  // namespace ricci
