@@ -140,15 +140,25 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   std::optional<HessianAssembler> hessian;
   int hessian_version = -1;
   bool refactorize = true;  // the next step factorizes its own Hessian
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;  // S2
+  bool ldlt_ok = false;
+  int ldlt_version = -1;
+  bool chord = false;  // the last S2 step solved with an earlier step's factorization
+  int polish_steps = 0;
   Eigen::VectorXd res = residual(state, targets, free);
   int stalled = 0;  // consecutive steps accepted only at lengths below 1/64
   for (int iter = 0;; ++iter) {
     const double err = free.empty() ? 0.0 : res.lpNorm<Eigen::Infinity>();
     r.residual_history.push_back(err);
-    if (err < options.tolerance) {
+    // A chord step (S2) converges only linearly: one that lands just below the tolerance is
+    // followed by up to three more, to 1e-2 of it, as far as the residual still falls, so that
+    // the metric is as accurate as an exact Newton step would leave it.
+    if (err < options.tolerance &&
+        (!chord || err < 1e-2 * options.tolerance || polish_steps >= 3)) {
       r.status = FlowStatus::converged;
       break;
     }
+    if (err < options.tolerance) ++polish_steps;
     if (iter >= options.max_iterations) {
       r.status = FlowStatus::max_iterations;
       r.message = fmt::format("max |Kbar - K| = {:.3g} after {} Newton steps (tolerance {:.3g})",
@@ -177,19 +187,30 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       if (row_of[free[k]] >= 0) rhs[row_of[free[k]]] = res[static_cast<Eigen::Index>(k)] - mean;
     Eigen::VectorXd step;
     if (geometry == Geometry::spherical) {
-      const Eigen::SparseMatrix<double>& H = hessian->lower();
-      double diag = 0;
-      for (int k = 0; k < unknowns; ++k) diag = std::max(diag, std::abs(H.coeff(k, k)));
-      Eigen::SparseMatrix<double> I(unknowns, unknowns);
-      I.setIdentity();
-      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt(H + (1e-10 * diag) * I);
-      ++r.factorizations;
-      r.seconds_factorization += lap();
-      if (ldlt.info() != Eigen::Success) {
-        r.status = FlowStatus::solver_failed;
-        r.message = "the spherical Hessian could not be factorized";
-        break;
+      // Chord steps: the last LDL^T factorization is kept while each step still divides the
+      // residual by 10 or more (checked after the line search below).
+      const bool refactorize_now =
+          refactorize || options.max_krylov <= 0 || !ldlt_ok || ldlt_version != version;
+      if (refactorize_now) {
+        const Eigen::SparseMatrix<double>& H = hessian->lower();
+        double diag = 0;
+        for (int k = 0; k < unknowns; ++k) diag = std::max(diag, std::abs(H.coeff(k, k)));
+        Eigen::SparseMatrix<double> I(unknowns, unknowns);
+        I.setIdentity();
+        const Eigen::SparseMatrix<double> shifted = H + (1e-10 * diag) * I;
+        if (ldlt_version != version) ldlt.analyzePattern(shifted);
+        ldlt.factorize(shifted);
+        ldlt_version = version;
+        ldlt_ok = ldlt.info() == Eigen::Success;
+        ++r.factorizations;
+        r.seconds_factorization += lap();
+        if (!ldlt_ok) {
+          r.status = FlowStatus::solver_failed;
+          r.message = "the spherical Hessian could not be factorized";
+          break;
+        }
       }
+      chord = !refactorize_now;
       step = ldlt.solve(rhs);
       r.seconds_solve += lap();
     } else {
@@ -276,6 +297,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     r.seconds_line_search += lap();
     ++r.newton_iterations;
     if (options.progress) options.progress({iter + 1, err, accepted ? t : 0.0, r.flips, options.phase});
+    if (geometry == Geometry::spherical && accepted)
+      refactorize = !(res.lpNorm<Eigen::Infinity>() < 0.1 * err);
     stalled = accepted && t < 1.0 / 64 ? stalled + 1 : 0;
     if (accepted && options.stall_steps > 0 && stalled >= options.stall_steps) {
       r.status = FlowStatus::line_search_failed;
@@ -283,6 +306,10 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
           "Newton step {}: {} consecutive steps were accepted only at lengths below 1/64 (last "
           "{:.3g}): the metric is blocked on this triangulation",
           iter + 1, stalled, t);
+      break;
+    }
+    if (!accepted && err < options.tolerance) {  // a polishing chord step that found nothing
+      r.status = FlowStatus::converged;
       break;
     }
     if (!accepted) {
