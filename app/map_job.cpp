@@ -471,6 +471,8 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     j["phases_s"] = {{"validation", validation_s},
                      {"flow", map.seconds_flow},
                      {"layout", std::max(0.0, map.seconds - map.seconds_flow)}};
+    j["flow_precision"] = map.flow_precision;
+    if (!map.precision_note.empty()) j["flow_precision_note"] = map.precision_note;
     j["factorizations"] = map.factorizations;
     j["cg_iterations"] = map.krylov_iterations;
     if (converged && !map.corner_uv.empty())  // no image, nothing to measure

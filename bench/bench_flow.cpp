@@ -13,8 +13,8 @@
 // the flow phase alone. The growth exponent of each family is the log-log slope of the whole
 // process's seconds against faces from its smallest to its largest case.
 //
-// `bench_flow --max-faces N` skips larger cases, `--case K` runs case K only, `--json PATH`
-// writes the rows, the machine and the growth exponents (make bench: bench/results.json).
+// `bench_flow --max-faces N` skips larger cases, `--case K` runs case K only, `--keep DIR` keeps
+// each case's input mesh there (caseK.obj), `--json PATH` writes the rows, the machine and the growth exponents (make bench: bench/results.json).
 #include <unistd.h>
 
 #include <chrono>
@@ -131,10 +131,12 @@ int main(int argc, char** argv) {
   long max_faces = 8000000;
   std::string json_path;
   int only = -1;
+  std::string keep;  // folder that keeps each case's input mesh
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--max-faces") == 0) max_faces = std::atol(argv[i + 1]);
     if (std::strcmp(argv[i], "--json") == 0) json_path = argv[i + 1];
     if (std::strcmp(argv[i], "--case") == 0) only = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--keep") == 0) keep = argv[i + 1];
   }
   const fs::path dir = fs::temp_directory_path() / ("ricci-bench-flow-" + std::to_string(getpid()));
   fs::create_directories(dir);
@@ -196,6 +198,8 @@ int main(int argc, char** argv) {
                     {"peak_bytes_per_face", bytes_per_face}, {"status", status}});
     if (p.faces > 0 && total > 0 && usage.exited_ok()) growth[c.family].emplace_back(p.faces, total);
     std::error_code ec;
+    if (!keep.empty()) fs::copy_file(in, fs::path(keep) / ("case" + std::to_string(i) + ".obj"),
+                                     fs::copy_options::overwrite_existing, ec);
     fs::remove(in, ec);
     fs::remove(out, ec);
     fs::remove(report, ec);

@@ -5,16 +5,22 @@
 // (the same metric, with fewer factorizations).
 #include <gtest/gtest.h>
 
+#include <Eigen/SparseCholesky>
+
+#include <numbers>
 #include <random>
 #include <set>
 
 #include "ricci/flow/delaunay_flips.hpp"
 #include "ricci/flow/hessian_assembly.hpp"
+#include "ricci/error.hpp"
 #include "ricci/flow/metric_state.hpp"
+#include "ricci/flow/polish_metric.hpp"
 #include "ricci/flow/ricci_flow.hpp"
 #include "ricci/flow/targets.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/linalg/conjugate_gradients.hpp"
+#include "ricci/linalg/minres.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 #include "ricci/mesh/io.hpp"
 #include "test_paths.hpp"
@@ -114,17 +120,33 @@ TEST(HessianAssembly, MatchesTheTripletHessianAfterDelaunayFlipsOnTheDoubleTorus
   expect_same_hessian(mesh, s, Geometry::hyperbolic, row_of, mesh.num_vertices());
 }
 
+// The hemisphere with its E2 vertex-scaling structure, the interior vertices as unknowns.
+struct Interior {
+  SurfaceMesh mesh;
+  StructureInit init;
+  std::vector<int> row_of;
+  int n = 0;
+};
+
+Interior hemisphere_interior() {
+  const TriangleMesh tm = read_mesh(test::data_dir() / "hemisphere.obj").mesh;
+  Interior h{SurfaceMesh(tm), {}, {}, 0};
+  h.init = make_conformal_structure(h.mesh, edge_lengths(h.mesh, tm.positions),
+                                    Geometry::euclidean, Scheme::yamabe);
+  h.row_of.assign(static_cast<std::size_t>(h.mesh.num_vertices()), -1);
+  for (Vertex v : h.mesh.vertices())
+    if (!h.mesh.is_boundary(v)) h.row_of[static_cast<std::size_t>(v.idx)] = h.n++;
+  return h;
+}
+
 TEST(ConjugateGradients, ConvergeToTheDirectSolutionWithAStalePreconditioner) {
   // The E2 Hessian at two metrics of the hemisphere (boundary held): M from the input metric,
   // A at a random u; PCG with M^-1 solves A x = b to the tolerance, in far fewer than n steps.
-  const TriangleMesh tm = read_mesh(test::data_dir() / "hemisphere.obj").mesh;
-  const SurfaceMesh mesh(tm);
-  const StructureInit init = make_conformal_structure(mesh, edge_lengths(mesh, tm.positions),
-                                                      Geometry::euclidean, Scheme::yamabe);
-  std::vector<int> row_of(static_cast<std::size_t>(mesh.num_vertices()), -1);
-  int n = 0;
-  for (Vertex v : mesh.vertices())
-    if (!mesh.is_boundary(v)) row_of[static_cast<std::size_t>(v.idx)] = n++;
+  const Interior h = hemisphere_interior();
+  const SurfaceMesh& mesh = h.mesh;
+  const StructureInit& init = h.init;
+  const std::vector<int>& row_of = h.row_of;
+  const int n = h.n;
   HessianAssembler M(mesh, row_of, n), A(mesh, row_of, n);
   M.fill(mesh, evaluate_metric(mesh, init.structure, init.u), Geometry::euclidean);
   VertexData<double> u = init.u;
@@ -163,6 +185,48 @@ TEST(ConjugateGradients, ConvergeToTheDirectSolutionWithAStalePreconditioner) {
   EXPECT_EQ(capped.iterations, 3);
 }
 
+TEST(Minres, SolvesAnIndefiniteSystemWithAPositiveDefinitePreconditioner) {
+  // A = L - sigma I (L: the hemisphere's interior cotan Laplacian, sigma between two of its
+  // eigenvalues, so A is indefinite), M = L + I: MINRES agrees with a direct LDL^T solve.
+  const Interior h = hemisphere_interior();
+  const SurfaceMesh& mesh = h.mesh;
+  const StructureInit& init = h.init;
+  const std::vector<int>& row_of = h.row_of;
+  const int n = h.n;
+  HessianAssembler L(mesh, row_of, n);
+  L.fill(mesh, evaluate_metric(mesh, init.structure, init.u), Geometry::euclidean);
+  Eigen::SparseMatrix<double> I(n, n);
+  I.setIdentity();
+  const double sigma = 0.37;  // well inside L's spectrum (diagonal entries are about 3.5)
+  const Eigen::SparseMatrix<double> A = L.lower() - sigma * I, M = L.lower() + I;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt(A);
+  ASSERT_EQ(ldlt.info(), Eigen::Success);
+  SparseCholesky chol_m;
+  ASSERT_TRUE(chol_m.factorize(M));
+  SparseCholesky chol_a;
+  EXPECT_FALSE(chol_a.factorize(A));  // indefinite: no Cholesky
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) b[i] = std::cos(0.3 * i);
+  const Eigen::VectorXd direct = ldlt.solve(b);
+  auto multiply = [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+    L.multiply(x, y);
+    y -= sigma * x;
+  };
+  Eigen::VectorXd x;
+  const CgResult mr = preconditioned_minres(
+      multiply, [&](const Eigen::VectorXd& r) { return chol_m.solve(r); }, b, 1e-11, 2000, x);
+  EXPECT_TRUE(mr.converged);
+  EXPECT_LT(mr.iterations, n / 2);
+  EXPECT_LE((x - direct).lpNorm<Eigen::Infinity>(), 1e-6 * direct.lpNorm<Eigen::Infinity>());
+  Eigen::VectorXd ax;
+  multiply(x, ax);
+  EXPECT_LE((ax - b).lpNorm<Eigen::Infinity>(), 1e-11);
+  // Conjugate gradients are not made for this: A is not positive definite.
+  const CgResult cg = preconditioned_cg(
+      multiply, [&](const Eigen::VectorXd& r) { return chol_m.solve(r); }, b, 1e-11, 2000, x);
+  EXPECT_FALSE(cg.converged && (x - direct).lpNorm<Eigen::Infinity>() < 1e-6);
+}
+
 struct Case {
   const char* file;
   Geometry geometry;
@@ -175,7 +239,7 @@ TEST_P(InexactNewton, ReachesTheExactNewtonMetricWithFewerFactorizations) {
   const SurfaceMesh mesh(tm);
   const Geometry g = GetParam().geometry;
   const CurvatureTargets targets =
-      g == Geometry::hyperbolic ? flat_targets(mesh, false) : uniform_targets(mesh);
+      g == Geometry::euclidean ? uniform_targets(mesh) : flat_targets(mesh, false);
   const EdgeData<double> l = edge_lengths(mesh, tm.positions);
   FlowOptions exact_options;
   exact_options.max_krylov = 0;
@@ -188,7 +252,13 @@ TEST_P(InexactNewton, ReachesTheExactNewtonMetricWithFewerFactorizations) {
   EXPECT_LT(inexact.factorizations, exact.factorizations);
   EXPECT_GT(inexact.krylov_iterations, 0);
   EXPECT_LT(inexact.max_curvature_error, 1e-10);
-  // One metric: the discrete uniformization is unique (up to the gauge, fixed alike).
+  EXPECT_NEAR(inexact.area, exact.area, 1e-9 * exact.area);
+  // S2 metrics with these curvatures are unique only up to Mobius transformations (u moves
+  // along them); in E2 and H2 the metric is unique (up to the gauge, fixed alike).
+  if (g == Geometry::spherical) {
+    EXPECT_NEAR(inexact.area, 4 * std::numbers::pi, 1e-9);
+    return;
+  }
   double du = 0;
   for (Vertex v : mesh.vertices()) du = std::max(du, std::abs(exact.u[v] - inexact.u[v]));
   EXPECT_LE(du, 1e-8);
@@ -197,11 +267,55 @@ TEST_P(InexactNewton, ReachesTheExactNewtonMetricWithFewerFactorizations) {
 INSTANTIATE_TEST_SUITE_P(RealMeshes, InexactNewton,
                          ::testing::Values(Case{"spot_lowres.obj", Geometry::euclidean},
                                            Case{"double-torus.obj", Geometry::hyperbolic},
-                                           Case{"torus.obj", Geometry::euclidean}),
+                                           Case{"torus.obj", Geometry::euclidean},
+                                           Case{"spot_lowres.obj", Geometry::spherical}),
                          [](const auto& p) {
                            std::string n = p.param.file;
-                           return n.substr(0, n.find_first_of("-_."));
+                           return n.substr(0, n.find_first_of("-_.")) + "_" +
+                                  to_string(p.param.geometry);
                          });
+
+}  // namespace
+}  // namespace ricci
+
+namespace ricci {
+namespace {
+
+// The long-double polish of a Euclidean flow: from a converged double metric (residual about
+// 1e-13) the residual evaluated in long double falls by orders of magnitude, the gauge vertex and
+// fixed boundary vertices keep their u, and the long double metric rounds back to the double one.
+TEST(EuclideanPolish, LongDoubleGoesBelowWhatDoubleReaches) {
+  for (const char* file : {"spot_lowres.obj", "hemisphere.obj"}) {
+    SCOPED_TRACE(file);
+    const TriangleMesh tm = read_mesh(test::data_dir() / file).mesh;
+    const SurfaceMesh mesh(tm);
+    const bool closed = mesh.num_boundary_loops() == 0;
+    const CurvatureTargets targets = closed ? uniform_targets(mesh) : flat_targets(mesh, true);
+    FlowOptions o;
+    o.tolerance = 1e-11;
+    const FlowResult r =
+        ricci_flow(mesh, edge_lengths(mesh, tm.positions), Geometry::euclidean, Scheme::yamabe,
+                   targets, o);
+    ASSERT_EQ(r.status, FlowStatus::converged);
+    EXPECT_EQ(r.precision, "double");
+    const int held = closed ? 0 : -1;
+    const PolishedMetric p = polish_euclidean_metric(r.triangulation, r.structure, r.u, targets, held);
+    EXPECT_LT(p.initial_error, 1e-10L);
+    EXPECT_LT(p.max_error, 1e-3L * p.initial_error);
+    EXPECT_GE(p.steps, 1);
+    for (Vertex v : mesh.vertices()) {
+      const long double u = p.u[static_cast<std::size_t>(v.idx)];
+      if (targets.fixed[v] || v.idx == held)
+        EXPECT_EQ(u, static_cast<long double>(r.u[v]));
+      else
+        EXPECT_NEAR(static_cast<double>(u), r.u[v], 1e-9);
+    }
+  }
+  EXPECT_THROW(polish_euclidean_metric(SurfaceMesh(read_mesh(test::data_dir() / "torus.obj").mesh),
+                                       ConformalStructure{}, VertexData<double>{},
+                                       CurvatureTargets{}, -1),
+               InvalidInput);
+}
 
 }  // namespace
 }  // namespace ricci

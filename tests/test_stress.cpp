@@ -21,7 +21,7 @@ namespace {
 
 struct Outcome {
   bool refused = false, clean = false;
-  std::string status, message;
+  std::string status, message, precision;
   int flipped = 0;
 };
 
@@ -49,6 +49,10 @@ Outcome run(const TriangleMesh& mesh, const std::string& to = "auto") {
     o.status = out.status;
     o.message = out.message;
     o.flipped = out.map.distortion.flipped_faces;
+    o.precision = out.map.flow_precision;
+    if (out.report.contains("flow_precision")) {
+      EXPECT_EQ(out.report["flow_precision"], o.precision);
+    }
     if (out.clean) {
       EXPECT_EQ(out.map.distortion.flipped_faces, 0);
       EXPECT_LE(out.map.max_curvature_error, 1e-8);
@@ -88,9 +92,9 @@ TEST(Stress, NeedlesOfAspectOneMillion) {
 }
 
 // A torus with one ring of vertices moved to within 1e-6 of the spacing of the next ring:
-// needles of aspect 1e6 all around. At aspect 1e3 the flat metric is found; at 1e6 the curvature
-// residual stalls at about 1e-9 in double precision (above the 1e-10 tolerance) and the map says
-// so (line_search_failed, with the residual): an extended-precision Euclidean polish is issue 7's.
+// needles of aspect 1e6 all around. At aspect 1e3 the flat metric is found in double; at 1e6 the
+// curvature residual stalls at about 1e-9 in double precision (above the 1e-10 tolerance), and
+// the flow falls back to long double, which reaches it (flow_precision in the report).
 TEST(Stress, TorusWithARingOfNeedles) {
   for (const double squash : {1e-3, 1e-6}) {
     SCOPED_TRACE(squash);
@@ -101,12 +105,10 @@ TEST(Stress, TorusWithARingOfNeedles) {
     }
     const Outcome o = run(t);
     EXPECT_FALSE(o.refused) << o.message;
-    if (squash > 1e-4) {
-      EXPECT_TRUE(o.clean) << o.status << ": " << o.message;
-    } else if (!o.clean) {
-      EXPECT_EQ(o.status, "line_search_failed");
-      EXPECT_NE(o.message.find("residual"), std::string::npos) << o.message;
-    }
+    EXPECT_TRUE(o.clean) << o.status << ": " << o.message;
+    // Double reaches the tolerance at aspect 1e3; at 1e6 it stalls near 1e-9 and the flow
+    // finishes in long double, saying so.
+    EXPECT_EQ(o.precision, squash > 1e-4 ? "double" : "long double");
   }
 }
 

@@ -30,16 +30,19 @@ T pi_of() {
 }
 
 // Lengths and curvature residual K - Kbar at u (in T); +inf if a face is no triangle.
+// `counted`: the vertices whose residual is measured (empty: every referenced vertex).
 template <class T>
 T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vector<T>& u,
            const VertexData<double>& target, EdgeData<T>& lengths, std::vector<T>& r,
-           int* bad_face = nullptr) {
+           int* bad_face = nullptr, const std::vector<char>& counted = {}) {
   using std::abs, std::asinh, std::atan, std::exp, std::sinh, std::sqrt;
+  const bool flat = cs.geometry == Geometry::euclidean;
   for (Edge e : mesh.edges()) {
     const Halfedge h = SurfaceMesh::halfedge(e);
-    lengths[e] = T(2) * asinh(sqrt(T(2) * T(cs.eta[e]) *
-                                   exp(u[static_cast<std::size_t>(mesh.tail(h).idx)] +
-                                       u[static_cast<std::size_t>(mesh.tip(h).idx)])));
+    const T lambda = sqrt(T(2) * T(cs.eta[e]) *
+                          exp(u[static_cast<std::size_t>(mesh.tail(h).idx)] +
+                              u[static_cast<std::size_t>(mesh.tip(h).idx)]));
+    lengths[e] = flat ? lambda : T(2) * asinh(lambda);
   }
   const T pi = pi_of<T>();
   for (Vertex v : mesh.vertices())
@@ -54,6 +57,7 @@ T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vec
     }
     // The angle opposite x, between y and z.
     auto angle = [&](T x, T y, T z) {
+      if (flat) return T(2) * atan(sqrt((s - y) * (s - z) / (s * (s - x))));
       return T(2) * atan(sqrt(sinh(s - y) * sinh(s - z) / (sinh(s) * sinh(s - x))));
     };
     // tail(h0) is opposite h1, tail(h1) opposite h2, tail(h2) opposite h0.
@@ -63,20 +67,24 @@ T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vec
   }
   T worst = T(0);
   for (Vertex v : mesh.vertices())
-    if (!mesh.is_isolated(v)) {
+    if (!mesh.is_isolated(v) && (counted.empty() || counted[static_cast<std::size_t>(v.idx)])) {
       const T x = abs(r[static_cast<std::size_t>(v.idx)]);
       if (worst < x) worst = x;
     }
   return worst;
 }
 
+// `free`: the vertices whose u moves (and whose residual counts); empty: every referenced one.
 template <class T, class Result>
 Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const VertexData<double>& u,
               const VertexData<double>& target, int max_steps,
-              const std::vector<T>* start = nullptr) {
+              const std::vector<T>* start = nullptr, const std::vector<char>& free = {}) {
   const auto nv = static_cast<std::size_t>(mesh.num_vertices());
-  if (cs.geometry != Geometry::hyperbolic || cs.scheme != Scheme::yamabe)
-    throw InvalidInput("polish_hyperbolic_metric: needs a hyperbolic vertex-scaling structure");
+  const Geometry geometry = free.empty() ? Geometry::hyperbolic : Geometry::euclidean;
+  if (cs.geometry != geometry || cs.scheme != Scheme::yamabe)
+    throw InvalidInput(geometry == Geometry::hyperbolic
+                           ? "polish_hyperbolic_metric: needs a hyperbolic vertex-scaling structure"
+                           : "polish_euclidean_metric: needs a Euclidean vertex-scaling structure");
   if (u.size() != nv || target.size() != nv || cs.eta.size() != static_cast<std::size_t>(mesh.num_edges()))
     throw InvalidInput(fmt::format(
         "polish_hyperbolic_metric: {} factors, {} targets and {} eta for {} vertices and {} edges",
@@ -89,23 +97,27 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   p.lengths = EdgeData<T>(static_cast<std::size_t>(mesh.num_edges()), T(0));
   std::vector<T> r(nv);
   int bad_face = -1;
-  p.initial_error = p.max_error = residual(mesh, cs, p.u, target, p.lengths, r, &bad_face);
+  p.initial_error = p.max_error = residual(mesh, cs, p.u, target, p.lengths, r, &bad_face, free);
   if (!std::isfinite(static_cast<double>(p.max_error)))
     throw InvalidInput(fmt::format(
-        "polish_hyperbolic_metric: u is no valid metric in {}: face {} breaks the "
-        "triangle inequality",
+        "{}: u is no valid metric in {}: face {} breaks the triangle inequality",
+        geometry == Geometry::hyperbolic ? "polish_hyperbolic_metric" : "polish_euclidean_metric",
         std::is_same_v<T, quad::Q>    ? "binary128"
         : std::is_same_v<T, mp::Real> ? mp::kPrecisionName
                                       : "long double",
         bad_face));
   const MetricState state = evaluate_metric(mesh, cs, u);
-  if (!state.valid()) throw InvalidInput("polish_hyperbolic_metric: u is no valid metric");
+  if (!state.valid())
+    throw InvalidInput(fmt::format("{}: u is no valid metric",
+                                   geometry == Geometry::hyperbolic ? "polish_hyperbolic_metric"
+                                                                    : "polish_euclidean_metric"));
   // Rows of the referenced vertices.
   std::vector<int> row(nv, -1);
   int n = 0;
   for (Vertex v : mesh.vertices())
-    if (!mesh.is_isolated(v)) row[static_cast<std::size_t>(v.idx)] = n++;
-  const Eigen::SparseMatrix<double> full = curvature_hessian(mesh, state, Geometry::hyperbolic);
+    if (!mesh.is_isolated(v) && (free.empty() || free[static_cast<std::size_t>(v.idx)]))
+      row[static_cast<std::size_t>(v.idx)] = n++;
+  const Eigen::SparseMatrix<double> full = curvature_hessian(mesh, state, geometry);
   std::vector<Eigen::Triplet<double>> triplets;
   for (int c = 0; c < full.outerSize(); ++c)
     for (Eigen::SparseMatrix<double>::InnerIterator it(full, c); it; ++it) {
@@ -125,7 +137,7 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
     const Eigen::VectorXd du = cholesky.solve(rhs);
     for (std::size_t v = 0; v < nv; ++v)
       if (row[v] >= 0) trial_u[v] = p.u[v] + T(du[row[v]]);
-    const T worst = residual(mesh, cs, trial_u, target, trial_lengths, trial_r);
+    const T worst = residual(mesh, cs, trial_u, target, trial_lengths, trial_r, nullptr, free);
     if (!(worst < p.max_error)) break;
     p.max_error = worst;
     p.u = trial_u;
@@ -142,6 +154,28 @@ PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const Conformal
                                         const VertexData<double>& u,
                                         const VertexData<double>& target, int max_steps) {
   return polish<L, PolishedMetric>(mesh, cs, u, target, max_steps);
+}
+
+PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                                       const VertexData<double>& u, const CurvatureTargets& targets,
+                                       int held_vertex, int max_steps) {
+  const auto nv = static_cast<std::size_t>(mesh.num_vertices());
+  if (targets.curvature.size() != nv || targets.fixed.size() != nv)
+    throw InvalidInput(fmt::format("polish_euclidean_metric: targets for {} and {} vertices, not {}",
+                                   targets.curvature.size(), targets.fixed.size(), nv));
+  std::vector<char> free(nv, 0);
+  bool any = false;
+  for (Vertex v : mesh.vertices())
+    if (!mesh.is_isolated(v) && !targets.fixed[v] && v.idx != held_vertex) {
+      free[static_cast<std::size_t>(v.idx)] = 1;
+      any = true;
+    }
+  if (!any) {
+    PolishedMetric p;
+    p.u.assign(u.raw().begin(), u.raw().end());
+    return p;
+  }
+  return polish<L, PolishedMetric>(mesh, cs, u, targets.curvature, max_steps, nullptr, free);
 }
 
 PolishedMetricQuad polish_hyperbolic_metric_quad(const SurfaceMesh& mesh,

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 
@@ -13,7 +14,10 @@
 #include "ricci/flow/delaunay_flips.hpp"
 #include "ricci/flow/hessian_assembly.hpp"
 #include "ricci/flow/metric_state.hpp"
+#include "ricci/flow/polish_metric.hpp"
+#include "ricci/geometry/triangle.hpp"
 #include "ricci/linalg/conjugate_gradients.hpp"
+#include "ricci/linalg/minres.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 
 namespace ricci {
@@ -141,8 +145,9 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   int hessian_version = -1;
   bool refactorize = true;  // the next step factorizes its own Hessian
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;  // S2
-  bool ldlt_ok = false;
   int ldlt_version = -1;
+  bool s2_factor = false, s2_minres = false;  // a usable S2 factorization; which kind
+  int s2_version = -1;
   bool chord = false;  // the last S2 step solved with an earlier step's factorization
   int polish_steps = 0;
   Eigen::VectorXd res = residual(state, targets, free);
@@ -187,31 +192,68 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       if (row_of[free[k]] >= 0) rhs[row_of[free[k]]] = res[static_cast<Eigen::Index>(k)] - mean;
     Eigen::VectorXd step;
     if (geometry == Geometry::spherical) {
-      // Chord steps: the last LDL^T factorization is kept while each step still divides the
-      // residual by 10 or more (checked after the line search below).
+      // MINRES on this step's Hessian, preconditioned by the Cholesky factorization of an
+      // earlier one plus 4 D (D: vertex areas; positive definite near the uniformization, where
+      // the Hessian has one negative direction, the scale, and three near-null Mobius ones),
+      // to the same forcing tolerance as the conjugate gradients below. Where that shifted
+      // matrix is not positive definite: chord steps on an LDL^T factorization of H + mu I,
+      // kept while each step still divides the residual by 10 or more (checked after the line
+      // search).
       const bool refactorize_now =
-          refactorize || options.max_krylov <= 0 || !ldlt_ok || ldlt_version != version;
+          refactorize || options.max_krylov <= 0 || !s2_factor || s2_version != version;
+      const Eigen::SparseMatrix<double>& H = hessian->lower();
       if (refactorize_now) {
-        const Eigen::SparseMatrix<double>& H = hessian->lower();
-        double diag = 0;
-        for (int k = 0; k < unknowns; ++k) diag = std::max(diag, std::abs(H.coeff(k, k)));
-        Eigen::SparseMatrix<double> I(unknowns, unknowns);
-        I.setIdentity();
-        const Eigen::SparseMatrix<double> shifted = H + (1e-10 * diag) * I;
-        if (ldlt_version != version) ldlt.analyzePattern(shifted);
-        ldlt.factorize(shifted);
-        ldlt_version = version;
-        ldlt_ok = ldlt.info() == Eigen::Success;
+        std::vector<double> area(static_cast<std::size_t>(unknowns), 0.0);
+        for (Face f : r.triangulation.faces()) {
+          const Halfedge h0 = r.triangulation.halfedge(f), h1 = r.triangulation.next(h0),
+                         h2 = r.triangulation.next(h1);
+          const Halfedge hs[3] = {h0, h1, h2};
+          const double a = triangle_area(geometry, {state.edge[SurfaceMesh::edge(h1)].l,
+                                                    state.edge[SurfaceMesh::edge(h2)].l,
+                                                    state.edge[SurfaceMesh::edge(h0)].l});
+          for (const Halfedge h : hs) {
+            const int row = row_of[r.triangulation.tail(h).idx];
+            if (row >= 0) area[static_cast<std::size_t>(row)] += a / 3;
+          }
+        }
+        Eigen::SparseMatrix<double> shifted = H;
+        for (int k = 0; k < unknowns; ++k)
+          shifted.valuePtr()[shifted.outerIndexPtr()[k]] += 4 * area[static_cast<std::size_t>(k)];
+        s2_minres = options.max_krylov > 0 && cholesky.factorize(shifted);
+        if (!s2_minres) {
+          double diag = 0;
+          for (int k = 0; k < unknowns; ++k)
+            diag = std::max(diag, std::abs(H.valuePtr()[H.outerIndexPtr()[k]]));
+          shifted = H;
+          for (int k = 0; k < unknowns; ++k)
+            shifted.valuePtr()[shifted.outerIndexPtr()[k]] += 1e-10 * diag;
+          if (ldlt_version != version) ldlt.analyzePattern(shifted);
+          ldlt.factorize(shifted);
+          ldlt_version = version;
+        }
+        s2_version = version;
+        s2_factor = s2_minres || ldlt.info() == Eigen::Success;
         ++r.factorizations;
         r.seconds_factorization += lap();
-        if (!ldlt_ok) {
+        if (!s2_factor) {
           r.status = FlowStatus::solver_failed;
           r.message = "the spherical Hessian could not be factorized";
           break;
         }
       }
-      chord = !refactorize_now;
-      step = ldlt.solve(rhs);
+      if (s2_minres) {
+        const double tol = std::max(std::min(0.1, err) * err, 1e-3 * options.tolerance);
+        const CgResult mr = preconditioned_minres(
+            [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) { hessian->multiply(x, y); },
+            [&](const Eigen::VectorXd& b) { return cholesky.solve(b); }, rhs, tol,
+            2 * options.max_krylov, step);
+        r.krylov_iterations += mr.iterations;
+        chord = false;
+        refactorize = mr.iterations > options.max_krylov;
+      } else {
+        chord = !refactorize_now;
+        step = ldlt.solve(rhs);
+      }
       r.seconds_solve += lap();
     } else {
       // Inexact Newton: conjugate gradients on this step's Hessian, preconditioned by the last
@@ -297,7 +339,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     r.seconds_line_search += lap();
     ++r.newton_iterations;
     if (options.progress) options.progress({iter + 1, err, accepted ? t : 0.0, r.flips, options.phase});
-    if (geometry == Geometry::spherical && accepted)
+    if (geometry == Geometry::spherical && accepted && !s2_minres)
       refactorize = !(res.lpNorm<Eigen::Infinity>() < 0.1 * err);
     stalled = accepted && t < 1.0 / 64 ? stalled + 1 : 0;
     if (accepted && options.stall_steps > 0 && stalled >= options.stall_steps) {
@@ -324,6 +366,35 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     }
   }
 
+  // Where double precision runs out - a Euclidean vertex-scaling flow that stopped within 1e-6
+  // of its targets but not below the tolerance (needles, whose angles double rounds to about
+  // 1e-9) - the metric is polished in long double (polish_metric.hpp); converged there, the flow
+  // says so in `precision`.
+  double extended_error = -1;
+  const double double_error = free.empty() ? 0.0 : res.lpNorm<Eigen::Infinity>();
+  if (r.status != FlowStatus::converged && r.status != FlowStatus::solver_failed &&
+      geometry == Geometry::euclidean && scheme == Scheme::yamabe &&
+      supports_delaunay_flips(r.structure) && state.valid() && double_error < 1e-6) {
+    PolishedMetric p;
+    p.max_error = std::numeric_limits<long double>::infinity();
+    try {
+      p = polish_euclidean_metric(r.triangulation, r.structure, r.u, targets, gauge ? free[0] : -1);
+    } catch (const InvalidInput&) {
+      // no valid metric in long double either: the double result stands
+    }
+    if (p.max_error < options.tolerance) {
+      for (std::size_t v = 0; v < p.u.size(); ++v) r.u.raw()[v] = static_cast<double>(p.u[v]);
+      state = evaluate_metric(r.triangulation, r.structure, r.u);
+      r.precision = "long double";
+      r.precision_note = fmt::format(
+          "in double the residual stalled at {:.3g} ({}: {}); {} long-double Newton steps took it "
+          "to {:.3g}",
+          double_error, to_string(r.status), r.message, p.steps, static_cast<double>(p.max_error));
+      r.status = FlowStatus::converged;
+      r.message.clear();
+      extended_error = static_cast<double>(p.max_error);
+    }
+  }
   if (gauge && state.area > 0) {
     // Scale only: every E2 length formula is homogeneous of degree 1 in e^u.
     const double shift = 0.5 * std::log(initial_area / state.area);
@@ -341,6 +412,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   for (int v : free)
     r.max_curvature_error = std::max(
         r.max_curvature_error, std::abs(targets.curvature.raw()[v] - state.curvature.raw()[v]));
+  // Measured in long double where the metric was polished there (double rounds it to ~1e-9).
+  if (extended_error >= 0) r.max_curvature_error = extended_error;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -392,6 +465,8 @@ FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, 
   r.flips += pre.flips;
   r.flip_log.insert(r.flip_log.begin(), pre.flip_log.begin(), pre.flip_log.end());
   r.newton_iterations += pre.newton_iterations;
+  r.factorizations += pre.factorizations;
+  r.krylov_iterations += pre.krylov_iterations;
   r.seconds += pre.seconds;
   return r;
 }

@@ -222,6 +222,8 @@ void take_flow(ConformalMap& map, const FlowRun& run) {
   map.seconds_flow += run.result.seconds + run.discarded_seconds;
   map.factorizations += run.result.factorizations;
   map.krylov_iterations += run.result.krylov_iterations;
+  map.flow_precision = run.result.precision;
+  map.precision_note = run.result.precision_note;
   map.flips = run.result.flips;
   map.used_flips = map.used_flips || run.used_flips;
 }

@@ -80,8 +80,13 @@ std::vector<Vec3> spherical_flow_images(const SurfaceMesh& mesh, const EdgeData<
   fo.max_iterations = std::min(options.max_iterations, 30);
   fo.max_line_search = 6;
   FlowRun run;
+  // The E2 uniformization is only the spherical flow's start, which begins about 5e-2 off
+  // whatever its accuracy (the metric changes geometry): 1e-6 is enough, and saves its last
+  // Newton steps.
+  FlowOptions start = fo;
+  start.tolerance = std::max(fo.tolerance, 1e-6);
   run.result =
-      ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, uniform_targets(mesh), fo);
+      ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, uniform_targets(mesh), start);
   take_flow(map, run);
   if (map.status != FlowStatus::converged) return {};
   const CurvatureTargets targets = flat_targets(mesh, false);  // 0 at every vertex

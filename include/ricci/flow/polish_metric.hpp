@@ -1,4 +1,5 @@
-// Polishing a converged hyperbolic vertex-scaling metric in long double.
+// Polishing a converged hyperbolic (or, for the flow's fallback, Euclidean) vertex-scaling metric
+// in long double.
 //
 // In double precision the flow stops near max |K - Kbar| = 1e-13 on meshes with needles: the
 // lengths' rounding, amplified by the angles' condition, is that large. Quantities that integrate
@@ -15,6 +16,7 @@
 #pragma once
 
 #include "ricci/flow/conformal_structure.hpp"
+#include "ricci/flow/targets.hpp"
 #include "ricci/mesh/surface_mesh.hpp"
 
 namespace ricci {
@@ -34,5 +36,14 @@ PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const Conformal
                                         const VertexData<double>& u,
                                         const VertexData<double>& target_curvature,
                                         int max_steps = 8);
+
+// The same in E2 (vertex scaling: l_ij = sqrt(2 eta_ij e^(u_i + u_j)), the Euclidean half-angle
+// law tan^2(theta / 2) = (s-b)(s-c) / (s (s-a))), for the flow's fallback where double precision
+// runs out: fixed vertices (targets.fixed) and held_vertex (the gauge, -1 for none) keep their u
+// and their residual is not counted. Throws InvalidInput for a structure that is not E2 vertex
+// scaling or targets of the wrong size.
+PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                                       const VertexData<double>& u, const CurvatureTargets& targets,
+                                       int held_vertex, int max_steps = 12);
 
 }  // namespace ricci

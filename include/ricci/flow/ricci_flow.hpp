@@ -85,6 +85,11 @@ struct FlowResult {
   double area = 0;                 // total area in the background geometry
   double gauss_bonnet_error = 0;   // sum K + e * area - 2 pi chi of the final metric
   double max_curvature_error = 0;  // max |Kbar - K| over the free vertices
+  // "double", or "long double" where a Euclidean vertex-scaling flow stalled within 1e-6 of its
+  // targets in double and was polished in long double to the tolerance (precision_note: the
+  // residual double had reached, and why it stopped).
+  std::string precision = "double";
+  std::string precision_note;
   int newton_iterations = 0;
   int factorizations = 0;      // numeric Cholesky (or S2 LDL^T) factorizations
   int krylov_iterations = 0;   // preconditioned conjugate-gradient iterations, all steps
