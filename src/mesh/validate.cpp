@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <Eigen/Geometry>
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <cfloat>
 #include <numeric>
@@ -73,33 +75,46 @@ ValidationReport validate_mesh(const TriangleMesh& mesh) {
   r.orientable = std::all_of(orientation.orientable.begin(), orientation.orientable.end(),
                              [](char o) { return o != 0; });
 
-  // Duplicate faces: equal sorted vertex triples, all but the first of each group.
-  std::vector<int> order(static_cast<std::size_t>(nf));
-  std::iota(order.begin(), order.end(), 0);
-  auto sorted = [&](int f) {
+  // Duplicate faces: equal sorted vertex triples, all but the first of each group. Sorted as
+  // plain records (no indirection), in parallel.
+  struct FaceKey {
+    int a, b, c, f;
+    bool operator<(const FaceKey& o) const {
+      if (a != o.a) return a < o.a;
+      if (b != o.b) return b < o.b;
+      if (c != o.c) return c < o.c;
+      return f < o.f;
+    }
+    bool same(const FaceKey& o) const { return a == o.a && b == o.b && c == o.c; }
+  };
+  std::vector<FaceKey> keys(static_cast<std::size_t>(nf));
+  for (int f = 0; f < nf; ++f) {
     Triangle t = F[f];
     std::sort(t.begin(), t.end());
-    return t;
-  };
-  std::vector<Triangle> keys(static_cast<std::size_t>(nf));
-  for (int f = 0; f < nf; ++f) keys[f] = sorted(f);
-  std::sort(order.begin(), order.end(),
-            [&](int a, int b) { return keys[a] != keys[b] ? keys[a] < keys[b] : a < b; });
-  for (int i = 1; i < nf; ++i)
-    if (keys[order[i]] == keys[order[i - 1]]) r.duplicate_faces.push_back(order[i]);
+    keys[static_cast<std::size_t>(f)] = {t[0], t[1], t[2], f};
+  }
+  tbb::parallel_sort(keys.begin(), keys.end());
+  for (std::size_t i = 1; i < keys.size(); ++i)
+    if (keys[i].same(keys[i - 1])) r.duplicate_faces.push_back(keys[i].f);
   std::sort(r.duplicate_faces.begin(), r.duplicate_faces.end());
 
   // Duplicate vertices: equal positions (0.0 == -0.0), all but the lowest index of each group.
-  std::vector<int> vorder(static_cast<std::size_t>(nv));
-  std::iota(vorder.begin(), vorder.end(), 0);
-  auto lex_less = [&](int a, int b) {
-    for (int k = 0; k < 3; ++k)
-      if (P[a][k] != P[b][k]) return P[a][k] < P[b][k];
-    return a < b;
+  struct VertexKey {
+    double x, y, z;
+    int v;
+    bool operator<(const VertexKey& o) const {
+      if (x != o.x) return x < o.x;
+      if (y != o.y) return y < o.y;
+      if (z != o.z) return z < o.z;
+      return v < o.v;
+    }
+    bool same(const VertexKey& o) const { return x == o.x && y == o.y && z == o.z; }
   };
-  std::sort(vorder.begin(), vorder.end(), lex_less);
-  for (int i = 1; i < nv; ++i)
-    if (P[vorder[i]] == P[vorder[i - 1]]) r.duplicate_vertices.push_back(vorder[i]);
+  std::vector<VertexKey> vkeys(static_cast<std::size_t>(nv));
+  for (int v = 0; v < nv; ++v) vkeys[static_cast<std::size_t>(v)] = {P[v][0], P[v][1], P[v][2], v};
+  tbb::parallel_sort(vkeys.begin(), vkeys.end());
+  for (std::size_t i = 1; i < vkeys.size(); ++i)
+    if (vkeys[i].same(vkeys[i - 1])) r.duplicate_vertices.push_back(vkeys[i].v);
   std::sort(r.duplicate_vertices.begin(), r.duplicate_vertices.end());
 
   detail::UnionFind uf(nv);
