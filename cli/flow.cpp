@@ -89,6 +89,10 @@ Action add_flow(CLI::App& app) {
       j["topology"] = topology_json(mesh);
       j["max_curvature_error"] = r.max_curvature_error;
       j["newton_iterations"] = r.newton_iterations;
+      j["factorizations"] = r.factorizations;
+      j["cg_iterations"] = r.krylov_iterations;
+      j["precision"] = r.precision;
+      if (!r.precision_note.empty()) j["precision_note"] = r.precision_note;
       j["flips"] = r.flips;
       j["seconds"] = r.seconds;
       j["seconds_by_phase"] = {{"assembly", r.seconds_assembly},
