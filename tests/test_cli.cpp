@@ -250,8 +250,23 @@ TEST(CliMap, DiskWritesUvObjDomainAndReport) {
   EXPECT_EQ(j["target"], "disk");
   EXPECT_EQ(j["distortion"]["flipped_faces"], 0);
   EXPECT_LE(j["max_curvature_error"].get<double>(), 1e-10);
-  for (const char* key : {"topology", "newton_iterations", "flips", "seconds", "distortion"})
+  for (const char* key : {"topology", "newton_iterations", "flips", "seconds", "distortion",
+                          "factorizations", "cg_iterations", "flow_precision", "phases_s"})
     EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["flow_precision"], "double");
+  EXPECT_GE(j["factorizations"].get<int>(), 1);
+  EXPECT_LE(j["factorizations"].get<int>(), j["newton_iterations"].get<int>());
+  // The phases are the run's parts: each non-negative, the flow and layout within the map's
+  // seconds.
+  double parts = 0;
+  for (const char* phase : {"read", "validation", "flow", "layout", "output"}) {
+    ASSERT_TRUE(j["phases_s"].contains(phase)) << phase;
+    EXPECT_GE(j["phases_s"][phase].get<double>(), 0.0) << phase;
+    parts += j["phases_s"][phase].get<double>();
+  }
+  EXPECT_LE(j["phases_s"]["flow"].get<double>() + j["phases_s"]["layout"].get<double>(),
+            j["seconds"].get<double>() + 1e-9);
+  EXPECT_GT(parts, 0.0);
   // The OBJ carries one vt per vertex (no seams in a disk map), all inside the unit disk.
   std::ifstream in(obj);
   int vt = 0, f = 0;
