@@ -467,7 +467,8 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     j["crowded_faces"] = map.crowded_faces.size();
     j["outer_iterations"] = map.outer_iterations;
     j["seconds"] = map.seconds;
-    // Where the time went; `ricci map` adds the reading and the writing of the files.
+    // Where the time went ("layout": the map's work besides its flows - layout, repairs,
+    // distortion, invariants); `ricci map` adds the reading and the writing of the files.
     j["phases_s"] = {{"validation", validation_s},
                      {"flow", map.seconds_flow},
                      {"layout", std::max(0.0, map.seconds - map.seconds_flow)}};

@@ -1,6 +1,7 @@
 // Uniformization at scale, whole process: `ricci map IN --to auto -o OUT.obj --report R.json` on
-// a disk, a closed genus-0 and a closed genus-2 surface at about 10k, 100k, 1M and 4M faces
-// (shipped meshes refined by midpoint subdivision), each run as its own process so that its
+// a disk (16k to 4.1M faces), a closed genus-0 surface (6.6k to 6.8M) and a closed genus-2 one
+// (6.1k to 1.57M: its hyperbolic layout is the slow part; 6.3M would take minutes), shipped
+// meshes refined by midpoint subdivision, each run as its own process so that its
 // seconds and peak RSS (ru_maxrss) are the user's. The report gives the seconds per phase (read,
 // validation, flow, layout, output), Newton steps, Cholesky factorizations, conjugate-gradient
 // iterations and flips.
@@ -150,8 +151,8 @@ int main(int argc, char** argv) {
   std::map<std::string, std::vector<std::pair<double, double>>> growth;  // family: (faces, s)
   for (int i = 0; i < static_cast<int>(std::size(kCases)); ++i) {
     const Case& c = kCases[i];
-    if (static_cast<long>(c.base_faces) << (2 * c.levels) > max_faces) continue;
-    if (only >= 0 && i != only) continue;
+    if (only >= 0 ? i != only : static_cast<long>(c.base_faces) << (2 * c.levels) > max_faces)
+      continue;
     const fs::path in = dir / "in.obj", out = dir / "out.obj", report = dir / "report.json";
     const std::optional<Prepared> prepared = bench::run_in_child([&] {
       Prepared p;

@@ -45,12 +45,13 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
   const std::string& message = outcome.message;
   std::optional<TriangleMesh>& domain = outcome.domain;
   if (outcome.report.contains("phases_s")) outcome.report["phases_s"]["read"] = read_s;
-  // The report goes last, with the seconds the other files took.
+  // The report goes first (it stays when writing another file fails), and again last with the
+  // seconds the other files took.
   auto write_report = [&] {
     if (!a->report.empty()) write_file_atomic(a->report, outcome.report.dump(2) + "\n");
     if (report_out) *report_out = outcome.report;
   };
-  if (!converged) write_report();
+  write_report();
   const auto output_start = std::chrono::steady_clock::now();
   if (!converged) {
     if (!a->silent) fmt::print(stderr, "ricci map: {}: {}\n", status, message);

@@ -23,6 +23,7 @@
 #include "ricci/linalg/minres.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 #include "ricci/mesh/io.hpp"
+#include "fixtures.hpp"
 #include "test_paths.hpp"
 
 namespace ricci {
@@ -315,6 +316,45 @@ TEST(EuclideanPolish, LongDoubleGoesBelowWhatDoubleReaches) {
                                        ConformalStructure{}, VertexData<double>{},
                                        CurvatureTargets{}, -1),
                InvalidInput);
+}
+
+}  // namespace
+}  // namespace ricci
+
+namespace ricci {
+namespace {
+
+// The flow-level fallback: a flat torus with a ring of needles of aspect 1e6 stalls in double
+// (line search) and converges in long double, every free vertex and the held one within the
+// tolerance; a flow that merely runs out of steps is not polished.
+TEST(EuclideanPolish, TheFlowFallsBackOnlyWhenDoublePrecisionStalls) {
+  TriangleMesh t = test::torus(24, 12);
+  for (int i = 0; i < 24; ++i) {
+    const Vec3 a = t.positions[static_cast<std::size_t>(i)],
+               b = t.positions[static_cast<std::size_t>(24 + i)];
+    t.positions[static_cast<std::size_t>(24 + i)] = a + 1e-6 * (b - a);
+  }
+  const SurfaceMesh mesh(t);
+  const CurvatureTargets targets = flat_targets(mesh, false);
+  FlowOptions o;
+  o.delaunay_flips = false;
+  const FlowResult r = ricci_flow(mesh, edge_lengths(mesh, t.positions), Geometry::euclidean,
+                                  Scheme::yamabe, targets, o);
+  ASSERT_EQ(r.status, FlowStatus::converged) << r.message;
+  EXPECT_EQ(r.precision, "long double");
+  EXPECT_NE(r.precision_note.find("stalled"), std::string::npos) << r.precision_note;
+  EXPECT_LT(r.max_curvature_error, 1e-10);
+  EXPECT_LT(r.residual_history.back(), 1e-10);
+  EXPECT_GT(r.residual_history[r.residual_history.size() - 2], 1e-10);  // where double stopped
+
+  const TriangleMesh spot = read_mesh(test::data_dir() / "spot_lowres.obj").mesh;
+  const SurfaceMesh sm(spot);
+  FlowOptions few;
+  few.max_iterations = 3;
+  const FlowResult s = ricci_flow(sm, edge_lengths(sm, spot.positions), Geometry::euclidean,
+                                  Scheme::yamabe, uniform_targets(sm), few);
+  EXPECT_EQ(s.status, FlowStatus::max_iterations);
+  EXPECT_EQ(s.precision, "double");
 }
 
 }  // namespace

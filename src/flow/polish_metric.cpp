@@ -75,10 +75,13 @@ T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vec
 }
 
 // `free`: the vertices whose u moves (and whose residual counts); empty: every referenced one.
+// `counted`: the vertices whose residual is measured (empty: as free).
 template <class T, class Result>
 Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const VertexData<double>& u,
               const VertexData<double>& target, int max_steps,
-              const std::vector<T>* start = nullptr, const std::vector<char>& free = {}) {
+              const std::vector<T>* start = nullptr, const std::vector<char>& free = {},
+              const std::vector<char>& counted_in = {}) {
+  const std::vector<char>& counted = counted_in.empty() ? free : counted_in;
   const auto nv = static_cast<std::size_t>(mesh.num_vertices());
   const Geometry geometry = free.empty() ? Geometry::hyperbolic : Geometry::euclidean;
   if (cs.geometry != geometry || cs.scheme != Scheme::yamabe)
@@ -97,7 +100,7 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   p.lengths = EdgeData<T>(static_cast<std::size_t>(mesh.num_edges()), T(0));
   std::vector<T> r(nv);
   int bad_face = -1;
-  p.initial_error = p.max_error = residual(mesh, cs, p.u, target, p.lengths, r, &bad_face, free);
+  p.initial_error = p.max_error = residual(mesh, cs, p.u, target, p.lengths, r, &bad_face, counted);
   if (!std::isfinite(static_cast<double>(p.max_error)))
     throw InvalidInput(fmt::format(
         "{}: u is no valid metric in {}: face {} breaks the triangle inequality",
@@ -137,7 +140,7 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
     const Eigen::VectorXd du = cholesky.solve(rhs);
     for (std::size_t v = 0; v < nv; ++v)
       if (row[v] >= 0) trial_u[v] = p.u[v] + T(du[row[v]]);
-    const T worst = residual(mesh, cs, trial_u, target, trial_lengths, trial_r, nullptr, free);
+    const T worst = residual(mesh, cs, trial_u, target, trial_lengths, trial_r, nullptr, counted);
     if (!(worst < p.max_error)) break;
     p.max_error = worst;
     p.u = trial_u;
@@ -163,19 +166,24 @@ PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalS
   if (targets.curvature.size() != nv || targets.fixed.size() != nv)
     throw InvalidInput(fmt::format("polish_euclidean_metric: targets for {} and {} vertices, not {}",
                                    targets.curvature.size(), targets.fixed.size(), nv));
-  std::vector<char> free(nv, 0);
+  std::vector<char> free(nv, 0), counted(nv, 0);
   bool any = false;
   for (Vertex v : mesh.vertices())
     if (!mesh.is_isolated(v) && !targets.fixed[v] && v.idx != held_vertex) {
       free[static_cast<std::size_t>(v.idx)] = 1;
       any = true;
     }
+  // The held vertex's residual is what the others leave (Gauss-Bonnet): it is measured too.
+  for (Vertex v : mesh.vertices())
+    counted[static_cast<std::size_t>(v.idx)] =
+        free[static_cast<std::size_t>(v.idx)] || (v.idx == held_vertex && !mesh.is_isolated(v));
   if (!any) {
     PolishedMetric p;
     p.u.assign(u.raw().begin(), u.raw().end());
     return p;
   }
-  return polish<L, PolishedMetric>(mesh, cs, u, targets.curvature, max_steps, nullptr, free);
+  return polish<L, PolishedMetric>(mesh, cs, u, targets.curvature, max_steps, nullptr, free,
+                                   counted);
 }
 
 PolishedMetricQuad polish_hyperbolic_metric_quad(const SurfaceMesh& mesh,

@@ -164,6 +164,10 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       break;
     }
     if (err < options.tolerance) ++polish_steps;
+    if (iter >= options.max_iterations && err < options.tolerance) {  // while polishing
+      r.status = FlowStatus::converged;
+      break;
+    }
     if (iter >= options.max_iterations) {
       r.status = FlowStatus::max_iterations;
       r.message = fmt::format("max |Kbar - K| = {:.3g} after {} Newton steps (tolerance {:.3g})",
@@ -199,10 +203,10 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       // matrix is not positive definite: chord steps on an LDL^T factorization of H + mu I,
       // kept while each step still divides the residual by 10 or more (checked after the line
       // search).
-      const bool refactorize_now =
-          refactorize || options.max_krylov <= 0 || !s2_factor || s2_version != version;
       const Eigen::SparseMatrix<double>& H = hessian->lower();
-      if (refactorize_now) {
+      // Factorizes for this step: Cholesky of H + 4 D for MINRES when allowed and positive
+      // definite, else LDL^T of H + mu I. False when neither works.
+      auto factor_s2 = [&](bool allow_minres) {
         std::vector<double> area(static_cast<std::size_t>(unknowns), 0.0);
         for (Face f : r.triangulation.faces()) {
           const Halfedge h0 = r.triangulation.halfedge(f), h1 = r.triangulation.next(h0),
@@ -217,9 +221,13 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
           }
         }
         Eigen::SparseMatrix<double> shifted = H;
-        for (int k = 0; k < unknowns; ++k)
-          shifted.valuePtr()[shifted.outerIndexPtr()[k]] += 4 * area[static_cast<std::size_t>(k)];
-        s2_minres = options.max_krylov > 0 && cholesky.factorize(shifted);
+        s2_minres = false;
+        if (allow_minres) {
+          for (int k = 0; k < unknowns; ++k)
+            shifted.valuePtr()[shifted.outerIndexPtr()[k]] += 4 * area[static_cast<std::size_t>(k)];
+          s2_minres = cholesky.factorize(shifted);
+          ++r.factorizations;
+        }
         if (!s2_minres) {
           double diag = 0;
           for (int k = 0; k < unknowns; ++k)
@@ -230,28 +238,58 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
           if (ldlt_version != version) ldlt.analyzePattern(shifted);
           ldlt.factorize(shifted);
           ldlt_version = version;
+          ++r.factorizations;
         }
         s2_version = version;
         s2_factor = s2_minres || ldlt.info() == Eigen::Success;
-        ++r.factorizations;
+        return s2_factor;
+      };
+      const bool refactorize_now =
+          refactorize || options.max_krylov <= 0 || !s2_factor || s2_version != version;
+      if (refactorize_now) {
+        const bool ok = factor_s2(options.max_krylov > 0);
         r.seconds_factorization += lap();
-        if (!s2_factor) {
+        if (!ok) {
           r.status = FlowStatus::solver_failed;
           r.message = "the spherical Hessian could not be factorized";
           break;
         }
       }
+      bool solved = false;
       if (s2_minres) {
         const double tol = std::max(std::min(0.1, err) * err, 1e-3 * options.tolerance);
-        const CgResult mr = preconditioned_minres(
-            [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) { hessian->multiply(x, y); },
-            [&](const Eigen::VectorXd& b) { return cholesky.solve(b); }, rhs, tol,
-            2 * options.max_krylov, step);
-        r.krylov_iterations += mr.iterations;
+        auto minres = [&] {
+          const CgResult mr = preconditioned_minres(
+              [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) { hessian->multiply(x, y); },
+              [&](const Eigen::VectorXd& b) { return cholesky.solve(b); }, rhs, tol,
+              2 * options.max_krylov, step);
+          r.krylov_iterations += mr.iterations;
+          refactorize = mr.iterations > options.max_krylov;
+          return mr.converged && step.allFinite();
+        };
+        solved = minres();
+        if (!solved && !refactorize_now) {  // a stale preconditioner: a fresh one, once
+          r.seconds_solve += lap();
+          factor_s2(true);
+          r.seconds_factorization += lap();
+          solved = s2_minres && minres();
+        }
         chord = false;
-        refactorize = mr.iterations > options.max_krylov;
-      } else {
-        chord = !refactorize_now;
+      }
+      if (!solved) {
+        if (s2_minres) {  // MINRES did not get there: this step by LDL^T
+          r.seconds_solve += lap();
+          const bool ok = factor_s2(false);
+          r.seconds_factorization += lap();
+          if (!ok) {
+            r.status = FlowStatus::solver_failed;
+            r.message = "the spherical Hessian could not be factorized";
+            break;
+          }
+          chord = false;
+        } else {
+          chord = !refactorize_now;
+        }
         step = ldlt.solve(rhs);
       }
       r.seconds_solve += lap();
@@ -342,7 +380,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     if (geometry == Geometry::spherical && accepted && !s2_minres)
       refactorize = !(res.lpNorm<Eigen::Infinity>() < 0.1 * err);
     stalled = accepted && t < 1.0 / 64 ? stalled + 1 : 0;
-    if (accepted && options.stall_steps > 0 && stalled >= options.stall_steps) {
+    if (accepted && options.stall_steps > 0 && stalled >= options.stall_steps &&
+        !(res.lpNorm<Eigen::Infinity>() < options.tolerance)) {
       r.status = FlowStatus::line_search_failed;
       r.message = fmt::format(
           "Newton step {}: {} consecutive steps were accepted only at lengths below 1/64 (last "
@@ -366,25 +405,33 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     }
   }
 
-  // Where double precision runs out - a Euclidean vertex-scaling flow that stopped within 1e-6
-  // of its targets but not below the tolerance (needles, whose angles double rounds to about
-  // 1e-9) - the metric is polished in long double (polish_metric.hpp); converged there, the flow
-  // says so in `precision`.
+  // Where double precision runs out - a Euclidean vertex-scaling flow whose line search found no
+  // decrease within 1e-6 of its targets, above the tolerance (needles, whose angles double
+  // rounds to about 1e-9) - the metric is polished in long double (polish_metric.hpp); when that
+  // reaches the tolerance at every free vertex, the held one included, and the rounded metric
+  // is valid, the flow converges and says so in `precision`. A flow that ran out of steps is not
+  // a precision stall and keeps its status.
   double extended_error = -1;
   const double double_error = free.empty() ? 0.0 : res.lpNorm<Eigen::Infinity>();
-  if (r.status != FlowStatus::converged && r.status != FlowStatus::solver_failed &&
+  if (r.status == FlowStatus::line_search_failed &&
       geometry == Geometry::euclidean && scheme == Scheme::yamabe &&
       supports_delaunay_flips(r.structure) && state.valid() && double_error < 1e-6) {
     PolishedMetric p;
     p.max_error = std::numeric_limits<long double>::infinity();
     try {
       p = polish_euclidean_metric(r.triangulation, r.structure, r.u, targets, gauge ? free[0] : -1);
-    } catch (const InvalidInput&) {
-      // no valid metric in long double either: the double result stands
+    } catch (const std::exception&) {
+      // no valid metric in long double, or no memory for it: the double result stands
     }
-    if (p.max_error < options.tolerance) {
-      for (std::size_t v = 0; v < p.u.size(); ++v) r.u.raw()[v] = static_cast<double>(p.u[v]);
-      state = evaluate_metric(r.triangulation, r.structure, r.u);
+    VertexData<double> rounded = r.u;
+    for (std::size_t v = 0; v < p.u.size(); ++v) rounded.raw()[v] = static_cast<double>(p.u[v]);
+    MetricState polished;
+    if (p.max_error < options.tolerance)
+      polished = evaluate_metric(r.triangulation, r.structure, rounded);
+    if (p.max_error < options.tolerance && polished.valid()) {
+      r.u = std::move(rounded);
+      state = std::move(polished);
+      r.residual_history.push_back(static_cast<double>(p.max_error));
       r.precision = "long double";
       r.precision_note = fmt::format(
           "in double the residual stalled at {:.3g} ({}: {}); {} long-double Newton steps took it "

@@ -46,8 +46,8 @@ double distance_to_identity(const MobiusL& m) {
 Mobius to_double(const MobiusL& m) { return m.cast<std::complex<double>>(); }
 
 FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                           const MapOptions& options, bool& used_flips, int& discarded,
-                           double& discarded_seconds) {
+                           const MapOptions& options, bool& used_flips,
+                           maps_detail::FlowRun& discarded) {
   const CurvatureTargets targets = flat_targets(mesh, false);  // Kbar = 0 at every vertex
   FlowOptions fo;
   // The holonomies integrate the metric along long paths: polish the curvature well below the
@@ -64,8 +64,10 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& leng
   used_flips = false;
   FlowResult r = ricci_flow(mesh, lengths, Geometry::hyperbolic, Scheme::yamabe, targets, fo);
   if (r.status == FlowStatus::converged || !options.allow_flips) return r;
-  discarded = r.newton_iterations;
-  discarded_seconds = r.seconds;
+  discarded.discarded_iterations = r.newton_iterations;
+  discarded.discarded_seconds = r.seconds;
+  discarded.discarded_factorizations = r.factorizations;
+  discarded.discarded_krylov = r.krylov_iterations;
   fo.delaunay_flips = true;
   fo.phase = "H2, Delaunay flips";
   fo.max_iterations = options.max_iterations;
@@ -87,8 +89,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   map.genus = genus;
   map.outer_iterations = 1;
   maps_detail::FlowRun run;
-  run.result = hyperbolic_flow(mesh, lengths, options, run.used_flips, run.discarded_iterations,
-                               run.discarded_seconds);
+  run.result = hyperbolic_flow(mesh, lengths, options, run.used_flips, run);
   maps_detail::take_flow(map, run);
   if (map.status != FlowStatus::converged) {
     map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -105,6 +105,8 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     if (run.result.status == FlowStatus::converged || !options.allow_flips) return run;
     run.discarded_iterations = run.result.newton_iterations;
     run.discarded_seconds = run.result.seconds;
+    run.discarded_factorizations = run.result.factorizations;
+    run.discarded_krylov = run.result.krylov_iterations;
     fo.initial_u.clear();  // the failed run's u may be far off
   }
   fo.delaunay_flips = true;
@@ -220,8 +222,8 @@ void take_flow(ConformalMap& map, const FlowRun& run) {
   map.max_curvature_error = run.result.max_curvature_error;
   map.newton_iterations += run.result.newton_iterations + run.discarded_iterations;
   map.seconds_flow += run.result.seconds + run.discarded_seconds;
-  map.factorizations += run.result.factorizations;
-  map.krylov_iterations += run.result.krylov_iterations;
+  map.factorizations += run.result.factorizations + run.discarded_factorizations;
+  map.krylov_iterations += run.result.krylov_iterations + run.discarded_krylov;
   map.flow_precision = run.result.precision;
   map.precision_note = run.result.precision_note;
   map.flips = run.result.flips;

@@ -13,7 +13,8 @@ struct FlowRun {
   FlowResult result;
   bool used_flips = false;
   int discarded_iterations = 0;  // Newton steps of a failed attempt on the input triangulation
-  double discarded_seconds = 0;  // and its seconds
+  double discarded_seconds = 0;  // and its seconds, factorizations and Krylov iterations
+  int discarded_factorizations = 0, discarded_krylov = 0;
 };
 
 // Vertex scaling in E2 to `targets`, on the input triangulation first (at most 30 steps when a

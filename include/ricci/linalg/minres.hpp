@@ -11,7 +11,9 @@
 //   w_k = (v_k - eps_k w_{k-2} - delta_k w_{k-1}) / gamma_k,  phi_k = c_k phibar_{k-1},
 //   phibar_k = s_k phibar_{k-1} = ||b - A x_k||_{M^-1}.
 // Stops when max |b - A x| <= tolerance (checked on the true residual each time the estimate
-// phibar says it may hold), after max_iterations, or when M is found not positive definite.
+// phibar, scaled to an infinity norm, is within 10 times of it: a heuristic, not a bound), after
+// max_iterations, at a breakdown (beta = 0: the Krylov space is exhausted), or when M is found
+// not positive definite. `residual` is then the true max |b - A x| of the returned x.
 #pragma once
 
 #include <Eigen/Core>
@@ -50,12 +52,12 @@ CgResult preconditioned_minres(Multiply&& multiply, Precondition&& precondition,
     y -= (alpha / beta) * r2;
     r1 = r2;
     r2 = y;
-    if (out.iterations >= max_iterations) return out;
+    if (out.iterations >= max_iterations) break;
     y = precondition(r2);
     ++out.iterations;
     oldb = beta;
     const double bb = r2.dot(y);
-    if (bb < 0) return out;  // M is not positive definite
+    if (!(bb >= 0)) break;  // M is not positive definite (or NaN)
     beta = std::sqrt(bb);
     const double oldeps = epsln;
     const double delta = cs * dbar + sn * alpha;
@@ -73,16 +75,20 @@ CgResult preconditioned_minres(Multiply&& multiply, Precondition&& precondition,
     x += phi * w;
     // phibar bounds the residual in the M^-1 norm; the true residual is checked once the
     // estimate, scaled to an infinity norm, is below the tolerance.
-    if (phibar / beta1 * b_inf <= 10 * tolerance || beta == 0) {
+    if (phibar / beta1 * b_inf <= 10 * tolerance || !(beta > 1e-14 * beta1)) {
       multiply(x, Ax);
-      const double res = (b - Ax).lpNorm<Eigen::Infinity>();
-      if (res <= tolerance) {
-        out.residual = res;
+      out.residual = (b - Ax).lpNorm<Eigen::Infinity>();
+      if (out.residual <= tolerance) {
         out.converged = true;
         return out;
       }
+      // The Krylov space is exhausted (beta = 0): x is as good as MINRES makes it.
+      if (!(beta > 1e-14 * beta1)) return out;
     }
   }
+  multiply(x, Ax);
+  out.residual = (b - Ax).lpNorm<Eigen::Infinity>();
+  return out;
 }
 
 }  // namespace ricci
