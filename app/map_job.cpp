@@ -239,11 +239,12 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     to = "cones";
   }
   if (to == "auto") {
-    const TopologySummary t = summarize_topology(input);
-    if (t.components != 1)
-      throw TopologyError(fmt::format(
-          "ricci map: the mesh has {} components; map them one by one", t.components));
-    const auto& c = t.per_component[0];
+    // From the halfedge mesh already built (an oriented manifold here): no second edge table.
+    const std::vector<ComponentTopology> t = mesh.component_topology();
+    if (t.size() != 1)
+      throw TopologyError(
+          fmt::format("ricci map: the mesh has {} components; map them one by one", t.size()));
+    const ComponentTopology& c = t[0];
     if (c.genus == 0 && c.boundaries == 0)
       to = "sphere";
     else if (c.genus == 0 && c.boundaries == 1)
