@@ -64,7 +64,7 @@ EdgeData<double> chordal_start(const SurfaceMesh& mesh, const EdgeData<double>& 
 // The spherical flow on the input triangulation: the vertex images of its metric, or empty.
 // Its E2 start is run here rather than inside ricci_flow, which would fall back to flowing the
 // input metric in S2 when the start fails: on a triangulation where the E2 uniformization is
-// blocked the spherical flow is too, and its steps (LDL^T) are the expensive ones.
+// blocked the spherical flow is too, and its steps are the expensive ones.
 std::vector<Vec3> spherical_flow_images(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                                         const SphereMapOptions& options, SphereMap& map) {
   FlowOptions fo;

@@ -10,9 +10,11 @@
 // the global scale is the null space of H: one vertex's u is held (the gauge), and at the end u
 // is shifted so the total area equals the input's. E2 and H2 Hessians are positive definite on
 // the free vertices (sparse Cholesky, symbolic analysis reused until flips change the pattern);
-// the S2 Hessian is indefinite and near-singular along the Mobius directions, so S2 steps solve
-// (H + mu I) du = Kbar - K by LDL^T with a tiny mu (Levenberg), which leaves those directions
-// alone.
+// the S2 Hessian is indefinite (the scale) and near-singular along the Mobius directions, so S2
+// steps solve by MINRES preconditioned with the Cholesky factorization of H + 4 D (D: vertex
+// areas), or, where that is not positive definite, (H + mu I) du = Kbar - K by LDL^T with a tiny
+// mu (Levenberg), which leaves those directions alone. Where a Euclidean vertex-scaling flow
+// stalls within 1e-6 of its targets in double, it is finished in long double (precision).
 //
 // S2's energy is not convex, so the start matters: by default a closed surface first flows in E2
 // to the uniform target (2 pi chi / |V|) with Ptolemy flips, and that metric, scaled to the target

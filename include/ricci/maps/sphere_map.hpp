@@ -117,7 +117,8 @@ MobiusCentering center_mobius(std::span<Vec3> points, std::span<const double> we
 // genus 0 (unreferenced vertices allowed: they map to (0, 0, 0)). Throws TopologyError otherwise,
 // InvalidInput for a `pole` that is not a vertex with faces. A flow or centering that does not
 // converge is a status (max_iterations for the centering, with a message). Cost: the Newton
-// steps of an E2 and an S2 flow on the input triangulation (the S2 ones factorize by LDL^T) or
+// steps of an E2 and an S2 flow on the input triangulation (the S2 ones by MINRES, see
+// ricci_flow.hpp) or
 // those of the punctured plane's E2 flow, O(F) for the layout, a few O(V) centering iterations.
 SphereMap map_to_sphere(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                         const SphereMapOptions& options = {});
