@@ -215,6 +215,9 @@ py::dict flow_result(const FlowResult& r, const CurvatureTargets& targets) {
   d["gauss_bonnet_error"] = r.gauss_bonnet_error;
   d["area"] = r.area;
   d["newton_iterations"] = r.newton_iterations;
+  d["factorizations"] = r.factorizations;
+  d["cg_iterations"] = r.krylov_iterations;
+  d["precision"] = r.precision;
   d["flips"] = r.flips;
   d["residual_history"] = r.residual_history;
   d["relative_u"] = data_array(r.relative_u.raw());

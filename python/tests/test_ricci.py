@@ -84,6 +84,9 @@ def test_flow_reaches_the_target_and_gauss_bonnet():
     assert f["status"] == "converged"
     assert np.max(np.abs(f["curvature"] - f["target_curvature"])) <= 1e-10
     assert abs(f["curvature"].sum() - 4 * math.pi) <= 1e-9  # chi = 2
+    # Inexact Newton: a factorization or two, Krylov iterations for the other steps, in double.
+    assert 1 <= f["factorizations"] < f["newton_iterations"]
+    assert f["cg_iterations"] > 0 and f["precision"] == "double"
     # An explicit target: twice as much curvature at vertex 0, compensated at vertex 1.
     k = np.full(len(V), 4 * math.pi / len(V))
     k[0] *= 2
