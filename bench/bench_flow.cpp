@@ -15,7 +15,8 @@
 // process's seconds against faces from its smallest to its largest case.
 //
 // `bench_flow --max-faces N` skips larger cases, `--case K` runs case K only, `--keep DIR` keeps
-// each case's input mesh there (caseK.obj), `--json PATH` writes the rows, the machine and the growth exponents (make bench: bench/results.json).
+// each case's input mesh there (caseK.obj), `--json PATH` writes the rows, the machine and the
+// growth exponents (make bench: bench/results.json).
 #include <unistd.h>
 
 #include <chrono>
@@ -141,9 +142,10 @@ int main(int argc, char** argv) {
   }
   const fs::path dir = fs::temp_directory_path() / ("ricci-bench-flow-" + std::to_string(getpid()));
   fs::create_directories(dir);
-  std::printf("ricci map --to auto, whole process, on refined meshes; floor: one Cholesky "
-              "factorization + solve (%s)\n",
-              SparseCholesky::backend());
+  std::printf(
+      "ricci map --to auto, whole process, on refined meshes; floor: one Cholesky "
+      "factorization + solve (%s)\n",
+      SparseCholesky::backend());
   std::printf("%-7s %-16s %8s %5s %4s %4s %7s %6s %6s %7s %7s %6s %7s %7s %6s %6s %5s  %s\n",
               "family", "mesh", "faces", "steps", "chol", "cg", "flips", "read", "valid", "flow",
               "layout", "output", "total", "floor", "ratio", "flow/f", "B/f", "status");
@@ -173,34 +175,48 @@ int main(int argc, char** argv) {
                                  dir / "log.txt");
       std::ifstream rs(report);
       if (rs) r = nlohmann::json::parse(rs, nullptr, false);
-      status = r.is_object() && r.contains("status") ? r["status"].get<std::string>()
-                                                    : usage.describe();
+      status =
+          r.is_object() && r.contains("status") ? r["status"].get<std::string>() : usage.describe();
       if (!usage.exited_ok()) status += " (" + usage.describe() + ")";
     }
-    auto get = [&](const char* k) { return r.is_object() && r.contains(k) ? r[k].get<double>() : 0.0; };
+    auto get = [&](const char* k) {
+      return r.is_object() && r.contains(k) ? r[k].get<double>() : 0.0;
+    };
     const double total = usage.seconds, flow = phase(r, "flow");
     const double ratio = p.floor_s > 0 ? total / p.floor_s : 0.0;
     const double flow_ratio = p.floor_s > 0 ? flow / p.floor_s : 0.0;
     const double bytes_per_face = p.faces ? usage.peak_mb * 1024.0 * 1024.0 / p.faces : 0.0;
-    std::printf("%-7s %-16s %8d %5.0f %4.0f %4.0f %7.0f %6.2f %6.2f %7.2f %7.2f %6.2f %7.2f %7.3f "
-                "%6.2f %6.2f %5.0f  %s\n",
-                c.family, c.file, p.faces, get("newton_iterations"), get("factorizations"),
-                get("cg_iterations"), get("flips"), phase(r, "read"), phase(r, "validation"), flow,
-                phase(r, "layout"), phase(r, "output"), total, p.floor_s, ratio, flow_ratio,
-                bytes_per_face, status.c_str());
+    std::printf(
+        "%-7s %-16s %8d %5.0f %4.0f %4.0f %7.0f %6.2f %6.2f %7.2f %7.2f %6.2f %7.2f %7.3f "
+        "%6.2f %6.2f %5.0f  %s\n",
+        c.family, c.file, p.faces, get("newton_iterations"), get("factorizations"),
+        get("cg_iterations"), get("flips"), phase(r, "read"), phase(r, "validation"), flow,
+        phase(r, "layout"), phase(r, "output"), total, p.floor_s, ratio, flow_ratio, bytes_per_face,
+        status.c_str());
     std::fflush(stdout);
-    rows.push_back({{"family", c.family}, {"mesh", c.file}, {"levels", c.levels},
-                    {"faces", p.faces}, {"newton_steps", get("newton_iterations")},
-                    {"factorizations", get("factorizations")}, {"cg_iterations", get("cg_iterations")},
-                    {"flips", get("flips")},
-                    {"phases_s", r.is_object() && r.contains("phases_s") ? r["phases_s"] : nlohmann::json()},
-                    {"total_s", total}, {"floor_s", p.floor_s}, {"floor_analysis_s", p.analysis_s},
-                    {"ratio_to_floor", ratio}, {"flow_ratio_to_floor", flow_ratio},
-                    {"peak_bytes_per_face", bytes_per_face}, {"status", status}});
-    if (p.faces > 0 && total > 0 && usage.exited_ok()) growth[c.family].emplace_back(p.faces, total);
+    rows.push_back(
+        {{"family", c.family},
+         {"mesh", c.file},
+         {"levels", c.levels},
+         {"faces", p.faces},
+         {"newton_steps", get("newton_iterations")},
+         {"factorizations", get("factorizations")},
+         {"cg_iterations", get("cg_iterations")},
+         {"flips", get("flips")},
+         {"phases_s", r.is_object() && r.contains("phases_s") ? r["phases_s"] : nlohmann::json()},
+         {"total_s", total},
+         {"floor_s", p.floor_s},
+         {"floor_analysis_s", p.analysis_s},
+         {"ratio_to_floor", ratio},
+         {"flow_ratio_to_floor", flow_ratio},
+         {"peak_bytes_per_face", bytes_per_face},
+         {"status", status}});
+    if (p.faces > 0 && total > 0 && usage.exited_ok())
+      growth[c.family].emplace_back(p.faces, total);
     std::error_code ec;
-    if (!keep.empty()) fs::copy_file(in, fs::path(keep) / ("case" + std::to_string(i) + ".obj"),
-                                     fs::copy_options::overwrite_existing, ec);
+    if (!keep.empty())
+      fs::copy_file(in, fs::path(keep) / ("case" + std::to_string(i) + ".obj"),
+                    fs::copy_options::overwrite_existing, ec);
     fs::remove(in, ec);
     fs::remove(out, ec);
     fs::remove(report, ec);

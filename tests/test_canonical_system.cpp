@@ -196,12 +196,8 @@ TEST(CanonicalSystemShared, HigherGenusMeshes) {
   RICCI_REQUIRE_SHARED_MESHES(dir);
   for (const auto& [file, genus] : {std::pair{"3holes.off", 3}, {"fertility.off", 4}}) {
     SCOPED_TRACE(file);
-    const TriangleMesh t = read_mesh(dir / file).mesh;
-    const SurfaceMesh m(t);
-    FlowOptions fo;
-    fo.tolerance = 1e-12;
-    const FlowResult flow = ricci_flow(m, edge_lengths(m, t.positions), Geometry::hyperbolic,
-                                       Scheme::yamabe, flat_targets(m, false), fo);
+    const test::Uniformized u = test::hyperbolic_uniformization(read_mesh(dir / file).mesh, true);
+    const FlowResult& flow = u.flow;
     ASSERT_EQ(flow.status, FlowStatus::converged);
     const SurfaceMesh& tri = flow.triangulation;
     const CanonicalSystem cs = canonical_system(tri, flow.lengths, Vertex(0));

@@ -18,6 +18,7 @@
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/subdivide.hpp"
 #include "test_paths.hpp"
+#include "uniformized.hpp"
 
 namespace ricci {
 namespace {
@@ -176,12 +177,10 @@ TEST(FundamentalPolygon, EveryPointHasOneImageInThePolygon) {
 // evaluated independently here from the returned lengths, falls far below double precision's
 // 1e-13 while the lengths move by no more than the flow's own tolerance.
 TEST(PolishMetric, HyperbolicResidualFallsBelowDoublePrecision) {
-  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
-  const SurfaceMesh m(t);
-  FlowOptions fo;
-  fo.tolerance = 1e-12;
-  const FlowResult r = ricci_flow(m, edge_lengths(m, t.positions), Geometry::hyperbolic,
-                                  Scheme::yamabe, flat_targets(m, false), fo);
+  const test::Uniformized u =
+      test::hyperbolic_uniformization(read_mesh(test::data_dir() / "double-torus.obj").mesh, true);
+  const SurfaceMesh& m = u.mesh;
+  const FlowResult& r = u.flow;
   ASSERT_EQ(r.status, FlowStatus::converged);
   const VertexData<double> zero(static_cast<std::size_t>(m.num_vertices()), 0.0);
   const PolishedMetric p = polish_hyperbolic_metric(r.triangulation, r.structure, r.u, zero);

@@ -11,9 +11,10 @@
 #include <random>
 #include <set>
 
+#include "fixtures.hpp"
+#include "ricci/error.hpp"
 #include "ricci/flow/delaunay_flips.hpp"
 #include "ricci/flow/hessian_assembly.hpp"
-#include "ricci/error.hpp"
 #include "ricci/flow/metric_state.hpp"
 #include "ricci/flow/polish_metric.hpp"
 #include "ricci/flow/ricci_flow.hpp"
@@ -23,7 +24,6 @@
 #include "ricci/linalg/minres.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 #include "ricci/mesh/io.hpp"
-#include "fixtures.hpp"
 #include "test_paths.hpp"
 
 namespace ricci {
@@ -35,7 +35,8 @@ Eigen::SparseMatrix<double> restricted(const Eigen::SparseMatrix<double>& H,
   std::vector<Eigen::Triplet<double>> t;
   for (int c = 0; c < H.outerSize(); ++c)
     for (Eigen::SparseMatrix<double>::InnerIterator it(H, c); it; ++it)
-      if (row_of[it.row()] >= 0 && row_of[c] >= 0) t.emplace_back(row_of[it.row()], row_of[c], it.value());
+      if (row_of[it.row()] >= 0 && row_of[c] >= 0)
+        t.emplace_back(row_of[it.row()], row_of[c], it.value());
   Eigen::SparseMatrix<double> R(n, n);
   R.setFromTriplets(t.begin(), t.end());
   return R;
@@ -132,8 +133,8 @@ struct Interior {
 Interior hemisphere_interior() {
   const TriangleMesh tm = read_mesh(test::data_dir() / "hemisphere.obj").mesh;
   Interior h{SurfaceMesh(tm), {}, {}, 0};
-  h.init = make_conformal_structure(h.mesh, edge_lengths(h.mesh, tm.positions),
-                                    Geometry::euclidean, Scheme::yamabe);
+  h.init = make_conformal_structure(h.mesh, edge_lengths(h.mesh, tm.positions), Geometry::euclidean,
+                                    Scheme::yamabe);
   h.row_of.assign(static_cast<std::size_t>(h.mesh.num_vertices()), -1);
   for (Vertex v : h.mesh.vertices())
     if (!h.mesh.is_boundary(v)) h.row_of[static_cast<std::size_t>(v.idx)] = h.n++;
@@ -144,10 +145,7 @@ TEST(ConjugateGradients, ConvergeToTheDirectSolutionWithAStalePreconditioner) {
   // The E2 Hessian at two metrics of the hemisphere (boundary held): M from the input metric,
   // A at a random u; PCG with M^-1 solves A x = b to the tolerance, in far fewer than n steps.
   const Interior h = hemisphere_interior();
-  const SurfaceMesh& mesh = h.mesh;
-  const StructureInit& init = h.init;
-  const std::vector<int>& row_of = h.row_of;
-  const int n = h.n;
+  const auto& [mesh, init, row_of, n] = h;
   HessianAssembler M(mesh, row_of, n), A(mesh, row_of, n);
   M.fill(mesh, evaluate_metric(mesh, init.structure, init.u), Geometry::euclidean);
   VertexData<double> u = init.u;
@@ -190,10 +188,7 @@ TEST(Minres, SolvesAnIndefiniteSystemWithAPositiveDefinitePreconditioner) {
   // A = L - sigma I (L: the hemisphere's interior cotan Laplacian, sigma between two of its
   // eigenvalues, so A is indefinite), M = L + I: MINRES agrees with a direct LDL^T solve.
   const Interior h = hemisphere_interior();
-  const SurfaceMesh& mesh = h.mesh;
-  const StructureInit& init = h.init;
-  const std::vector<int>& row_of = h.row_of;
-  const int n = h.n;
+  const auto& [mesh, init, row_of, n] = h;
   HessianAssembler L(mesh, row_of, n);
   L.fill(mesh, evaluate_metric(mesh, init.structure, init.u), Geometry::euclidean);
   Eigen::SparseMatrix<double> I(n, n);
@@ -294,13 +289,13 @@ TEST(EuclideanPolish, LongDoubleGoesBelowWhatDoubleReaches) {
     const CurvatureTargets targets = closed ? uniform_targets(mesh) : flat_targets(mesh, true);
     FlowOptions o;
     o.tolerance = 1e-11;
-    const FlowResult r =
-        ricci_flow(mesh, edge_lengths(mesh, tm.positions), Geometry::euclidean, Scheme::yamabe,
-                   targets, o);
+    const FlowResult r = ricci_flow(mesh, edge_lengths(mesh, tm.positions), Geometry::euclidean,
+                                    Scheme::yamabe, targets, o);
     ASSERT_EQ(r.status, FlowStatus::converged);
     EXPECT_EQ(r.precision, "double");
     const int held = closed ? 0 : -1;
-    const PolishedMetric p = polish_euclidean_metric(r.triangulation, r.structure, r.u, targets, held);
+    const PolishedMetric p =
+        polish_euclidean_metric(r.triangulation, r.structure, r.u, targets, held);
     EXPECT_LT(p.initial_error, 1e-10L);
     EXPECT_LT(p.max_error, 1e-3L * p.initial_error);
     EXPECT_GE(p.steps, 1);
@@ -312,10 +307,10 @@ TEST(EuclideanPolish, LongDoubleGoesBelowWhatDoubleReaches) {
         EXPECT_NEAR(static_cast<double>(u), r.u[v], 1e-9);
     }
   }
-  EXPECT_THROW(polish_euclidean_metric(SurfaceMesh(read_mesh(test::data_dir() / "torus.obj").mesh),
-                                       ConformalStructure{}, VertexData<double>{},
-                                       CurvatureTargets{}, -1),
-               InvalidInput);
+  EXPECT_THROW(
+      polish_euclidean_metric(SurfaceMesh(read_mesh(test::data_dir() / "torus.obj").mesh),
+                              ConformalStructure{}, VertexData<double>{}, CurvatureTargets{}, -1),
+      InvalidInput);
 }
 
 }  // namespace

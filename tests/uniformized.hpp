@@ -15,17 +15,20 @@ struct Uniformized {
   FlowResult flow;
 };
 
+// A closed mesh of genus >= 2 uniformized in H2 (vertex scaling, K = 0, max |K| < 1e-12).
+inline Uniformized hyperbolic_uniformization(const TriangleMesh& t, bool flips) {
+  Uniformized out{SurfaceMesh(t), {}};
+  FlowOptions fo;
+  fo.delaunay_flips = flips;
+  fo.tolerance = 1e-12;
+  out.flow = ricci_flow(out.mesh, edge_lengths(out.mesh, t.positions), Geometry::hyperbolic,
+                        Scheme::yamabe, flat_targets(out.mesh, false), fo);
+  return out;
+}
+
 inline const Uniformized& uniformized_double_torus() {
-  static const Uniformized u = [] {
-    const TriangleMesh t = read_mesh(data_dir() / "double-torus.obj").mesh;
-    Uniformized out{SurfaceMesh(t), {}};
-    FlowOptions fo;
-    fo.delaunay_flips = false;
-    fo.tolerance = 1e-12;
-    out.flow = ricci_flow(out.mesh, edge_lengths(out.mesh, t.positions), Geometry::hyperbolic,
-                          Scheme::yamabe, flat_targets(out.mesh, false), fo);
-    return out;
-  }();
+  static const Uniformized u =
+      hyperbolic_uniformization(read_mesh(data_dir() / "double-torus.obj").mesh, false);
   return u;
 }
 

@@ -205,12 +205,11 @@ bool is_delaunay(const SurfaceMesh& mesh, const ConformalStructure& cs,
                  const VertexData<double>& u) {
   if (!supports_delaunay_flips(cs)) return true;
   std::atomic<bool> flip{false};
-  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
-                    [&](const tbb::blocked_range<int>& r) {
-                      for (int e = r.begin(); e != r.end() && !flip.load(std::memory_order_relaxed);
-                           ++e)
-                        if (should_flip(mesh, cs, u, Edge(e))) flip = true;
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, mesh.num_edges(), 4096), [&](const tbb::blocked_range<int>& r) {
+        for (int e = r.begin(); e != r.end() && !flip.load(std::memory_order_relaxed); ++e)
+          if (should_flip(mesh, cs, u, Edge(e))) flip = true;
+      });
   return !flip;
 }
 

@@ -33,7 +33,8 @@ HessianAssembler::HessianAssembler(const SurfaceMesh& mesh, const std::vector<in
   for (std::size_t c = 0; c < n; ++c) start[c + 1] = start[c] + count[c] + 1;
   std::vector<int> rows(static_cast<std::size_t>(start[n]));
   std::vector<int> fill(start.begin(), start.end() - 1);
-  for (std::size_t c = 0; c < n; ++c) rows[static_cast<std::size_t>(fill[c]++)] = static_cast<int>(c);
+  for (std::size_t c = 0; c < n; ++c)
+    rows[static_cast<std::size_t>(fill[c]++)] = static_cast<int>(c);
   for (Edge e : mesh.edges()) {
     int lo = 0, hi = 0;
     if (ends(e, lo, hi)) rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(lo)]++)] = hi;

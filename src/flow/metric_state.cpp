@@ -39,23 +39,22 @@ MetricState evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& c
   s.curvature = VertexData<double>(static_cast<std::size_t>(mesh.num_vertices()), 0.0);
   std::vector<char> bad(std::max(num_edges, num_faces), 0);
   std::atomic<bool> any_bad{false};
-  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
-                    [&](const tbb::blocked_range<int>& r) {
-                      for (int idx = r.begin(); idx != r.end(); ++idx) {
-                        const Edge e(idx);
-                        const Halfedge h = SurfaceMesh::halfedge(e);
-                        const Vertex i = mesh.tail(h), j = mesh.tip(h);
-                        EdgeLength el;
-                        if (!edge_length(cs.geometry, cs.eps[i], cs.eps[j], cs.eta[e], u[i], u[j],
-                                         el)) {
-                          bad[static_cast<std::size_t>(idx)] = 1;
-                          any_bad = true;
-                          continue;
-                        }
-                        // A loop edge (i == j after flips) depends on u_i through both ends.
-                        s.edge[e] = {el.l, el.dl_dui, el.dl_duj};
-                      }
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, mesh.num_edges(), 4096), [&](const tbb::blocked_range<int>& r) {
+        for (int idx = r.begin(); idx != r.end(); ++idx) {
+          const Edge e(idx);
+          const Halfedge h = SurfaceMesh::halfedge(e);
+          const Vertex i = mesh.tail(h), j = mesh.tip(h);
+          EdgeLength el;
+          if (!edge_length(cs.geometry, cs.eps[i], cs.eps[j], cs.eta[e], u[i], u[j], el)) {
+            bad[static_cast<std::size_t>(idx)] = 1;
+            any_bad = true;
+            continue;
+          }
+          // A loop edge (i == j after flips) depends on u_i through both ends.
+          s.edge[e] = {el.l, el.dl_dui, el.dl_duj};
+        }
+      });
   if (any_bad) {
     for (std::size_t e = 0; e < num_edges; ++e)
       if (bad[e]) s.invalid_edges.push_back(static_cast<int>(e));

@@ -111,9 +111,9 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
         bad_face));
   const MetricState state = evaluate_metric(mesh, cs, u);
   if (!state.valid())
-    throw InvalidInput(fmt::format("{}: u is no valid metric",
-                                   geometry == Geometry::hyperbolic ? "polish_hyperbolic_metric"
-                                                                    : "polish_euclidean_metric"));
+    throw InvalidInput(fmt::format("{}: u is no valid metric", geometry == Geometry::hyperbolic
+                                                                   ? "polish_hyperbolic_metric"
+                                                                   : "polish_euclidean_metric"));
   // Rows of the referenced vertices.
   std::vector<int> row(nv, -1);
   int n = 0;
@@ -164,8 +164,9 @@ PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalS
                                        int held_vertex, int max_steps) {
   const auto nv = static_cast<std::size_t>(mesh.num_vertices());
   if (targets.curvature.size() != nv || targets.fixed.size() != nv)
-    throw InvalidInput(fmt::format("polish_euclidean_metric: targets for {} and {} vertices, not {}",
-                                   targets.curvature.size(), targets.fixed.size(), nv));
+    throw InvalidInput(
+        fmt::format("polish_euclidean_metric: targets for {} and {} vertices, not {}",
+                    targets.curvature.size(), targets.fixed.size(), nv));
   std::vector<char> free(nv, 0), counted(nv, 0);
   bool any = false;
   for (Vertex v : mesh.vertices())

@@ -32,6 +32,24 @@ Eigen::VectorXd residual(const MetricState& s, const CurvatureTargets& t,
   return r;
 }
 
+// A third of the area of each face at each of its corners, per row (row_of[v] >= 0).
+std::vector<double> vertex_areas(const SurfaceMesh& mesh, const MetricState& state,
+                                 Geometry geometry, const std::vector<int>& row_of, int rows) {
+  std::vector<double> area(static_cast<std::size_t>(rows), 0.0);
+  for (Face f : mesh.faces()) {
+    const Halfedge h[3] = {mesh.halfedge(f), mesh.next(mesh.halfedge(f)),
+                           mesh.next(mesh.next(mesh.halfedge(f)))};
+    const double a = triangle_area(
+        geometry, {state.edge[SurfaceMesh::edge(h[1])].l, state.edge[SurfaceMesh::edge(h[2])].l,
+                   state.edge[SurfaceMesh::edge(h[0])].l});
+    for (const Halfedge x : h) {
+      const int row = row_of[static_cast<std::size_t>(mesh.tail(x).idx)];
+      if (row >= 0) area[static_cast<std::size_t>(row)] += a / 3;
+    }
+  }
+  return area;
+}
+
 std::string describe_invalid(const MetricState& s) {
   if (!s.invalid_edges.empty())
     return fmt::format("{} edges have no real length: edges {}", s.invalid_edges.size(),
@@ -207,22 +225,11 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       // Factorizes for this step: Cholesky of H + 4 D for MINRES when allowed and positive
       // definite, else LDL^T of H + mu I. False when neither works.
       auto factor_s2 = [&](bool allow_minres) {
-        std::vector<double> area(static_cast<std::size_t>(unknowns), 0.0);
-        for (Face f : r.triangulation.faces()) {
-          const Halfedge h0 = r.triangulation.halfedge(f), h1 = r.triangulation.next(h0),
-                         h2 = r.triangulation.next(h1);
-          const Halfedge hs[3] = {h0, h1, h2};
-          const double a = triangle_area(geometry, {state.edge[SurfaceMesh::edge(h1)].l,
-                                                    state.edge[SurfaceMesh::edge(h2)].l,
-                                                    state.edge[SurfaceMesh::edge(h0)].l});
-          for (const Halfedge h : hs) {
-            const int row = row_of[r.triangulation.tail(h).idx];
-            if (row >= 0) area[static_cast<std::size_t>(row)] += a / 3;
-          }
-        }
         Eigen::SparseMatrix<double> shifted = H;
         s2_minres = false;
         if (allow_minres) {
+          const std::vector<double> area =
+              vertex_areas(r.triangulation, state, geometry, row_of, unknowns);
           for (int k = 0; k < unknowns; ++k)
             shifted.valuePtr()[shifted.outerIndexPtr()[k]] += 4 * area[static_cast<std::size_t>(k)];
           s2_minres = cholesky.factorize(shifted);
@@ -413,9 +420,9 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   // a precision stall and keeps its status.
   double extended_error = -1;
   const double double_error = free.empty() ? 0.0 : res.lpNorm<Eigen::Infinity>();
-  if (r.status == FlowStatus::line_search_failed &&
-      geometry == Geometry::euclidean && scheme == Scheme::yamabe &&
-      supports_delaunay_flips(r.structure) && state.valid() && double_error < 1e-6) {
+  if (r.status == FlowStatus::line_search_failed && geometry == Geometry::euclidean &&
+      scheme == Scheme::yamabe && supports_delaunay_flips(r.structure) && state.valid() &&
+      double_error < 1e-6) {
     PolishedMetric p;
     p.max_error = std::numeric_limits<long double>::infinity();
     try {

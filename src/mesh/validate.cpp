@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <numeric>
+#include <tuple>
 
 #include "edge_table.hpp"
 #include "ricci/error.hpp"
@@ -80,12 +81,9 @@ ValidationReport validate_mesh(const TriangleMesh& mesh) {
   struct FaceKey {
     int a, b, c, f;
     bool operator<(const FaceKey& o) const {
-      if (a != o.a) return a < o.a;
-      if (b != o.b) return b < o.b;
-      if (c != o.c) return c < o.c;
-      return f < o.f;
+      return std::tie(a, b, c, f) < std::tie(o.a, o.b, o.c, o.f);
     }
-    bool same(const FaceKey& o) const { return a == o.a && b == o.b && c == o.c; }
+    bool same(const FaceKey& o) const { return std::tie(a, b, c) == std::tie(o.a, o.b, o.c); }
   };
   std::vector<FaceKey> keys(static_cast<std::size_t>(nf));
   for (int f = 0; f < nf; ++f) {
@@ -103,12 +101,9 @@ ValidationReport validate_mesh(const TriangleMesh& mesh) {
     double x, y, z;
     int v;
     bool operator<(const VertexKey& o) const {
-      if (x != o.x) return x < o.x;
-      if (y != o.y) return y < o.y;
-      if (z != o.z) return z < o.z;
-      return v < o.v;
+      return std::tie(x, y, z, v) < std::tie(o.x, o.y, o.z, o.v);
     }
-    bool same(const VertexKey& o) const { return x == o.x && y == o.y && z == o.z; }
+    bool same(const VertexKey& o) const { return std::tie(x, y, z) == std::tie(o.x, o.y, o.z); }
   };
   std::vector<VertexKey> vkeys(static_cast<std::size_t>(nv));
   for (int v = 0; v < nv; ++v) vkeys[static_cast<std::size_t>(v)] = {P[v][0], P[v][1], P[v][2], v};

@@ -9,6 +9,7 @@
 #include <queue>
 #include <tuple>
 
+#include "closed_surface.hpp"
 #include "ricci/error.hpp"
 #include "ricci/geometry/hyperbolic_subdivision.hpp"
 
@@ -304,12 +305,7 @@ std::vector<std::vector<Halfedge>> input_crossings(const SurfaceMesh& input,
 
 CanonicalSystem canonical_system(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                                  Vertex root, const CanonicalSystemOptions& options) {
-  int components = 0;
-  mesh.vertex_components(&components);
-  if (components != 1 || mesh.num_boundary_loops() != 0)
-    throw TopologyError(fmt::format(
-        "canonical_system: needs one closed surface, got {} component(s) with {} boundary loops",
-        components, mesh.num_boundary_loops()));
+  topology_detail::require_closed_surface(mesh, "canonical_system");
   const int chi = mesh.num_vertices() - mesh.num_edges() + mesh.num_faces();
   int isolated = 0;
   for (Vertex v : mesh.vertices()) isolated += mesh.is_isolated(v) ? 1 : 0;

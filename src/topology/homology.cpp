@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "../mesh/edge_table.hpp"
+#include "closed_surface.hpp"
 #include "ricci/error.hpp"
 #include "ricci/topology/shortest_paths.hpp"
 
@@ -16,12 +17,7 @@ HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& le
   if (lengths.size() != static_cast<std::size_t>(mesh.num_edges()))
     throw InvalidInput(fmt::format("homology_basis: {} lengths for {} edges", lengths.size(),
                                    mesh.num_edges()));
-  int components = 0;
-  mesh.vertex_components(&components);
-  if (components != 1 || mesh.num_boundary_loops() != 0)
-    throw TopologyError(fmt::format(
-        "homology_basis: needs one closed surface, got {} component(s) with {} boundary loops",
-        components, mesh.num_boundary_loops()));
+  topology_detail::require_closed_surface(mesh, "homology_basis");
   if (root < 0)
     for (Vertex v : mesh.vertices())
       if (!mesh.is_isolated(v)) {

@@ -47,7 +47,8 @@ FlipResult make_delaunay(SurfaceMesh& mesh, ConformalStructure& cs, const Vertex
 // True when make_delaunay() would flip nothing (or cannot flip this structure): the line search
 // then evaluates a trial step on the current triangulation instead of a flipped copy. O(E),
 // edges in parallel.
-bool is_delaunay(const SurfaceMesh& mesh, const ConformalStructure& cs, const VertexData<double>& u);
+bool is_delaunay(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                 const VertexData<double>& u);
 
 // Isometric power-Delaunay flips of a valid circle-packing metric, updating cs.eta of the
 // flipped edges; edges whose quad is not convex stay (complete is then still true: nothing more

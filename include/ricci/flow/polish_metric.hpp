@@ -41,8 +41,8 @@ PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const Conformal
 // law tan^2(theta / 2) = (s-b)(s-c) / (s (s-a))), for the flow's fallback where double precision
 // runs out: fixed vertices (targets.fixed) and held_vertex (the gauge, -1 for none) keep their u;
 // the residual is measured at the free vertices and the held one (which carries what the targets'
-// Gauss-Bonnet rounding leaves), not at fixed ones. Throws InvalidInput for a structure that is not E2 vertex
-// scaling or targets of the wrong size.
+// Gauss-Bonnet rounding leaves), not at fixed ones. Throws InvalidInput for a structure that is not
+// E2 vertex scaling or targets of the wrong size.
 PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                                        const VertexData<double>& u, const CurvatureTargets& targets,
                                        int held_vertex, int max_steps = 12);

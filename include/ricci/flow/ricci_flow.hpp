@@ -93,8 +93,8 @@ struct FlowResult {
   std::string precision = "double";
   std::string precision_note;
   int newton_iterations = 0;
-  int factorizations = 0;      // numeric Cholesky (or S2 LDL^T) factorizations
-  int krylov_iterations = 0;   // preconditioned conjugate-gradient iterations, all steps
+  int factorizations = 0;     // numeric Cholesky (or S2 LDL^T) factorizations
+  int krylov_iterations = 0;  // preconditioned conjugate-gradient iterations, all steps
   int flips = 0;
   // The flipped edges in order: SurfaceMesh::flip of them, in this order, takes the input
   // triangulation to `triangulation` (topology/flip_tracking.hpp follows the input edges along).

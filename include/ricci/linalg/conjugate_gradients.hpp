@@ -5,8 +5,9 @@
 // to the accuracy an inexact Newton method needs (Dembo-Eisenstat-Steihaug 1982).
 //
 //   x_0 = 0, r_0 = b, z_0 = M^-1 r_0, p_0 = z_0;
-//   alpha_k = (r_k . z_k) / (p_k . A p_k), x_{k+1} = x_k + alpha_k p_k, r_{k+1} = r_k - alpha_k A p_k,
-//   z_{k+1} = M^-1 r_{k+1}, beta_k = (r_{k+1} . z_{k+1}) / (r_k . z_k), p_{k+1} = z_{k+1} + beta_k p_k.
+//   alpha_k = (r_k . z_k) / (p_k . A p_k),
+//   x_{k+1} = x_k + alpha_k p_k,  r_{k+1} = r_k - alpha_k A p_k,  z_{k+1} = M^-1 r_{k+1},
+//   beta_k = (r_{k+1} . z_{k+1}) / (r_k . z_k),  p_{k+1} = z_{k+1} + beta_k p_k.
 //
 // Stops when max |r_k| <= tolerance (converged) or after max_iterations applications of M^-1, or
 // when p . A p <= 0 (A is not positive definite along p; not converged).
@@ -18,8 +19,8 @@
 namespace ricci {
 
 struct CgResult {
-  int iterations = 0;     // applications of the preconditioner
-  double residual = 0;    // max |b - A x| (recursively updated)
+  int iterations = 0;   // applications of the preconditioner
+  double residual = 0;  // max |b - A x| (recursively updated)
   bool converged = false;
 };
 

@@ -36,8 +36,8 @@ CgResult preconditioned_minres(Multiply&& multiply, Precondition&& precondition,
     out.converged = true;
     return out;
   }
-  Eigen::VectorXd r1 = b, r2 = b, y = precondition(b), v(n), w = Eigen::VectorXd::Zero(n),
-                  w1(n), w2 = Eigen::VectorXd::Zero(n), Ax(n);
+  Eigen::VectorXd r1 = b, r2 = b, y = precondition(b), v(n), w = Eigen::VectorXd::Zero(n), w1(n),
+                  w2 = Eigen::VectorXd::Zero(n), Ax(n);
   ++out.iterations;
   double beta = r1.dot(y);
   if (!(beta > 0)) return out;

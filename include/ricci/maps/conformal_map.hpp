@@ -49,7 +49,7 @@ struct ConformalMap {
   // Of those seconds, the flows' (failed attempts included); the rest is layout and measuring.
   double seconds_flow = 0;
   int factorizations = 0, krylov_iterations = 0;  // over all flows (ricci_flow.hpp)
-  std::string flow_precision = "double";  // the final flow's (FlowResult::precision)
+  std::string flow_precision = "double";          // the final flow's (FlowResult::precision)
   std::string precision_note;
   std::optional<double> modulus;  // the conformal module, where the target has one
 };
