@@ -14,6 +14,7 @@
 #include "ricci/maps/circle_domain_map.hpp"
 #include "ricci/maps/cone_map.hpp"
 #include "ricci/maps/disk_map.hpp"
+#include "ricci/maps/free_boundary_map.hpp"
 #include "ricci/maps/hyperbolic_map.hpp"
 #include "ricci/maps/sphere_map.hpp"
 #include "ricci/maps/torus_map.hpp"
@@ -223,6 +224,30 @@ nlohmann::json topology_json(const SurfaceMesh& mesh) {
           {"euler", mesh.euler_characteristic()}};
 }
 
+namespace {
+
+// The free-boundary flattening with its invariants; `overlap` says where the image overlaps
+// itself, if it does.
+ConformalMap free_boundary(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                           const MapOptions& options, nlohmann::json& invariants,
+                           std::string& overlap) {
+  const FreeBoundaryMap fb = map_free_boundary(mesh, positions, options);
+  invariants["boundary_length"] = fb.boundary_length;
+  invariants["area"] = fb.area;
+  if (fb.overlap) {
+    const auto& q = *fb.overlap;
+    invariants["overlap_edges"] = {{q[0], q[1]}, {q[2], q[3]}};
+    overlap = fmt::format(
+        "the free-boundary flattening overlaps itself: its boundary edges {}-{} and {}-{} cross "
+        "(every face is positively oriented, but the image is not one sheet); cones "
+        "(--cones) or a cut into pieces make it injective",
+        q[0], q[1], q[2], q[3]);
+  }
+  return fb;
+}
+
+}  // namespace
+
 MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
                        const std::function<void(const FlowProgress&)>& progress) {
   const MapArgs* a = &args;
@@ -233,6 +258,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
   MapOutcome out;
 
   std::string to = a->to;
+  const bool automatic = to == "auto";
   if (!a->cones.empty()) {
     if (to != "auto" && to != "cones")
       throw InvalidInput(fmt::format("--cones makes a flat cone metric; it does not go with --to {}", to));
@@ -276,6 +302,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
   std::optional<TriangleMesh> domain;
   std::string relation_problem;  // hyperbolic: a group relation that does not hold
   std::string flipped_detail;    // hyperbolic: how many are inverted as geodesic triangles
+  std::string overlap_problem;   // free boundary: the image overlaps itself
   if (to == "circle-domain") {
     CircleDomainOptions cd;
     static_cast<MapOptions&>(cd) = mo;
@@ -303,6 +330,8 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     dm.method = a->disk_method == "inscribed" ? DiskMethod::inscribed_polygon
                                               : DiskMethod::punctured_annulus;
     map = map_to_disk(mesh, input.positions, dm);
+  } else if (to == "free-boundary") {
+    map = free_boundary(mesh, input.positions, mo, invariants, overlap_problem);
   } else if (to == "rectangle") {
     if (a->corners.empty()) throw InvalidInput("--to rectangle needs --corners a,b,c,d");
     map = map_to_rectangle(mesh, input.positions, parse_corners(a->corners), mo);
@@ -424,14 +453,36 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
   } else {
     throw InvalidInput(fmt::format(
         "--to {}: unknown or not yet supported target (supported: auto, disk, rectangle, "
-        "annulus, circle-domain, sphere, torus, hyperbolic)",
+        "free-boundary, annulus, circle-domain, sphere, torus, hyperbolic)",
         to));
   }
 
+  // --to auto on a disk whose Riemann map crowds beyond double precision: the free-boundary
+  // flattening, which does not crowd (free_boundary_map.hpp), with the reason in the report.
+  if (automatic && to == "disk" &&
+      (map.crowded_boundary_vertices > 0 ||
+       (map.status == FlowStatus::converged && !map.crowded_faces.empty()))) {
+    const ConformalMap disk = map;
+    map = free_boundary(mesh, input.positions, mo, invariants, overlap_problem);
+    map.seconds += disk.seconds;
+    map.seconds_flow += disk.seconds_flow;
+    map.newton_iterations += disk.newton_iterations;
+    map.factorizations += disk.factorizations;
+    map.krylov_iterations += disk.krylov_iterations;
+    invariants["auto_fallback"] = {
+        {"from", "disk"},
+        {"reason",
+         disk.crowded_boundary_vertices > 0
+             ? fmt::format("the map onto the unit disk crowds {} boundary vertices below what "
+                           "double precision resolves ({})",
+                           disk.crowded_boundary_vertices, to_string(disk.status))
+             : fmt::format("the map onto the unit disk crowds {} faces below 1e-10 of the disk",
+                           disk.crowded_faces.size())}};
+  }
+
   const bool converged = map.status == FlowStatus::converged;
-  const bool clean = converged && map.distortion.flipped_faces == 0 &&
-                     map.crowded_faces.empty() && relation_problem.empty() &&
-                     !map.corner_uv.empty();
+  const bool clean = converged && map.distortion.flipped_faces == 0 && map.crowded_faces.empty() &&
+                     relation_problem.empty() && overlap_problem.empty() && !map.corner_uv.empty();
   std::string status = to_string(map.status), message = map.message;
   if (converged && map.distortion.flipped_faces > 0) {
     status = "flipped_faces";
@@ -442,6 +493,9 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
         map.untangled_vertices + map.ear_tips.size()) + flipped_detail;
   } else if (converged && map.corner_uv.empty()) {
     status = "uv_unavailable";
+  } else if (converged && !overlap_problem.empty()) {
+    status = "overlap";
+    message = overlap_problem;
   } else if (converged && !relation_problem.empty()) {
     status = "relation_error";
     message = relation_problem;

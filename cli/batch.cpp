@@ -54,6 +54,8 @@ std::string invariants_of(const nlohmann::json& j) {
   num("relation_error", "relation_error");
   num("hyperbolic_area", "area");
   num("systole", "systole");
+  num("boundary_length", "boundary_length");
+  if (j.contains("auto_fallback")) parts.push_back("fallback_from=disk");
   if (j.contains("circles")) parts.push_back(fmt::format("circles={}", j["circles"].size()));
   if (j.contains("centroid") && j["centroid"].is_array()) {
     double n = 0;

@@ -120,6 +120,9 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
         map.distortion.qc_max, map.distortion.flipped_faces,
         map.modulus ? fmt::format(", modulus {:.12g}", *map.modulus) : std::string(),
         map.seconds);
+    if (outcome.report.contains("auto_fallback"))
+      fmt::print("(--to auto: {}; wrote the free-boundary flattening instead)\n",
+                 outcome.report["auto_fallback"]["reason"].get<std::string>());
   }
   return clean ? 0 : 1;
 }
@@ -128,7 +131,8 @@ Action add_map(CLI::App& app) {
   auto a = std::make_shared<MapArgs>();
   app.add_option("MESH", a->mesh, "Mesh file")->required();
   app.add_option("--to", a->to,
-                 "auto|disk|rectangle|annulus|circle-domain|sphere|torus|hyperbolic (default auto: "
+                 "auto|disk|rectangle|free-boundary|annulus|circle-domain|sphere|torus|hyperbolic "
+                 "(default auto: "
                  "from the topology)");
   app.add_option("--corners", a->corners, "rectangle: four boundary vertices a,b,c,d, ccw");
   app.add_option("--center", a->center, "disk: the vertex mapped to 0");

@@ -26,9 +26,10 @@ void check_finite(const nlohmann::json& j) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   ricci::fuzz::Bytes in{data, size};
-  static const char* const targets[] = {"auto",  "disk",     "rectangle", "annulus", "sphere",
-                                        "torus", "hyperbolic", "circle-domain"};
-  const char* to = targets[in.next(8)];
+  static const char* const targets[] = {"auto",       "disk",          "rectangle",
+                                        "annulus",    "sphere",        "torus",
+                                        "hyperbolic", "circle-domain", "free-boundary"};
+  const char* to = targets[in.next(9)];
   const int flags = in.next(256);
   const ricci::TriangleMesh mesh = ricci::fuzz::make_mesh(in, flags);
   ricci::app::MapArgs args;

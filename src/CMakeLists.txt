@@ -42,6 +42,7 @@ add_library(ricci STATIC
   quality/distortion.cpp
   maps/map_common.cpp
   maps/disk_map.cpp
+  maps/free_boundary_map.cpp
   maps/annulus_map.cpp
   maps/circle_domain_map.cpp
   maps/sphere_map.cpp

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "fixtures.hpp"
 #include "ricci/mesh/io.hpp"
@@ -288,6 +289,63 @@ TEST(CliMap, DiskWritesUvObjDomainAndReport) {
   ASSERT_EQ(d.num_vertices(), 131);
   for (const Vec3& p : d.positions) EXPECT_EQ(p.z(), 0.0);
   for (const auto& p : {obj, domain, report}) std::filesystem::remove(p);
+}
+
+TEST(CliMap, AutoFallsBackToTheFreeBoundaryFlatteningWhereTheDiskMapCrowds) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid());
+  const auto obj = tmp / ("ricci_maze_" + tag + ".obj");
+  const auto report = tmp / ("ricci_maze_" + tag + ".json");
+  const std::string maze = quoted(dir / "maze.obj");
+  // Asked for the unit disk, the maze fails and says it crowds.
+  const CliRun disk = ricci("map " + maze + " --to disk --report " + quoted(report) + " --quiet");
+  EXPECT_EQ(disk.code, 1) << disk.err;
+  EXPECT_NE(disk.err.find("crowds"), std::string::npos) << disk.err;
+  // --to auto takes the free-boundary flattening instead, and says why.
+  const CliRun r =
+      ricci("map " + maze + " -o " + quoted(obj) + " --report " + quoted(report) + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["status"], "converged");
+  EXPECT_EQ(j["target"], "free_boundary");
+  EXPECT_EQ(j["auto_fallback"]["from"], "disk");
+  EXPECT_NE(j["auto_fallback"]["reason"].get<std::string>().find("crowds"), std::string::npos);
+  EXPECT_EQ(j["distortion"]["flipped_faces"], 0);
+  EXPECT_LE(j["max_curvature_error"].get<double>(), 1e-10);
+  EXPECT_FALSE(j.contains("overlap_edges"));
+  EXPECT_GT(j["boundary_length"].get<double>(), 0.0);
+  for (const auto& p : {obj, report}) std::filesystem::remove(p);
+}
+
+TEST(CliMap, FreeBoundaryOverlapExitsOneNamingTheCrossingEdges) {
+  // A slowly rising strip making 1.5 turns: its flattening is locally injective and overlaps.
+  TriangleMesh s;
+  const int steps = 150;
+  for (int j = 0; j <= steps; ++j) {
+    const double t = 3 * std::numbers::pi * j / steps;
+    for (double r : {1.0, 1.5, 2.0})
+      s.positions.emplace_back(r * std::cos(t), r * std::sin(t), 0.05 * t);
+  }
+  for (int j = 0; j < steps; ++j)
+    for (int i = 0; i < 2; ++i) {
+      const int a = 3 * j + i, b = a + 1, c = a + 3, d = a + 4;
+      s.triangles.push_back({a, b, d});
+      s.triangles.push_back({a, d, c});
+    }
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid());
+  const auto in = tmp / ("ricci_spiral_" + tag + ".obj");
+  const auto report = tmp / ("ricci_spiral_" + tag + ".json");
+  write_mesh(in, s);
+  const CliRun r =
+      ricci("map " + quoted(in) + " --to free-boundary --report " + quoted(report) + " --quiet");
+  EXPECT_EQ(r.code, 1) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["status"], "overlap");
+  EXPECT_NE(j["message"].get<std::string>().find("cross"), std::string::npos);
+  ASSERT_EQ(j["overlap_edges"].size(), 2u);
+  for (const auto& p : {in, report}) std::filesystem::remove(p);
 }
 
 TEST(CliMap, PicturesOfTheDomainAndTheCheckerboard) {

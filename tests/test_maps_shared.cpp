@@ -9,6 +9,7 @@
 #include "ricci/maps/annulus_map.hpp"
 #include "ricci/maps/circle_domain_map.hpp"
 #include "ricci/maps/disk_map.hpp"
+#include "ricci/maps/free_boundary_map.hpp"
 #include "ricci/mesh/io.hpp"
 #include "test_paths.hpp"
 
@@ -87,6 +88,27 @@ TEST(SharedMapCrowding, MazeDiskMapSaysItCrowds) {
   ASSERT_NE(map.status, FlowStatus::converged);
   EXPECT_NE(map.message.find("crowds"), std::string::npos) << map.message;
   EXPECT_NE(map.message.find("harmonic measure"), std::string::npos) << map.message;
+}
+
+TEST(SharedMapCrowding, MazeFlattensWithFreeBoundaryInOneSheet) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  const TriangleMesh t = read_mesh(dir / "maze.obj").mesh;
+  const SurfaceMesh m(t);
+  const FreeBoundaryMap map = map_free_boundary(m, t.positions);
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  EXPECT_FALSE(map.overlap);
+  EXPECT_EQ(map.distortion.flipped_faces, 0);
+  EXPECT_TRUE(map.crowded_faces.empty());
+  // The maze is developable away from its wall edges: the flattening is nearly isometric, and the
+  // boundary keeps its length (u = 0 there).
+  EXPECT_LT(map.distortion.qc_max, 1.001);
+  double input_boundary = 0;
+  for (const BoundaryLoop& loop : m.boundary_loops())
+    for (std::size_t k = 0; k < loop.vertices.size(); ++k)
+      input_boundary += (t.positions[loop.vertices[(k + 1) % loop.vertices.size()].idx] -
+                         t.positions[loop.vertices[k].idx])
+                            .norm();
+  EXPECT_NEAR(map.boundary_length, input_boundary, 1e-9 * input_boundary);
 }
 
 }  // namespace

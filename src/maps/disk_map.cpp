@@ -64,6 +64,7 @@ void explain_crowding(ConformalMap& map, const SurfaceMesh& mesh, const EdgeData
   for (Vertex v : mesh.vertices())
     if (mesh.is_boundary(v) && !(hm[v.idx] >= 1e-13 / boundary)) crowded.push_back(v.idx);
   if (crowded.empty()) return;
+  map.crowded_boundary_vertices = static_cast<int>(crowded.size());
   map.message += fmt::format(
       ". The disk map crowds: seen from the centre (vertex {}), {} of the {} boundary vertices "
       "have harmonic measure below 1e-13 of the mean (vertices {}), so their images on the unit "

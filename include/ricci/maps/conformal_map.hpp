@@ -44,6 +44,9 @@ struct ConformalMap {
   // Faces whose image is smaller than 1e-10 of the domain (the map crowds them below what double
   // precision resolves); the maps report them rather than a meaningless distortion.
   std::vector<int> crowded_faces;
+  // A disk map that failed because it crowds: the boundary vertices whose harmonic measure from
+  // the centre is below what double precision resolves (disk_map.hpp); 0 otherwise.
+  int crowded_boundary_vertices = 0;
   int outer_iterations = 0;  // boundary-shape iterations (disk), else 1
   double seconds = 0;
   // Of those seconds, the flows' (failed attempts included); the rest is layout and measuring.
