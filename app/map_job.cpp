@@ -469,6 +469,10 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     map.newton_iterations += disk.newton_iterations;
     map.factorizations += disk.factorizations;
     map.krylov_iterations += disk.krylov_iterations;
+    map.flow_assembly_s += disk.flow_assembly_s;
+    map.flow_factorization_s += disk.flow_factorization_s;
+    map.flow_solve_s += disk.flow_solve_s;
+    map.flow_line_search_s += disk.flow_line_search_s;
     invariants["auto_fallback"] = {
         {"from", "disk"},
         {"reason",
@@ -527,6 +531,12 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     j["phases_s"] = {{"validation", validation_s},
                      {"flow", map.seconds_flow},
                      {"layout", std::max(0.0, map.seconds - map.seconds_flow)}};
+    // The flow's seconds by part (of the successful attempts; a discarded attempt on the input
+    // triangulation counts in `flow` only).
+    j["flow_phases_s"] = {{"assembly", map.flow_assembly_s},
+                          {"factorization", map.flow_factorization_s},
+                          {"solve", map.flow_solve_s},
+                          {"line_search", map.flow_line_search_s}};
     j["flow_precision"] = map.flow_precision;
     if (!map.precision_note.empty()) j["flow_precision_note"] = map.precision_note;
     j["factorizations"] = map.factorizations;

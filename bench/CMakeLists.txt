@@ -8,6 +8,7 @@ target_compile_definitions(bench_io PRIVATE
 
 add_executable(bench_flow bench_flow.cpp)
 target_link_libraries(bench_flow PRIVATE ricci fmt::fmt nlohmann_json::nlohmann_json ricci_warnings)
+target_include_directories(bench_flow PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_compile_definitions(bench_flow PRIVATE RICCI_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   RICCI_SHARED_MESHES_DIR="${RICCI_BENCH_SHARED_MESHES_DIR}" RICCI_CLI_PATH="$<TARGET_FILE:ricci_cli>")
 add_dependencies(bench_flow ricci_cli)
@@ -26,6 +27,7 @@ endif()
 
 add_executable(bench_map bench_map.cpp)
 target_link_libraries(bench_map PRIVATE ricci fmt::fmt nlohmann_json::nlohmann_json ricci_warnings)
+target_include_directories(bench_map PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_compile_definitions(bench_map PRIVATE
   RICCI_SHARED_MESHES_DIR="${RICCI_BENCH_SHARED_MESHES_DIR}"
   RICCI_CLI_PATH="$<TARGET_FILE:ricci_cli>")

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "bench_util.hpp"
+#include "huge_pages.hpp"
 #include "ricci/flow/conformal_structure.hpp"
 #include "ricci/flow/hessian_assembly.hpp"
 #include "ricci/flow/metric_state.hpp"
@@ -130,6 +131,9 @@ double phase(const nlohmann::json& r, const char* name) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The same allocator set-up as the `ricci` processes it times (and the peers it runs, which
+  // inherit it): the floor and the peers get huge pages too.
+  ricci::app::reexec_with_huge_pages(argv);
   long max_faces = 8000000;
   std::string json_path;
   int only = -1;

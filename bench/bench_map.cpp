@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "bench_util.hpp"
+#include "huge_pages.hpp"
 #include "ricci/error.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/subdivide.hpp"
@@ -211,6 +212,9 @@ Result run_method(Method method, const fs::path& dir, const Case& c, int runs) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The same allocator set-up as the `ricci` processes it times (and the peers it runs, which
+  // inherit it): the floor and the peers get huge pages too.
+  ricci::app::reexec_with_huge_pages(argv);
   long max_faces = 1100000;
   int small_runs = 3;
   bool keep = false;

@@ -9,10 +9,12 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "huge_pages.hpp"
 #include "output.hpp"
 #include "ricci/error.hpp"
 
 int main(int argc, char** argv) {
+  ricci::app::reexec_with_huge_pages(argv);  // once, before anything is allocated
   CLI::App app{"ricci: computational conformal geometry on triangle meshes (discrete Ricci flow)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "ricci 0.1.0");

@@ -268,6 +268,14 @@ TEST(CliMap, DiskWritesUvObjDomainAndReport) {
   EXPECT_LE(j["phases_s"]["flow"].get<double>() + j["phases_s"]["layout"].get<double>(),
             j["seconds"].get<double>() + 1e-9);
   EXPECT_GT(parts, 0.0);
+  // The flow's own parts fit inside its seconds.
+  double flow_parts = 0;
+  for (const char* part : {"assembly", "factorization", "solve", "line_search"}) {
+    ASSERT_TRUE(j["flow_phases_s"].contains(part)) << part;
+    EXPECT_GE(j["flow_phases_s"][part].get<double>(), 0.0) << part;
+    flow_parts += j["flow_phases_s"][part].get<double>();
+  }
+  EXPECT_LE(flow_parts, j["phases_s"]["flow"].get<double>() + 1e-9);
   // The OBJ carries one vt per vertex (no seams in a disk map), all inside the unit disk.
   std::ifstream in(obj);
   int vt = 0, f = 0;

@@ -224,6 +224,10 @@ void take_flow(ConformalMap& map, const FlowRun& run) {
   map.seconds_flow += run.result.seconds + run.discarded_seconds;
   map.factorizations += run.result.factorizations + run.discarded_factorizations;
   map.krylov_iterations += run.result.krylov_iterations + run.discarded_krylov;
+  map.flow_assembly_s += run.result.seconds_assembly;
+  map.flow_factorization_s += run.result.seconds_factorization;
+  map.flow_solve_s += run.result.seconds_solve;
+  map.flow_line_search_s += run.result.seconds_line_search;
   map.flow_precision = run.result.precision;
   map.precision_note = run.result.precision_note;
   map.flips = run.result.flips;

@@ -52,6 +52,9 @@ struct ConformalMap {
   // Of those seconds, the flows' (failed attempts included); the rest is layout and measuring.
   double seconds_flow = 0;
   int factorizations = 0, krylov_iterations = 0;  // over all flows (ricci_flow.hpp)
+  // seconds_flow split as FlowResult splits it (assembly, factorization, solve, line search);
+  // the rest of seconds_flow is each flow's set-up and final evaluation.
+  double flow_assembly_s = 0, flow_factorization_s = 0, flow_solve_s = 0, flow_line_search_s = 0;
   std::string flow_precision = "double";          // the final flow's (FlowResult::precision)
   std::string precision_note;
   std::optional<double> modulus;  // the conformal module, where the target has one

@@ -1,0 +1,47 @@
+// Transparent huge pages for the front ends' heaps.
+//
+// A large map allocates and first touches about 1 KB per face (the mesh, the flow's states, the
+// Cholesky factor, the output); on a virtual machine each 4 KB page fault is expensive. glibc
+// (>= 2.35) can advise the kernel to back malloc's heap and its mmap'd chunks with 2 MB pages
+// (tunable glibc.malloc.hugetlb=1: madvise(MADV_HUGEPAGE)), but reads its tunables only at
+// start-up. So a front end that finds the kernel in THP "madvise" mode and the tunable unset sets
+// it and re-executes itself, once. Measured on a 1M-face disk map (`ricci map`, 2-core VM):
+// 12.4 s -> 9.5 s whole process, peak memory unchanged (bench_flow prints the current figures).
+//
+// Skipped when RICCI_NO_HUGE_PAGES is set, when the kernel's mode is "always" (nothing to gain)
+// or "never", when GLIBC_TUNABLES already names the tunable, and after the one re-execution. If
+// exec fails the process simply goes on as it is. Library users (the Python module) can set
+// GLIBC_TUNABLES=glibc.malloc.hugetlb=1 themselves.
+#pragma once
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+namespace ricci::app {
+
+inline void reexec_with_huge_pages(char** argv) {
+  if (std::getenv("RICCI_NO_HUGE_PAGES") || std::getenv("RICCI_HUGE_PAGES_SET")) return;
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string old = tunables ? tunables : "";
+  if (old.find("glibc.malloc.hugetlb") != std::string::npos) return;
+  std::ifstream mode_file("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string mode;
+  std::getline(mode_file, mode);
+  if (mode.find("[madvise]") == std::string::npos) return;
+  const std::string value =
+      old.empty() ? "glibc.malloc.hugetlb=1" : old + ":glibc.malloc.hugetlb=1";
+  if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  ::setenv("RICCI_HUGE_PAGES_SET", "1", 1);
+  ::execv("/proc/self/exe", argv);
+  // exec failed: carry on unchanged.
+  if (tunables)
+    ::setenv("GLIBC_TUNABLES", old.c_str(), 1);
+  else
+    ::unsetenv("GLIBC_TUNABLES");
+  ::unsetenv("RICCI_HUGE_PAGES_SET");
+}
+
+}  // namespace ricci::app
