@@ -32,8 +32,9 @@ std::vector<Edge> shortest_path(const SurfaceMesh& mesh, const EdgeData<double>&
 
 }  // namespace
 
-AnnulusMap map_to_annulus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
-                          const AnnulusMapOptions& options) {
+AnnulusMap maps_detail::annulus_vertex_images(const SurfaceMesh& mesh,
+                                              std::span<const Vec3> positions,
+                                              const AnnulusMapOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   maps_detail::require_topology(mesh, 0, 2, 2, "a topological annulus (genus 0, two boundary loops)",
                               "map_to_annulus");
@@ -81,8 +82,16 @@ AnnulusMap map_to_annulus(const SurfaceMesh& mesh, std::span<const Vec3> positio
       const Complex w = std::exp(2 * std::numbers::pi * z / period);
       map.vertex_uv[v.idx] = Vec2(w.real(), w.imag());
     }
-    maps_detail::finish(map, mesh, positions);
   }
+  map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return map;
+}
+
+AnnulusMap map_to_annulus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                          const AnnulusMapOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  AnnulusMap map = maps_detail::annulus_vertex_images(mesh, positions, options);
+  if (map.status == FlowStatus::converged) maps_detail::finish(map, mesh, positions);
   map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return map;
 }

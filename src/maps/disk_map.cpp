@@ -94,7 +94,7 @@ bool punctured_disk_map(const SurfaceMesh& mesh, std::span<const Vec3> positions
   AnnulusMapOptions ao;
   static_cast<MapOptions&>(ao) = options;
   ao.outer = loop.vertices[0].idx;
-  const AnnulusMap an = map_to_annulus(punctured, positions, ao);
+  const AnnulusMap an = maps_detail::annulus_vertex_images(punctured, positions, ao);
   static_cast<ConformalMap&>(map) = an;
   map.target = "disk";
   map.modulus.reset();

@@ -5,6 +5,7 @@
 #include <span>
 #include <vector>
 
+#include "ricci/maps/annulus_map.hpp"
 #include "ricci/maps/conformal_map.hpp"
 
 namespace ricci::maps_detail {
@@ -41,6 +42,11 @@ int choose_outer_loop(const std::vector<BoundaryLoop>& loops, const EdgeData<dou
 // positive definite on the interior (obtuse cotan weights can make it so).
 std::vector<double> harmonic_measure(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                                      int center);
+
+// map_to_annulus without its last step (finish): the vertex images only, for the punctured disk
+// map, which draws and measures the faces of the whole disk itself.
+AnnulusMap annulus_vertex_images(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                                 const AnnulusMapOptions& options);
 
 // Copies status, errors, steps and flips of a flow into the map.
 void take_flow(ConformalMap& map, const FlowRun& run);
