@@ -338,6 +338,8 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
   } else if (to == "sphere") {
     SphereMapOptions sm;
     static_cast<MapOptions&>(sm) = mo;
+    sm.method = a->sphere_method == "spherical" ? SphereMethod::spherical_flow
+                                                : SphereMethod::punctured_plane;
     const SphereMap sp = map_to_sphere(mesh, input.positions, sm);
     invariants["centroid"] = {sp.centroid.x(), sp.centroid.y(), sp.centroid.z()};
     invariants["sphere_method"] = to_string(sp.method);

@@ -21,7 +21,7 @@ namespace ricci::app {
 
 struct MapArgs {
   std::string mesh, to = "auto", corners, out, domain_out, report, disk_method = "punctured",
-      cones, svg, png;
+                    sphere_method = "punctured", cones, svg, png;
   int center = -1, boundary_vertex = -1, outer = -1, max_iter = 100, copies = 0, checks = 16;
   double tol = 1e-10;
   bool no_flips = false, progress = false, quiet = false;

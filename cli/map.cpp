@@ -141,6 +141,11 @@ Action add_map(CLI::App& app) {
                  "disk: punctured (one flow on the annulus left by the centre's star; default) or "
                  "inscribed (every face discretely conformal; slower)")
       ->check(CLI::IsMember({"punctured", "inscribed"}));
+  app.add_option("--sphere-method", a->sphere_method,
+                 "sphere: punctured (one E2 flow on the mesh without a pole's star, lifted by "
+                 "stereographic projection; default) or spherical (an S2 flow after an E2 one; "
+                 "slower, the same image where both are exact)")
+      ->check(CLI::IsMember({"punctured", "spherical"}));
   app.add_option("--outer", a->outer,
                  "annulus, circle-domain: a vertex of the boundary mapped to |z| = 1");
   app.add_option("-o", a->out, "The input mesh with per-corner texture coordinates (.obj)");

@@ -141,8 +141,13 @@ py::dict conformal_map(const py::array& V, const py::array& F, const std::string
       a.disk_method = value.cast<std::string>();
       if (a.disk_method != "punctured" && a.disk_method != "inscribed")
         throw py::value_error(fmt::format("disk_method must be 'punctured' or 'inscribed', not '{}'", a.disk_method));
-    }
-    else if (key == "cones") a.cones = value.cast<std::string>();
+    } else if (key == "sphere_method") {
+      a.sphere_method = value.cast<std::string>();
+      if (a.sphere_method != "punctured" && a.sphere_method != "spherical")
+        throw py::value_error(fmt::format(
+            "sphere_method must be 'punctured' or 'spherical', not '{}'", a.sphere_method));
+    } else if (key == "cones")
+      a.cones = value.cast<std::string>();
     else if (key == "copies") a.copies = value.cast<int>();
     else if (key == "tol") a.tol = value.cast<double>();
     else if (key == "max_iter") a.max_iter = value.cast<int>();
@@ -151,7 +156,8 @@ py::dict conformal_map(const py::array& V, const py::array& F, const std::string
     else
       throw py::type_error(fmt::format(
           "conformal_map: unknown option '{}' (center, boundary_vertex, outer, corners, "
-          "disk_method, cones, copies, tol, max_iter, flips, progress)", key));
+          "disk_method, sphere_method, cones, copies, tol, max_iter, flips, progress)",
+          key));
   }
   if (!(a.tol > 0)) throw py::value_error(fmt::format("tol must be positive, not {}", a.tol));
   if (a.copies < 0 || a.copies > 64) throw py::value_error(fmt::format("copies must be in [0, 64], not {}", a.copies));
@@ -354,5 +360,5 @@ PYBIND11_MODULE(_ricci, m) {
         "Conformal map onto a canonical domain, as `ricci map`: {'status', 'report' (the --report "
         "document), 'corner_uv' (3 per face), 'vertex_uv', 'face_qc', 'domain' (V, F) when the "
         "target has its own domain mesh}. Options: center, boundary_vertex, outer, corners, "
-        "disk_method, cones (a file), copies, tol, max_iter, flips.");
+        "disk_method, sphere_method, cones (a file), copies, tol, max_iter, flips.");
 }

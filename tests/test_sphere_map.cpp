@@ -242,6 +242,7 @@ TEST(SphereMap, SphericalFlowAndPuncturedPlaneAgree) {
   const TriangleMesh t = read_mesh(test::data_dir() / "spot_lowres.obj").mesh;
   const SurfaceMesh m(t);
   SphereMapOptions o;
+  o.method = SphereMethod::spherical_flow;
   const SphereMap a = map_to_sphere(m, t.positions, o);
   o.method = SphereMethod::punctured_plane;
   const SphereMap b = map_to_sphere(m, t.positions, o);
@@ -435,11 +436,10 @@ TEST_P(SharedSphere, CentredWithNoFaceTurnedInward) {
   for (const Vec3& p : map.vertex_sphere) ASSERT_NEAR(p.norm(), 1, 1e-12);
   for (const Vec2& uv : map.vertex_uv) ASSERT_TRUE(uv.allFinite());
   EXPECT_EQ(map.used_flips, !c.exact);
+  EXPECT_EQ(map.method, SphereMethod::punctured_plane);  // the default
   if (c.exact) {
-    EXPECT_EQ(map.method, SphereMethod::spherical_flow);
     EXPECT_LT(cross_ratio_mismatch(m, t.positions, map.vertex_sphere), 1e-6);
   } else {
-    EXPECT_EQ(map.method, SphereMethod::punctured_plane);
     EXPECT_GT(map.flips, 0);
   }
 }

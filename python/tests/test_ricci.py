@@ -78,6 +78,23 @@ def test_disk_map_lies_in_the_unit_disk_with_the_boundary_on_the_circle():
     assert m["face_qc"].shape == (len(F),) and np.all(m["face_qc"] >= 1 - 1e-12)
 
 
+def test_sphere_methods_agree_up_to_rotation_and_equal_the_cli():
+    path = os.path.join(DATA, "spot_lowres.obj")
+    V, F = ricci.read_mesh(path)
+    a = ricci.conformal_map(V, F, to="sphere")
+    b = ricci.conformal_map(V, F, to="sphere", sphere_method="spherical")
+    assert a["report"]["sphere_method"] == "punctured_plane"
+    assert b["report"]["sphere_method"] == "spherical_flow"
+    assert cli_report(path, "--sphere-method", "spherical")["sphere_method"] == "spherical_flow"
+    Sa, Sb = a["domain"][0], b["domain"][0]
+    # The best rotation taking one image to the other (orthogonal Procrustes) leaves rounding.
+    U, _, Wt = np.linalg.svd(Sb.T @ Sa)
+    R = U @ Wt
+    assert np.abs(Sa @ R.T - Sb).max() < 1e-7
+    with pytest.raises(ValueError):
+        ricci.conformal_map(V, F, to="sphere", sphere_method="stereographic")
+
+
 def test_flow_reaches_the_target_and_gauss_bonnet():
     V, F = ricci.read_mesh(os.path.join(DATA, "spot_lowres.obj"))
     f = ricci.flow(V, F, target="uniform")

@@ -169,7 +169,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   bool chord = false;  // the last S2 step solved with an earlier step's factorization
   int polish_steps = 0;
   Eigen::VectorXd res = residual(state, targets, free);
-  int stalled = 0;  // consecutive steps accepted only at lengths below 1/64
+  int stalled = 0;  // consecutive steps accepted only at lengths below stall_step_length
   for (int iter = 0;; ++iter) {
     const double err = free.empty() ? 0.0 : res.lpNorm<Eigen::Infinity>();
     r.residual_history.push_back(err);
@@ -386,14 +386,14 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     if (options.progress) options.progress({iter + 1, err, accepted ? t : 0.0, r.flips, options.phase});
     if (geometry == Geometry::spherical && accepted && !s2_minres)
       refactorize = !(res.lpNorm<Eigen::Infinity>() < 0.1 * err);
-    stalled = accepted && t < 1.0 / 64 ? stalled + 1 : 0;
+    stalled = accepted && t < options.stall_step_length ? stalled + 1 : 0;
     if (accepted && options.stall_steps > 0 && stalled >= options.stall_steps &&
         !(res.lpNorm<Eigen::Infinity>() < options.tolerance)) {
       r.status = FlowStatus::line_search_failed;
       r.message = fmt::format(
-          "Newton step {}: {} consecutive steps were accepted only at lengths below 1/64 (last "
+          "Newton step {}: {} consecutive steps were accepted only at lengths below {:.3g} (last "
           "{:.3g}): the metric is blocked on this triangulation",
-          iter + 1, stalled, t);
+          iter + 1, stalled, options.stall_step_length, t);
       break;
     }
     if (!accepted && err < options.tolerance) {  // a polishing chord step that found nothing

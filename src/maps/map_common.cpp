@@ -85,7 +85,7 @@ class Anderson {
 
 FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
-                  const std::vector<double>& initial_u) {
+                  const std::vector<double>& initial_u, double stall_step_length) {
   FlowOptions fo;
   fo.tolerance = options.tolerance;
   fo.max_iterations = options.max_iterations;
@@ -100,6 +100,7 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     if (options.allow_flips) {
       fo.max_iterations = std::min(fo.max_iterations, 30);
       fo.stall_steps = 4;
+      fo.stall_step_length = stall_step_length;
     }
     run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
     if (run.result.status == FlowStatus::converged || !options.allow_flips) return run;

@@ -21,9 +21,10 @@ struct FlowRun {
 // Vertex scaling in E2 to `targets`, on the input triangulation first (at most 30 steps when a
 // fallback exists), then with Ptolemy flips if that fails and flips are allowed (or at once when
 // use_flips).
+// stall_step_length: the first attempt's crawl threshold (FlowOptions::stall_step_length).
 FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
-                  const std::vector<double>& initial_u);
+                  const std::vector<double>& initial_u, double stall_step_length = 1.0 / 64);
 
 // Throws TopologyError, prefixed by `who`, unless the mesh is one component of the given genus
 // with between min_boundaries and max_boundaries boundary loops; `what` names the shape wanted.

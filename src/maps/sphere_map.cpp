@@ -141,8 +141,11 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   for (double x : log_length) mean_log += x / static_cast<double>(link.size());
   for (std::size_t k = 0; k < link.size(); ++k)
     targets.fixed_u[Vertex(link[k])] = -2 * (log_length[k] - mean_log);
-  const FlowRun run =
-      maps_detail::flat_flow(disk, edge_lengths(disk, positions), targets, options, use_flips, {});
+  // On the input triangulation, a flow whose steps stay below 1/4 four times running is taken
+  // as blocked (on the shared scans that need flips it crawls at 1/8 to 1/512 from its tenth
+  // step or so; where the exact solution exists, steps are 1/2 or 1): flips at once.
+  const FlowRun run = maps_detail::flat_flow(disk, edge_lengths(disk, positions), targets, options,
+                                             use_flips, {}, 0.25);
   take_flow(map, run);
   if (map.status != FlowStatus::converged) return {};
   const FlatLayout layout = layout_flat(run.result.triangulation, run.result.lengths);

@@ -60,9 +60,10 @@ struct FlowOptions {
   std::function<void(const FlowProgress&)> progress;  // called once per step; may be empty
   std::string phase;  // passed to progress, e.g. "exact, no flips" or "Delaunay flips"
   // Give up (status line_search_failed) after this many consecutive steps accepted only at a
-  // length below 1/64: a flow blocked by the triangle inequality crawls like that, and a caller
-  // with a fallback (Delaunay flips) is better served at once. 0: never.
+  // length below stall_step_length: a flow blocked by the triangle inequality crawls like that,
+  // and a caller with a fallback (Delaunay flips) is better served at once. 0: never.
   int stall_steps = 0;
+  double stall_step_length = 1.0 / 64;
   // Warm start: conformal factors relative to the input metric's (so 0 everywhere is the input
   // metric), e.g. the u of an earlier flow on the same mesh with nearby targets. Empty: zero.
   // Entries of fixed vertices are ignored (their u comes from the targets), and so is the whole

@@ -17,8 +17,11 @@
 // discrete uniformization: it maps onto its radial projection, with K = s1 / s2 = 1 on every
 // face.
 //
-// Methods.
-// spherical_flow (default): vertex-scaling Ricci flow in S2 to Kbar = 0 at every vertex
+// Methods. Both give the same image where the input triangulation carries the exact solution
+// (unique up to Mobius; tested to 1e-8 after normalisation); punctured_plane is the default
+// because it needs one E2 flow where spherical_flow needs an E2 and an S2 one (amo.off, 216k
+// faces: 1.6 s against 5.0 s; the 1.69M-face spot: see bench_flow).
+// spherical_flow: vertex-scaling Ricci flow in S2 to Kbar = 0 at every vertex
 // (flat_targets of a closed mesh) on the input triangulation, no flips anywhere. It starts from
 // the E2 uniformization (Kbar = 2 pi chi / |V|, as ricci_flow's spherical start) converted
 // through chords: arcs 2 asin(s l / 2), s making the area about 4 pi, so that the start is in the
@@ -35,7 +38,9 @@
 // |z_i|^2), so the planar images z of the other vertices are a flat metric on the mesh without
 // the star of p, conformal to the input, in which e^(u_a / 2) l_pa is the same for every vertex a
 // of p's link: fixed u_a = -2 log l_pa on that boundary, Kbar = 0 inside, one E2 flow (a convex
-// Dirichlet problem) on the input triangulation, or with Ptolemy flips (maps_detail::flat_flow).
+// Dirichlet problem) on the input triangulation - given up for flips once four steps in a row are
+// shorter than 1/4, the crawl of a flow blocked by the triangle inequality - or with Ptolemy flips
+// (maps_detail::flat_flow).
 // Laid out, scaled into the unit circle and lifted by inverse stereographic projection; the star
 // of p becomes the faces around N. With flips, the planar Delaunay triangulation lifts to
 // faces of the convex hull of the image (empty circles stay empty), Springborn's convex
@@ -79,7 +84,7 @@ enum class SphereMethod { spherical_flow, punctured_plane };
 const char* to_string(SphereMethod m);
 
 struct SphereMapOptions : MapOptions {
-  SphereMethod method = SphereMethod::spherical_flow;
+  SphereMethod method = SphereMethod::punctured_plane;
   // punctured_plane: the vertex sent to the north pole before normalisation; -1: the vertex whose
   // star's smallest input angle is largest.
   int pole = -1;
@@ -117,9 +122,8 @@ MobiusCentering center_mobius(std::span<Vec3> points, std::span<const double> we
 // genus 0 (unreferenced vertices allowed: they map to (0, 0, 0)). Throws TopologyError otherwise,
 // InvalidInput for a `pole` that is not a vertex with faces. A flow or centering that does not
 // converge is a status (max_iterations for the centering, with a message). Cost: the Newton
-// steps of an E2 and an S2 flow on the input triangulation (the S2 ones by MINRES, see
-// ricci_flow.hpp) or
-// those of the punctured plane's E2 flow, O(F) for the layout, a few O(V) centering iterations.
+// steps of the punctured plane's E2 flow (spherical_flow: of an E2 and an S2 flow, the S2 ones by
+// MINRES, see ricci_flow.hpp), O(F) for the layout, a few O(V) centering iterations.
 SphereMap map_to_sphere(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                         const SphereMapOptions& options = {});
 
