@@ -7,6 +7,7 @@
 
 #include <Eigen/SparseCholesky>
 
+#include <tbb/global_control.h>
 #include <numbers>
 #include <random>
 #include <set>
@@ -24,6 +25,7 @@
 #include "ricci/linalg/minres.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 #include "ricci/mesh/io.hpp"
+#include "ricci/mesh/subdivide.hpp"
 #include "test_paths.hpp"
 
 namespace ricci {
@@ -258,6 +260,29 @@ TEST_P(InexactNewton, ReachesTheExactNewtonMetricWithFewerFactorizations) {
   double du = 0;
   for (Vertex v : mesh.vertices()) du = std::max(du, std::abs(exact.u[v] - inexact.u[v]));
   EXPECT_LE(du, 1e-8);
+}
+
+// The parallel parts of a step (metric evaluation, Hessian fill, the Delaunay check) write per
+// face and sum in face order, so the flow does not depend on the number of threads: one thread
+// and all of them give the same metric to the last bit.
+TEST(InexactNewton, TheMetricDoesNotDependOnTheThreadCount) {
+  const TriangleMesh tm =
+      subdivide_midpoint(read_mesh(test::data_dir() / "spot_lowres.obj").mesh, 2);  // 106k faces
+  const SurfaceMesh mesh(tm);
+  const EdgeData<double> l = edge_lengths(mesh, tm.positions);
+  const CurvatureTargets targets = uniform_targets(mesh);
+  FlowResult one;
+  {
+    tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+    one = ricci_flow(mesh, l, Geometry::euclidean, Scheme::yamabe, targets);
+  }
+  const FlowResult all = ricci_flow(mesh, l, Geometry::euclidean, Scheme::yamabe, targets);
+  ASSERT_EQ(one.status, FlowStatus::converged) << one.message;
+  ASSERT_EQ(all.status, FlowStatus::converged) << all.message;
+  EXPECT_EQ(one.newton_iterations, all.newton_iterations);
+  EXPECT_EQ(one.krylov_iterations, all.krylov_iterations);
+  for (Vertex v : mesh.vertices()) ASSERT_EQ(one.u[v], all.u[v]) << "vertex " << v.idx;
+  EXPECT_EQ(one.area, all.area);
 }
 
 INSTANTIATE_TEST_SUITE_P(RealMeshes, InexactNewton,
