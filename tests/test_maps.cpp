@@ -148,6 +148,38 @@ TEST(DiskMap, UnitDiskMapsToItselfUpToRotation) {
   EXPECT_LT(fine, 0.6 * coarse);
 }
 
+TEST(DiskMap, ADiskWithoutInteriorVerticesMapsOntoItsCircle) {
+  // A convex polygon triangulated as a fan: every vertex is on the boundary, so no vertex can go
+  // to 0 (found by fuzz_map: the default centre was -1). A polygon inscribed in a circle is
+  // already a flat metric of the kind wanted; the image is one of its Mobius images in the unit
+  // disk (no centre fixes which), so the length cross ratios of the interior edges are kept.
+  TriangleMesh fan;
+  const int n = 7;
+  for (int k = 0; k < n; ++k) {
+    const double t = 2 * pi * (k + 0.3 * std::sin(k)) / n;  // irregular, still convex
+    fan.positions.emplace_back(2 * std::cos(t) + 1, 2 * std::sin(t), 0.5);
+  }
+  for (int k = 1; k + 1 < n; ++k) fan.triangles.push_back({0, k, k + 1});
+  const SurfaceMesh m(fan);
+  const ConformalMap map = map_to_disk(m, fan.positions);
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  for (const Vec2& z : map.vertex_uv) EXPECT_NEAR(z.norm(), 1.0, 1e-9);
+  EXPECT_EQ(map.distortion.flipped_faces, 0);
+  // Edge 0-k between the faces (0, k-1, k) and (0, k, k+1): lcr = l(0,k+1) l(k,k-1) / l(k+1,k)
+  // l(k-1,0).
+  for (int k = 2; k + 1 < n; ++k) {
+    auto lcr = [&](auto d) { return d(0, k + 1) * d(k, k - 1) / (d(k + 1, k) * d(k - 1, 0)); };
+    const double before =
+        lcr([&](int a, int b) { return (fan.positions[a] - fan.positions[b]).norm(); });
+    const double after =
+        lcr([&](int a, int b) { return (map.vertex_uv[a] - map.vertex_uv[b]).norm(); });
+    EXPECT_NEAR(after, before, 1e-9 * before) << "edge 0-" << k;
+  }
+  DiskMapOptions o;
+  o.center = 0;  // a boundary vertex: refused, naming it
+  EXPECT_THROW(map_to_disk(m, fan.positions, o), InvalidInput);
+}
+
 TEST(DiskMap, TheTwoMethodsAgree) {
   // Two discretizations of one Riemann map (same centre and boundary vertex): they differ by the
   // treatment of the centre's star only, an O(h) effect that fades away from the centre.

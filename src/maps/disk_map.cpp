@@ -124,9 +124,11 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
   require_disk(mesh, "map_to_disk");
   const EdgeData<double> lengths = edge_lengths(mesh, positions);
   const BoundaryLoop loop = mesh.boundary_loops()[0];
+  // -1 when the disk has no interior vertex (a fan, a strip): then no vertex goes to 0; the
+  // inscribed polygon's circle is centred at 0 instead.
   const int center = options.center >= 0 ? options.center : farthest_from_boundary(mesh, lengths);
-  if (center >= mesh.num_vertices() || mesh.is_boundary(Vertex(center)) ||
-      mesh.is_isolated(Vertex(center)))
+  if (options.center >= 0 && (center >= mesh.num_vertices() || mesh.is_boundary(Vertex(center)) ||
+                              mesh.is_isolated(Vertex(center))))
     throw InvalidInput(fmt::format(
         "map_to_disk: the centre must be an interior vertex; vertex {} is not", center));
   const int anchor = options.boundary_vertex >= 0 ? options.boundary_vertex : loop.vertices[0].idx;
@@ -136,9 +138,9 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
 
   ConformalMap map;
   ConformalMap punctured;
-  const bool fast = options.method == DiskMethod::punctured_annulus &&
-                    punctured_disk_map(mesh, positions, lengths, loop, center, anchor, options,
-                                       punctured);
+  const bool fast =
+      options.method == DiskMethod::punctured_annulus && center >= 0 &&
+      punctured_disk_map(mesh, positions, lengths, loop, center, anchor, options, punctured);
   // The punctured map stands unless its straight drawing kept inverted faces; then the exact
   // method gets its chance and the better drawing is kept.
   if (fast && (punctured.status != FlowStatus::converged ||
@@ -155,7 +157,9 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
     const Vec2 c = round.center[0];
     const double R = round.radius[0];
     map.vertex_uv.assign(static_cast<std::size_t>(mesh.num_vertices()), Vec2::Zero());
-    const Complex a((p[center].x() - c.x()) / R, (p[center].y() - c.y()) / R);
+    const Complex a = center < 0
+                          ? Complex(0, 0)
+                          : Complex((p[center].x() - c.x()) / R, (p[center].y() - c.y()) / R);
     auto mobius = [&](const Vec2& q) {
       const Complex z((q.x() - c.x()) / R, (q.y() - c.y()) / R);
       return (z - a) / (1.0 - std::conj(a) * z);
@@ -168,7 +172,7 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
       map.vertex_uv[v.idx] = Vec2(z.real(), z.imag());
     }
     finish(map, mesh, positions);
-  } else {
+  } else if (center >= 0) {
     explain_crowding(map, mesh, lengths, center);
   }
   if (fast && !(map.status == FlowStatus::converged &&

@@ -34,7 +34,8 @@ enum class DiskMethod { punctured_annulus, inscribed_polygon };
 
 struct DiskMapOptions : MapOptions {
   DiskMethod method = DiskMethod::punctured_annulus;
-  int center = -1;           // vertex mapped to 0; -1: a vertex farthest from the boundary
+  int center = -1;  // vertex mapped to 0; -1: a vertex farthest from the boundary (none when
+                    // every vertex is on the boundary: the inscribed method, circle centred at 0)
   int boundary_vertex = -1;  // boundary vertex mapped to 1; -1: the first of the boundary loop
   int max_outer_iterations = 100;
 };
