@@ -8,12 +8,15 @@
 // it and re-executes itself, once. Measured on a 1M-face disk map (`ricci map`, 2-core VM):
 // 12.4 s -> 9.5 s whole process, peak memory unchanged (bench_flow prints the current figures).
 //
-// Skipped when RICCI_NO_HUGE_PAGES is set, when the kernel's mode is "always" (nothing to gain)
-// or "never", when GLIBC_TUNABLES already names the tunable, and after the one re-execution. If
+// Skipped when RICCI_NO_HUGE_PAGES is set (set it when debugging under gdb), when the kernel's
+// mode is "always" (nothing to gain) or "never", when GLIBC_TUNABLES already names the tunable,
+// after the one re-execution, in sanitizer builds, under valgrind and when the program was
+// started through the dynamic loader. If
 // exec fails the process simply goes on as it is. Library users (the Python module) can set
 // GLIBC_TUNABLES=glibc.malloc.hugetlb=1 themselves.
 #pragma once
 
+#include <sys/auxv.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -23,18 +26,38 @@
 namespace ricci::app {
 
 inline void reexec_with_huge_pages(char** argv) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  return;  // the sanitizers bring their own allocator: the tunable would do nothing
+#endif
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+  return;
+#endif
+#endif
   if (std::getenv("RICCI_NO_HUGE_PAGES") || std::getenv("RICCI_HUGE_PAGES_SET")) return;
+  // Under valgrind (whose preload shows in LD_PRELOAD) the re-executed process would run outside
+  // the tool; started through the dynamic loader (ld.so ricci ...), /proc/self/exe is the loader.
+  if (const char* preload = std::getenv("LD_PRELOAD");
+      preload && std::string(preload).find("valgrind") != std::string::npos)
+    return;
+  if (::getauxval(AT_BASE) == 0) return;  // no interpreter: static, or run as the loader itself
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   const std::string old = tunables ? tunables : "";
   if (old.find("glibc.malloc.hugetlb") != std::string::npos) return;
-  std::ifstream mode_file("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string mode;
-  std::getline(mode_file, mode);
+  {
+    std::ifstream mode_file("/sys/kernel/mm/transparent_hugepage/enabled");  // closed before exec
+    std::getline(mode_file, mode);
+  }
   if (mode.find("[madvise]") == std::string::npos) return;
   const std::string value =
       old.empty() ? "glibc.malloc.hugetlb=1" : old + ":glibc.malloc.hugetlb=1";
-  if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
-  ::setenv("RICCI_HUGE_PAGES_SET", "1", 1);
+  if (::setenv("RICCI_HUGE_PAGES_SET", "1", 1) != 0) return;
+  if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) {
+    ::unsetenv("RICCI_HUGE_PAGES_SET");
+    return;
+  }
   ::execv("/proc/self/exe", argv);
   // exec failed: carry on unchanged.
   if (tunables)

@@ -226,6 +226,19 @@ nlohmann::json topology_json(const SurfaceMesh& mesh) {
 
 namespace {
 
+// Adds the cost counters of `other` (a map computed and discarded on the way) to `kept`.
+void add_costs(ConformalMap& kept, const ConformalMap& other) {
+  kept.seconds += other.seconds;
+  kept.seconds_flow += other.seconds_flow;
+  kept.newton_iterations += other.newton_iterations;
+  kept.factorizations += other.factorizations;
+  kept.krylov_iterations += other.krylov_iterations;
+  kept.flow_assembly_s += other.flow_assembly_s;
+  kept.flow_factorization_s += other.flow_factorization_s;
+  kept.flow_solve_s += other.flow_solve_s;
+  kept.flow_line_search_s += other.flow_line_search_s;
+}
+
 // The free-boundary flattening with its invariants; `overlap` says where the image overlaps
 // itself, if it does.
 ConformalMap free_boundary(const SurfaceMesh& mesh, std::span<const Vec3> positions,
@@ -234,6 +247,10 @@ ConformalMap free_boundary(const SurfaceMesh& mesh, std::span<const Vec3> positi
   const FreeBoundaryMap fb = map_free_boundary(mesh, positions, options);
   invariants["boundary_length"] = fb.boundary_length;
   invariants["area"] = fb.area;
+  if (!fb.overlap_checked)
+    overlap =
+        "the free-boundary flattening could not be checked for self-overlap: its boundary "
+        "crowds so that the crossing test ran out of work (boundary_self_crossing)";
   if (fb.overlap) {
     const auto& q = *fb.overlap;
     invariants["overlap_edges"] = {{q[0], q[1]}, {q[2], q[3]}};
@@ -303,6 +320,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
   std::string relation_problem;  // hyperbolic: a group relation that does not hold
   std::string flipped_detail;    // hyperbolic: how many are inverted as geodesic triangles
   std::string overlap_problem;   // free boundary: the image overlaps itself
+  nlohmann::json auto_fallback;  // --to auto on a crowding disk: what was tried, and why
   if (to == "circle-domain") {
     CircleDomainOptions cd;
     static_cast<MapOptions&>(cd) = mo;
@@ -460,30 +478,44 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
   }
 
   // --to auto on a disk whose Riemann map crowds beyond double precision: the free-boundary
-  // flattening, which does not crowd (free_boundary_map.hpp), with the reason in the report.
+  // flattening (free_boundary_map.hpp; it does not crowd on nearly developable surfaces like the
+  // maze), with the reason in the report whether it was used or not.
   if (automatic && to == "disk" &&
       (map.crowded_boundary_vertices > 0 ||
        (map.status == FlowStatus::converged && !map.crowded_faces.empty()))) {
-    const ConformalMap disk = map;
-    map = free_boundary(mesh, input.positions, mo, invariants, overlap_problem);
-    map.seconds += disk.seconds;
-    map.seconds_flow += disk.seconds_flow;
-    map.newton_iterations += disk.newton_iterations;
-    map.factorizations += disk.factorizations;
-    map.krylov_iterations += disk.krylov_iterations;
-    map.flow_assembly_s += disk.flow_assembly_s;
-    map.flow_factorization_s += disk.flow_factorization_s;
-    map.flow_solve_s += disk.flow_solve_s;
-    map.flow_line_search_s += disk.flow_line_search_s;
-    invariants["auto_fallback"] = {
-        {"from", "disk"},
-        {"reason",
-         disk.crowded_boundary_vertices > 0
-             ? fmt::format("the map onto the unit disk crowds {} boundary vertices below what "
-                           "double precision resolves ({})",
-                           disk.crowded_boundary_vertices, to_string(disk.status))
-             : fmt::format("the map onto the unit disk crowds {} faces below 1e-10 of the disk",
-                           disk.crowded_faces.size())}};
+    ConformalMap disk = map;
+    const std::string reason =
+        disk.crowded_boundary_vertices > 0
+            ? fmt::format(
+                  "the map onto the unit disk crowds {} boundary vertices below what "
+                  "double precision resolves ({})",
+                  disk.crowded_boundary_vertices, to_string(disk.status))
+            : fmt::format("the map onto the unit disk crowds {} faces below 1e-10 of the disk",
+                          disk.crowded_faces.size());
+    nlohmann::json fb_invariants = nlohmann::json::object();
+    std::string fb_overlap;
+    ConformalMap flat = free_boundary(mesh, input.positions, mo, fb_invariants, fb_overlap);
+    const bool flat_clean = flat.status == FlowStatus::converged && fb_overlap.empty() &&
+                            flat.distortion.flipped_faces == 0 && flat.crowded_faces.empty() &&
+                            !flat.corner_uv.empty();
+    // A converged disk map that only crowds stands unless the flattening is clean.
+    const bool use_flat = disk.status != FlowStatus::converged || flat_clean;
+    auto_fallback = {
+        {"from", "disk"}, {"to", "free_boundary"}, {"used", use_flat}, {"reason", reason}};
+    if (!use_flat)
+      auto_fallback["not_used_because"] =
+          fb_overlap.empty()
+              ? fmt::format("the flattening is not clean either ({}{})", to_string(flat.status),
+                            flat.message.empty() ? "" : ": " + flat.message)
+              : fb_overlap;
+    if (use_flat) {
+      add_costs(flat, disk);
+      invariants.update(fb_invariants);
+      overlap_problem = fb_overlap;
+      map = std::move(flat);
+    } else {
+      add_costs(map, flat);
+    }
   }
 
   const bool converged = map.status == FlowStatus::converged;
@@ -533,8 +565,8 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     j["phases_s"] = {{"validation", validation_s},
                      {"flow", map.seconds_flow},
                      {"layout", std::max(0.0, map.seconds - map.seconds_flow)}};
-    // The flow's seconds by part (of the successful attempts; a discarded attempt on the input
-    // triangulation counts in `flow` only).
+    // The flow's seconds by part (of each flow's final attempt; a discarded attempt on the
+    // input triangulation counts in `flow` only).
     j["flow_phases_s"] = {{"assembly", map.flow_assembly_s},
                           {"factorization", map.flow_factorization_s},
                           {"solve", map.flow_solve_s},
@@ -552,6 +584,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
                          {"flipped_faces", map.distortion.flipped_faces}};
     if (map.modulus) j["modulus"] = *map.modulus;
     if (converged) j.update(invariants);
+    if (!auto_fallback.is_null()) j["auto_fallback"] = auto_fallback;  // whatever the outcome
   }
   out.converged = converged;
   out.clean = clean;

@@ -120,9 +120,15 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
         map.distortion.qc_max, map.distortion.flipped_faces,
         map.modulus ? fmt::format(", modulus {:.12g}", *map.modulus) : std::string(),
         map.seconds);
-    if (outcome.report.contains("auto_fallback"))
-      fmt::print("(--to auto: {}; wrote the free-boundary flattening instead)\n",
-                 outcome.report["auto_fallback"]["reason"].get<std::string>());
+    if (outcome.report.contains("auto_fallback")) {
+      const auto& f = outcome.report["auto_fallback"];
+      if (f["used"].get<bool>())
+        fmt::print("(--to auto: {}; wrote the free-boundary flattening instead)\n",
+                   f["reason"].get<std::string>());
+      else
+        fmt::print("(--to auto: {}; the free-boundary flattening was tried and not used: {})\n",
+                   f["reason"].get<std::string>(), f["not_used_because"].get<std::string>());
+    }
   }
   return clean ? 0 : 1;
 }

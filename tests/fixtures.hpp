@@ -41,6 +41,25 @@ inline TriangleMesh torus(int n, int m, double R = 2.0, double r = 1.0) {
   return mesh;
 }
 
+// A strip r in [1, 2] winding `turns` times about the z axis, rising slowly (z = 0.05 t): a disk
+// whose free-boundary flattening is close to its projection, which overlaps itself once
+// turns > 1.
+inline TriangleMesh spiral_ramp(double turns, int steps) {
+  TriangleMesh s;
+  for (int j = 0; j <= steps; ++j) {
+    const double t = 2 * std::numbers::pi * turns * j / steps;
+    for (double r : {1.0, 1.5, 2.0})
+      s.positions.emplace_back(r * std::cos(t), r * std::sin(t), 0.05 * t);
+  }
+  for (int j = 0; j < steps; ++j)
+    for (int i = 0; i < 2; ++i) {
+      const int a = 3 * j + i, b = a + 1, c = a + 3, d = a + 4;
+      s.triangles.push_back({a, b, d});
+      s.triangles.push_back({a, d, c});
+    }
+  return s;
+}
+
 // Regular tetrahedron, outward orientation: a sphere with 4 vertices.
 inline TriangleMesh tetrahedron() {
   TriangleMesh mesh;

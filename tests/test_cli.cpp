@@ -328,19 +328,7 @@ TEST(CliMap, AutoFallsBackToTheFreeBoundaryFlatteningWhereTheDiskMapCrowds) {
 
 TEST(CliMap, FreeBoundaryOverlapExitsOneNamingTheCrossingEdges) {
   // A slowly rising strip making 1.5 turns: its flattening is locally injective and overlaps.
-  TriangleMesh s;
-  const int steps = 150;
-  for (int j = 0; j <= steps; ++j) {
-    const double t = 3 * std::numbers::pi * j / steps;
-    for (double r : {1.0, 1.5, 2.0})
-      s.positions.emplace_back(r * std::cos(t), r * std::sin(t), 0.05 * t);
-  }
-  for (int j = 0; j < steps; ++j)
-    for (int i = 0; i < 2; ++i) {
-      const int a = 3 * j + i, b = a + 1, c = a + 3, d = a + 4;
-      s.triangles.push_back({a, b, d});
-      s.triangles.push_back({a, d, c});
-    }
+  const TriangleMesh s = test::spiral_ramp(1.5, 150);
   const auto tmp = std::filesystem::temp_directory_path();
   const std::string tag = std::to_string(::getpid());
   const auto in = tmp / ("ricci_spiral_" + tag + ".obj");
@@ -353,6 +341,14 @@ TEST(CliMap, FreeBoundaryOverlapExitsOneNamingTheCrossingEdges) {
   EXPECT_EQ(j["status"], "overlap");
   EXPECT_NE(j["message"].get<std::string>().find("cross"), std::string::npos);
   ASSERT_EQ(j["overlap_edges"].size(), 2u);
+  for (const auto& e : j["overlap_edges"]) {  // vertex pairs of the mesh
+    ASSERT_EQ(e.size(), 2u);
+    EXPECT_NE(e[0].get<int>(), e[1].get<int>());
+    EXPECT_LT(e[1].get<int>(), s.num_vertices());
+  }
+  const std::string first_edge = std::to_string(j["overlap_edges"][0][0].get<int>()) + "-" +
+                                 std::to_string(j["overlap_edges"][0][1].get<int>());
+  EXPECT_NE(j["message"].get<std::string>().find(first_edge), std::string::npos);
   for (const auto& p : {in, report}) std::filesystem::remove(p);
 }
 

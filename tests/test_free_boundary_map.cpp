@@ -41,47 +41,86 @@ TriangleMesh hemisphere(int rings, int m) {
   return h;
 }
 
-// A strip r in [1, 2] winding `turns` times about the z axis, rising slowly: a disk whose
-// flattening is close to its projection, which overlaps itself once turns > 1.
-TriangleMesh spiral_ramp(double turns, int steps) {
-  TriangleMesh s;
-  for (int j = 0; j <= steps; ++j) {
-    const double t = 2 * pi * turns * j / steps;
-    for (double r : {1.0, 1.5, 2.0})
-      s.positions.emplace_back(r * std::cos(t), r * std::sin(t), 0.05 * t);
-  }
-  for (int j = 0; j < steps; ++j)
-    for (int i = 0; i < 2; ++i) {
-      const int a = 3 * j + i, b = 3 * j + i + 1, c = 3 * (j + 1) + i, d = 3 * (j + 1) + i + 1;
-      s.triangles.push_back({a, b, d});
-      s.triangles.push_back({a, d, c});
-    }
-  return s;
+// Do segments a-b and c-d meet? (independent of the library's predicate: by parameters)
+bool meet(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const Vec2 r = b - a, q = d - c;
+  const double den = r.x() * q.y() - r.y() * q.x();
+  if (den == 0) return false;  // the tests' polygons have no collinear overlaps
+  const Vec2 w = c - a;
+  const double t = (w.x() * q.y() - w.y() * q.x()) / den, u = (w.x() * r.y() - w.y() * r.x()) / den;
+  return t >= -1e-12 && t <= 1 + 1e-12 && u >= -1e-12 && u <= 1 + 1e-12;
+}
+
+void expect_real_crossing(const std::vector<Vec2>& p, const SelfCrossing& c) {
+  ASSERT_TRUE(c.checked);
+  ASSERT_TRUE(c.edges);
+  const int n = static_cast<int>(p.size()), e = (*c.edges)[0], f = (*c.edges)[1];
+  EXPECT_LT(e, f);
+  EXPECT_FALSE(f == e + 1 || (e == 0 && f == n - 1)) << "adjacent edges " << e << " " << f;
+  EXPECT_TRUE(meet(p[e], p[(e + 1) % n], p[f], p[(f + 1) % n])) << e << " " << f;
 }
 
 TEST(BoundarySelfCrossing, SimplePolygonsHaveNoneAndCrossingsAreFound) {
   std::vector<Vec2> square = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-  EXPECT_FALSE(boundary_self_crossing(square));
+  EXPECT_TRUE(boundary_self_crossing(square).checked);
+  EXPECT_FALSE(boundary_self_crossing(square).edges);
   std::vector<Vec2> bowtie = {{0, 0}, {1, 1}, {1, 0}, {0, 1}};
-  const auto c = boundary_self_crossing(bowtie);
-  ASSERT_TRUE(c);
-  EXPECT_EQ((*c)[0], 0);
-  EXPECT_EQ((*c)[1], 2);
+  const SelfCrossing c = boundary_self_crossing(bowtie);
+  expect_real_crossing(bowtie, c);
+  EXPECT_EQ((*c.edges)[0], 0);
+  EXPECT_EQ((*c.edges)[1], 2);
   std::vector<Vec2> round;
   for (int k = 0; k < 2000; ++k)
     round.emplace_back(std::cos(2 * pi * k / 2000), std::sin(2 * pi * k / 2000));
-  EXPECT_FALSE(boundary_self_crossing(round));
-  // One vertex pulled across the far side: edges 999-1000 and 1000-1001 cross the circle's
-  // edges near angle pi + ... ; some pair must be found, and it is not an adjacent one.
+  EXPECT_FALSE(boundary_self_crossing(round).edges);
+  // One vertex (at angle pi) pulled across to (1.5, 0.01): its two edges cross the circle's
+  // edges near angle 0.
   std::vector<Vec2> dent = round;
   dent[1000] = Vec2(1.5, 0.01);
-  const auto d = boundary_self_crossing(dent);
-  ASSERT_TRUE(d);
-  EXPECT_TRUE((*d)[0] == 999 || (*d)[0] == 1000 || (*d)[1] == 999 || (*d)[1] == 1000)
-      << (*d)[0] << " " << (*d)[1];
+  const SelfCrossing d = boundary_self_crossing(dent);
+  expect_real_crossing(dent, d);
+  EXPECT_TRUE((*d.edges)[1] == 999 || (*d.edges)[1] == 1000) << (*d.edges)[1];
   // A vertex touching a non-adjacent edge counts as a crossing.
   std::vector<Vec2> touch = {{0, 0}, {2, 0}, {2, 2}, {1, 0}, {0, 2}};
-  EXPECT_TRUE(boundary_self_crossing(touch));
+  EXPECT_TRUE(boundary_self_crossing(touch).edges);
+  std::vector<Vec2> bad = square;
+  bad[2].x() = std::nan("");
+  EXPECT_THROW(boundary_self_crossing(bad), InvalidInput);
+}
+
+TEST(BoundarySelfCrossing, LongEdgesAndMixedScalesStayCheap) {
+  // A gear: 4000 vertices alternating between radius 0.1 and 1, every edge long against the
+  // spacing of the others. Bucketing by bounding boxes was quadratic here.
+  std::vector<Vec2> gear;
+  const int n = 4000;
+  for (int k = 0; k < n; ++k) {
+    const double r = k % 2 ? 1.0 : 0.1, t = 2 * pi * k / n;
+    gear.emplace_back(r * std::cos(t), r * std::sin(t));
+  }
+  const SelfCrossing g = boundary_self_crossing(gear, 50'000'000);
+  EXPECT_TRUE(g.checked);
+  EXPECT_FALSE(g.edges);
+  // Six orders of magnitude: 5000 vertices on a unit arc and one a million units away.
+  std::vector<Vec2> far;
+  for (int k = 0; k < 5000; ++k) far.emplace_back(std::cos(pi * k / 4999), std::sin(pi * k / 4999));
+  far.emplace_back(0.0, -1e6);
+  const SelfCrossing f = boundary_self_crossing(far, 50'000'000);
+  EXPECT_TRUE(f.checked);
+  EXPECT_FALSE(f.edges);
+  far.back() = Vec2(0.0, 0.5);  // now inside the arc: the closing edges cross nothing...
+  EXPECT_FALSE(boundary_self_crossing(far).edges);
+  far.back() = Vec2(0.0, 1.5);  // ...above it they cross the arc
+  expect_real_crossing(far, boundary_self_crossing(far));
+  // Out of work: no answer rather than a long wait (a gear of 40000 teeth needs about 1e9 steps
+  // to separate its edges near the hub).
+  std::vector<Vec2> big;
+  for (int k = 0; k < 40000; ++k) {
+    const double r = k % 2 ? 1.0 : 0.1, t = 2 * pi * k / 40000;
+    big.emplace_back(r * std::cos(t), r * std::sin(t));
+  }
+  const SelfCrossing tired = boundary_self_crossing(big, 10'000'000);
+  EXPECT_FALSE(tired.checked);
+  EXPECT_FALSE(tired.edges);
 }
 
 TEST(FreeBoundaryMap, PlanarDiskIsReproducedIsometrically) {
@@ -145,15 +184,26 @@ TEST(FreeBoundaryMap, EquivariantUnderScaling) {
 }
 
 TEST(FreeBoundaryMap, OverlappingImageIsReportedWithTheCrossingEdges) {
-  const TriangleMesh s = spiral_ramp(1.5, 150);
+  const TriangleMesh s = test::spiral_ramp(1.5, 150);
   const SurfaceMesh mesh(s);
   const FreeBoundaryMap map = map_free_boundary(mesh, s.positions);
   ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
   EXPECT_EQ(map.distortion.flipped_faces, 0);  // locally injective...
   ASSERT_TRUE(map.overlap);                    // ...but not one sheet
-  for (int v : *map.overlap) EXPECT_TRUE(mesh.is_boundary(Vertex(v))) << v;
+  // The two reported edges are edges of the boundary loop and cross in the image.
+  const auto& q = *map.overlap;
+  const std::vector<Vertex> loop = mesh.boundary_loops()[0].vertices;
+  auto on_loop = [&](int a, int b) {
+    for (std::size_t k = 0; k < loop.size(); ++k)
+      if (loop[k].idx == a && loop[(k + 1) % loop.size()].idx == b) return true;
+    return false;
+  };
+  EXPECT_TRUE(on_loop(q[0], q[1]));
+  EXPECT_TRUE(on_loop(q[2], q[3]));
+  EXPECT_TRUE(
+      meet(map.vertex_uv[q[0]], map.vertex_uv[q[1]], map.vertex_uv[q[2]], map.vertex_uv[q[3]]));
   // Less than one turn: no overlap.
-  const TriangleMesh t = spiral_ramp(0.8, 80);
+  const TriangleMesh t = test::spiral_ramp(0.8, 80);
   const SurfaceMesh one(t);
   const FreeBoundaryMap ok = map_free_boundary(one, t.positions);
   ASSERT_EQ(ok.status, FlowStatus::converged);

@@ -8,6 +8,7 @@
 #include <Eigen/SparseCholesky>
 
 #include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <numbers>
 #include <random>
 #include <set>
@@ -262,10 +263,12 @@ TEST_P(InexactNewton, ReachesTheExactNewtonMetricWithFewerFactorizations) {
   EXPECT_LE(du, 1e-8);
 }
 
-// The parallel parts of a step (metric evaluation, Hessian fill, the Delaunay check) write per
-// face and sum in face order, so the flow does not depend on the number of threads: one thread
-// and all of them give the same metric to the last bit.
-TEST(InexactNewton, TheMetricDoesNotDependOnTheThreadCount) {
+// The TBB-parallel parts of a step (metric evaluation, Hessian fill, the Delaunay check) write
+// per face and sum in face order, so the flow does not depend on the number of TBB threads: one
+// and all of them give the same metric to the last bit. (CHOLMOD's BLAS threads are not varied.)
+TEST(InexactNewton, TheMetricDoesNotDependOnTheTbbThreadCount) {
+  if (tbb::info::default_concurrency() < 2)
+    GTEST_SKIP() << "one hardware thread: nothing to compare";
   const TriangleMesh tm =
       subdivide_midpoint(read_mesh(test::data_dir() / "spot_lowres.obj").mesh, 2);  // 106k faces
   const SurfaceMesh mesh(tm);

@@ -90,6 +90,7 @@ def test_sphere_methods_agree_up_to_rotation_and_equal_the_cli():
     # The best rotation taking one image to the other (orthogonal Procrustes) leaves rounding.
     U, _, Wt = np.linalg.svd(Sb.T @ Sa)
     R = U @ Wt
+    assert np.linalg.det(R) > 0  # a rotation, not a reflection
     assert np.abs(Sa @ R.T - Sb).max() < 1e-7
     with pytest.raises(ValueError):
         ricci.conformal_map(V, F, to="sphere", sphere_method="stereographic")

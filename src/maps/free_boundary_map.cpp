@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "map_common.hpp"
+#include "ricci/error.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/flat_layout.hpp"
 
@@ -33,50 +34,94 @@ bool segments_meet(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
          (o3 == 0 && on_segment(c, d, a)) || (o4 == 0 && on_segment(c, d, b));
 }
 
+// Liang-Barsky: does the segment a-b meet the closed box [lo, hi]?
+bool segment_meets_box(const Vec2& a, const Vec2& b, const Vec2& lo, const Vec2& hi) {
+  double t0 = 0, t1 = 1;
+  for (int k = 0; k < 2; ++k) {
+    const double d = b[k] - a[k];
+    if (d == 0) {
+      if (a[k] < lo[k] || a[k] > hi[k]) return false;
+      continue;
+    }
+    double enter = (lo[k] - a[k]) / d, exit = (hi[k] - a[k]) / d;
+    if (enter > exit) std::swap(enter, exit);
+    t0 = std::max(t0, enter);
+    t1 = std::min(t1, exit);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+struct CrossingSearch {
+  std::span<const Vec2> p;
+  int n = 0;
+  double pad = 0;        // boxes are widened by this much: a conservative bucketing
+  long long budget = 0;  // work left (segment tests and bucketing steps)
+  std::optional<std::array<int, 2>> found;
+
+  bool adjacent(int e, int f) const {
+    return f == e + 1 || e == f + 1 || (e == 0 && f == n - 1) || (f == 0 && e == n - 1);
+  }
+  Vec2 a(int e) const { return p[static_cast<std::size_t>(e)]; }
+  Vec2 b(int e) const { return p[static_cast<std::size_t>((e + 1) % n)]; }
+
+  // Quadtree descent: an edge goes to every quadrant its segment meets; a box with few edges, or
+  // at depth 24, tests its pairs. Stops at the first crossing or when the budget is spent.
+  void search(const std::vector<int>& edges, const Vec2& lo, const Vec2& hi, int depth) {
+    if (found || budget < 0) return;
+    if (edges.size() <= 16 || depth >= 24) {
+      for (std::size_t x = 0; x < edges.size() && !found; ++x)
+        for (std::size_t y = x + 1; y < edges.size(); ++y) {
+          const int e = std::min(edges[x], edges[y]), f = std::max(edges[x], edges[y]);
+          if (adjacent(e, f)) continue;
+          if (--budget < 0) return;
+          if (segments_meet(a(e), b(e), a(f), b(f))) {
+            found = std::array<int, 2>{e, f};
+            return;
+          }
+        }
+      return;
+    }
+    const Vec2 mid = (lo + hi) / 2;
+    for (int q = 0; q < 4 && !found && budget >= 0; ++q) {
+      const Vec2 qlo(q & 1 ? mid.x() : lo.x(), q & 2 ? mid.y() : lo.y());
+      const Vec2 qhi(q & 1 ? hi.x() : mid.x(), q & 2 ? hi.y() : mid.y());
+      const Vec2 plo = qlo - Vec2::Constant(pad), phi = qhi + Vec2::Constant(pad);
+      std::vector<int> inside;
+      for (int e : edges)
+        if (segment_meets_box(a(e), b(e), plo, phi)) inside.push_back(e);
+      budget -= static_cast<long long>(edges.size());
+      search(inside, qlo, qhi, depth + 1);
+    }
+  }
+};
+
 }  // namespace
 
-std::optional<std::array<int, 2>> boundary_self_crossing(std::span<const Vec2> p) {
+SelfCrossing boundary_self_crossing(std::span<const Vec2> p, long long max_work) {
   const int n = static_cast<int>(p.size());
-  if (n < 4) return std::nullopt;
+  for (int k = 0; k < n; ++k)
+    if (!p[static_cast<std::size_t>(k)].allFinite())
+      throw InvalidInput(
+          fmt::format("boundary_self_crossing: vertex {} of the polygon is not finite", k));
+  SelfCrossing out;
+  if (n < 4) return out;
   Vec2 lo = p[0], hi = p[0];
   for (const Vec2& q : p) {
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
   }
-  const Vec2 extent = (hi - lo).cwiseMax(Vec2::Constant(1e-300));
-  const double cell = std::sqrt(extent.x() * extent.y() / n) + 1e-300;
-  const int gx = std::clamp(static_cast<int>(extent.x() / cell) + 1, 1, 4 * n);
-  const int gy = std::clamp(static_cast<int>(extent.y() / cell) + 1, 1, 4 * n);
-  auto cx = [&](double x) {
-    return std::clamp(static_cast<int>((x - lo.x()) / extent.x() * gx), 0, gx - 1);
-  };
-  auto cy = [&](double y) {
-    return std::clamp(static_cast<int>((y - lo.y()) / extent.y() * gy), 0, gy - 1);
-  };
-  std::vector<std::pair<long long, int>> bucket;  // (cell, edge)
-  bucket.reserve(2 * static_cast<std::size_t>(n));
-  for (int k = 0; k < n; ++k) {
-    const Vec2& a = p[k];
-    const Vec2& b = p[(k + 1) % n];
-    for (int i = cx(std::min(a.x(), b.x())); i <= cx(std::max(a.x(), b.x())); ++i)
-      for (int j = cy(std::min(a.y(), b.y())); j <= cy(std::max(a.y(), b.y())); ++j)
-        bucket.emplace_back(static_cast<long long>(j) * gx + i, k);
-  }
-  std::sort(bucket.begin(), bucket.end());
-  std::optional<std::array<int, 2>> first;
-  for (std::size_t s = 0; s < bucket.size();) {
-    std::size_t t = s;
-    while (t < bucket.size() && bucket[t].first == bucket[s].first) ++t;
-    for (std::size_t x = s; x < t; ++x)
-      for (std::size_t y = x + 1; y < t; ++y) {
-        const int e = bucket[x].second, f = bucket[y].second;  // e < f (sorted within a cell)
-        if (f == e + 1 || (e == 0 && f == n - 1)) continue;    // adjacent: they share a vertex
-        if (first && std::array<int, 2>{e, f} >= *first) continue;
-        if (segments_meet(p[e], p[(e + 1) % n], p[f], p[(f + 1) % n])) first = {e, f};
-      }
-    s = t;
-  }
-  return first;
+  CrossingSearch s;
+  s.p = p;
+  s.n = n;
+  s.pad = 1e-12 * (hi - lo).norm();
+  s.budget = max_work;
+  std::vector<int> all(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) all[static_cast<std::size_t>(k)] = k;
+  s.search(all, lo, hi, 0);
+  out.edges = s.found;
+  out.checked = s.found.has_value() || s.budget >= 0;
+  return out;
 }
 
 FreeBoundaryMap map_free_boundary(const SurfaceMesh& mesh, std::span<const Vec3> positions,
@@ -120,7 +165,9 @@ FreeBoundaryMap map_free_boundary(const SurfaceMesh& mesh, std::span<const Vec3>
     for (Vertex v : loop.vertices) polygon.push_back(map.vertex_uv[v.idx]);
     for (std::size_t k = 0; k < polygon.size(); ++k)
       map.boundary_length += (polygon[(k + 1) % polygon.size()] - polygon[k]).norm();
-    if (const auto crossing = boundary_self_crossing(polygon)) {
+    const SelfCrossing check = boundary_self_crossing(polygon);
+    map.overlap_checked = check.checked;
+    if (const auto& crossing = check.edges) {
       const auto n = loop.vertices.size();
       const auto e = static_cast<std::size_t>((*crossing)[0]),
                  f = static_cast<std::size_t>((*crossing)[1]);

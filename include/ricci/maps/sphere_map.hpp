@@ -19,8 +19,8 @@
 //
 // Methods. Both give the same image where the input triangulation carries the exact solution
 // (unique up to Mobius; tested to 1e-8 after normalisation); punctured_plane is the default
-// because it needs one E2 flow where spherical_flow needs an E2 and an S2 one (amo.off, 216k
-// faces: 1.6 s against 5.0 s; the 1.69M-face spot: see bench_flow).
+// because it needs one E2 flow where spherical_flow needs an E2 and an S2 one (amo.off, 180k
+// faces: 1.2 s against 2.7 s; the 1.69M-face spot: see bench_flow).
 // spherical_flow: vertex-scaling Ricci flow in S2 to Kbar = 0 at every vertex
 // (flat_targets of a closed mesh) on the input triangulation, no flips anywhere. It starts from
 // the E2 uniformization (Kbar = 2 pi chi / |V|, as ricci_flow's spherical start) converted
