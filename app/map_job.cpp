@@ -256,8 +256,8 @@ ConformalMap free_boundary(const SurfaceMesh& mesh, std::span<const Vec3> positi
     invariants["overlap_edges"] = {{q[0], q[1]}, {q[2], q[3]}};
     overlap = fmt::format(
         "the free-boundary flattening overlaps itself: its boundary edges {}-{} and {}-{} cross "
-        "(every face is positively oriented, but the image is not one sheet); cones "
-        "(--cones) or a cut into pieces make it injective",
+        "(the image is not one sheet); a disk map (--to disk), cones (--cones) or a cut into "
+        "pieces give an injective map",
         q[0], q[1], q[2], q[3]);
   }
   return fb;

@@ -55,7 +55,9 @@ std::string invariants_of(const nlohmann::json& j) {
   num("hyperbolic_area", "area");
   num("systole", "systole");
   num("boundary_length", "boundary_length");
-  if (j.contains("auto_fallback")) parts.push_back("fallback_from=disk");
+  if (j.contains("auto_fallback"))
+    parts.push_back(j["auto_fallback"].value("used", false) ? "free_boundary_fallback=used"
+                                                            : "free_boundary_fallback=not_used");
   if (j.contains("circles")) parts.push_back(fmt::format("circles={}", j["circles"].size()));
   if (j.contains("centroid") && j["centroid"].is_array()) {
     double n = 0;

@@ -318,6 +318,7 @@ TEST(CliMap, AutoFallsBackToTheFreeBoundaryFlatteningWhereTheDiskMapCrowds) {
   EXPECT_EQ(j["status"], "converged");
   EXPECT_EQ(j["target"], "free_boundary");
   EXPECT_EQ(j["auto_fallback"]["from"], "disk");
+  EXPECT_TRUE(j["auto_fallback"]["used"].get<bool>());
   EXPECT_NE(j["auto_fallback"]["reason"].get<std::string>().find("crowds"), std::string::npos);
   EXPECT_EQ(j["distortion"]["flipped_faces"], 0);
   EXPECT_LE(j["max_curvature_error"].get<double>(), 1e-10);

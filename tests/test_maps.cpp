@@ -178,6 +178,8 @@ TEST(DiskMap, ADiskWithoutInteriorVerticesMapsOntoItsCircle) {
   DiskMapOptions o;
   o.center = 0;  // a boundary vertex: refused, naming it
   EXPECT_THROW(map_to_disk(m, fan.positions, o), InvalidInput);
+  o.center = -5;  // not "the default" (-1), not a vertex
+  EXPECT_THROW(map_to_disk(m, fan.positions, o), InvalidInput);
 }
 
 TEST(DiskMap, TheTwoMethodsAgree) {

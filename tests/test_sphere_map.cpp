@@ -327,6 +327,8 @@ TEST(SphereMap, RefusesOtherTopologiesAndBadPoles) {
   o.method = SphereMethod::punctured_plane;
   o.pole = 4;
   EXPECT_THROW(map_to_sphere(SurfaceMesh(tet), tet.positions, o), InvalidInput);
+  o.pole = -2;  // only -1 means "choose"
+  EXPECT_THROW(map_to_sphere(SurfaceMesh(tet), tet.positions, o), InvalidInput);
 }
 
 TEST(SphereMap, UnreferencedVerticesStayAtTheOrigin) {

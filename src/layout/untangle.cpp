@@ -8,13 +8,10 @@
 #include <numeric>
 
 #include "ricci/error.hpp"
+#include "ricci/geometry/planar.hpp"
 
 namespace ricci {
 namespace {
-
-double signed_area2(const Vec2& a, const Vec2& b, const Vec2& c) {
-  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
-}
 
 std::vector<int> flipped_faces(const SurfaceMesh& mesh, const std::vector<Vec2>& uv) {
   std::vector<int> out;

@@ -9,6 +9,7 @@
 #include "map_common.hpp"
 #include "ricci/error.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/geometry/planar.hpp"
 #include "ricci/layout/flat_layout.hpp"
 
 namespace ricci {
@@ -17,7 +18,7 @@ namespace {
 // Sign of the area of (a, b, c): +1 counter-clockwise, -1 clockwise, 0 collinear (to rounding of
 // the products; the inputs here are well separated or crossing far from degeneracy).
 int orientation(const Vec2& a, const Vec2& b, const Vec2& c) {
-  const double d = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+  const double d = signed_area2(a, b, c);
   return (d > 0) - (d < 0);
 }
 
@@ -149,8 +150,7 @@ FreeBoundaryMap map_free_boundary(const SurfaceMesh& mesh, std::span<const Vec3>
       const auto vs = tri.face_vertices(f);
       const Vec2 a = map.vertex_uv[vs[0].idx], b = map.vertex_uv[vs[1].idx],
                  c = map.vertex_uv[vs[2].idx];
-      const double s =
-          0.5 * ((b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x()));
+      const double s = 0.5 * signed_area2(a, b, c);
       area += s;
       moment += s * (a + b + c) / 3;
     }

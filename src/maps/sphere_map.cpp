@@ -106,6 +106,9 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
                                          const SphereMapOptions& options, bool use_flips,
                                          SphereMap& map) {
   int pole = options.pole;
+  if (pole < -1)
+    throw InvalidInput(
+        fmt::format("map_to_sphere: the pole must be a vertex (or -1: chosen), not {}", pole));
   if (pole < 0) {
     double best = -1;
     for (Vertex v : mesh.vertices()) {

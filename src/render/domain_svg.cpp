@@ -8,6 +8,7 @@
 #include <map>
 
 #include "ricci/error.hpp"
+#include "ricci/geometry/planar.hpp"
 
 namespace ricci {
 
@@ -85,7 +86,7 @@ std::string domain_svg(const SurfaceMesh& mesh, const DomainPicture& pic, const 
                      options.edges ? "#5a6a8a" : "none", stroke);
   for (std::size_t f = 0; f < nf; ++f) {
     const Vec2 &a = pic.corner_uv[3 * f], &b = pic.corner_uv[3 * f + 1], &c = pic.corner_uv[3 * f + 2];
-    const double area2 = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+    const double area2 = signed_area2(a, b, c);
     const std::string fill = area2 <= 0 ? "#000000"
                              : pic.face_qc.empty() ? "#ffffff"
                                                    : colour_of(pic.face_qc[f], options.red_qc);
