@@ -176,7 +176,7 @@ Action add_view(CLI::App& app) {
   app.add_option("UV", a->uv, "Its map: the OBJ written by ricci map -o (per-corner vt)")->required();
   app.add_option("-o", a->out, "The HTML page to write")->required();
   app.add_option("--checks", a->checks, "Checks across the domain (default 16)")->check(CLI::Range(1, 1000));
-  return [a]() {
+  return [a]() -> int {
     // The inputs are checked first, so their errors show whether or not the page can be made.
     const TriangleMesh mesh = read_mesh(a->mesh).mesh;
     const std::vector<Vec2> uv = read_corner_uvs(a->uv, mesh);

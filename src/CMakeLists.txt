@@ -13,6 +13,7 @@ add_library(ricci STATIC
   mesh/repair.cpp
   mesh/subdivide.cpp
   linalg/sparse_cholesky.cpp
+  linalg/nested_dissection.cpp
   geometry/triangle.cpp
   geometry/edge_lengths.cpp
   geometry/hyperbolic_subdivision.cpp

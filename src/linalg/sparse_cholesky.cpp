@@ -2,7 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
 #include "ricci/error.hpp"
+#include "ricci/linalg/nested_dissection.hpp"
+
+#if RICCI_WITH_CHOLMOD
+#include <tbb/task_group.h>
+#endif
 
 #if RICCI_WITH_CHOLMOD
 #include <cholmod.h>
@@ -67,11 +77,15 @@ struct SparseCholesky::Impl {
   // cholmod_l_solve records its status here, so solve() stays const only by making this mutable;
   // one object must not be solved with from two threads at once.
   mutable cholmod_common common;
+  cholmod_common side;  // for AMD's analysis, run beside the nested dissection's
   cholmod_factor* factor = nullptr;
   Lower lower;  // the lower triangle CHOLMOD reads in place; factorize() refreshes its values
   bool factorized = false;
+  Ordering ordering = Ordering::automatic;
+  Ordering used = Ordering::amd;
+  double lnz = 0, fl = 0;  // CHOLMOD's counts for the analysis kept
 
-  Impl() {
+  explicit Impl(Ordering o) : ordering(o) {
     cholmod_l_start(&common);
     common.print = 0;  // a library must not write to stdout
     common.error_handler = nullptr;
@@ -79,16 +93,21 @@ struct SparseCholesky::Impl {
     // A simplicial LDL' (CHOLMOD's default for small problems) succeeds on indefinite matrices;
     // LL' fails on them, as factorize() promises.
     common.final_ll = true;
-    // AMD only. CHOLMOD's default also tries METIS on large meshes and keeps the better
-    // ordering: on a 1M-face disk METIS's numeric factorization is about 20% faster (1.8 s
-    // against 2.3 s here), but its analysis takes 2.9 s against AMD's 0.9 s, and a flow makes
-    // one or two factorizations per analysis (bench_flow).
+    // One method per analysis, AMD or the given nested dissection (see the header). CHOLMOD's
+    // default also tries METIS on large meshes: on a 1M-face disk its factor is as small as the
+    // nested dissection's, but its analysis takes 2.7 s against 0.3 to 0.5 s.
     common.nmethods = 1;
-    common.method[0].ordering = CHOLMOD_AMD;
+    cholmod_l_start(&side);
+    side.print = 0;
+    side.error_handler = nullptr;
+    side.supernodal = common.supernodal;
+    side.final_ll = common.final_ll;
+    side.nmethods = 1;
   }
   ~Impl() {
     cholmod_l_free_factor(&factor, &common);
     cholmod_l_finish(&common);
+    cholmod_l_finish(&side);
   }
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
@@ -116,11 +135,71 @@ struct SparseCholesky::Impl {
                                   status_text(common.status), lower.rows(), lower.cols()));
   }
 
+  cholmod_factor* analyze_amd(cholmod_sparse& A) {
+    common.method[0].ordering = CHOLMOD_AMD;
+    cholmod_factor* f = cholmod_l_analyze(&A, &common);
+    if (!f) fail("analyze");
+    return f;
+  }
+
   void analyze() {
     cholmod_l_free_factor(&factor, &common);
     cholmod_sparse A = view();
-    factor = cholmod_l_analyze(&A, &common);
-    if (!factor) fail("analyze");
+    const bool small = lower.rows() < SparseCholesky::kNestedDissectionMinRows;
+    if (ordering == Ordering::amd || (ordering == Ordering::automatic && small)) {
+      factor = analyze_amd(A);
+      used = Ordering::amd;
+      lnz = common.lnz;
+      fl = common.fl;
+      return;
+    }
+    // Automatic: AMD's analysis runs in a task, on a cholmod_common of its own (`side`), while
+    // the dissection's order (itself parallel) and analysis run here; the analysis needing fewer
+    // flops is kept. A factor may be freed through either common: they share the allocator and
+    // keep only usage statistics.
+    cholmod_factor* amd = nullptr;
+    double amd_lnz = 0, amd_fl = 0;
+    {
+      tbb::task_group tasks;
+      if (ordering == Ordering::automatic)
+        tasks.run([this, &amd, &amd_lnz, &amd_fl] {
+          cholmod_sparse B = view();
+          side.method[0].ordering = CHOLMOD_AMD;
+          amd = cholmod_l_analyze(&B, &side);
+          amd_lnz = side.lnz;
+          amd_fl = side.fl;
+        });
+      try {
+        const std::vector<int> order = nested_dissection_order(lower);
+        std::vector<SuiteSparse_long> perm(order.begin(), order.end());
+        common.method[0].ordering = CHOLMOD_GIVEN;
+        factor = cholmod_l_analyze_p(&A, perm.data(), nullptr, 0, &common);
+      } catch (...) {
+        tasks.wait();
+        cholmod_l_free_factor(&amd, &common);
+        throw;
+      }
+      tasks.wait();
+    }
+    if (ordering == Ordering::automatic && !amd) {
+      cholmod_l_free_factor(&factor, &common);
+      common.status = side.status;
+      fail("analyze");
+    }
+    if (!factor) {
+      cholmod_l_free_factor(&amd, &common);
+      fail("analyze");
+    }
+    used = Ordering::nested_dissection;
+    lnz = common.lnz;
+    fl = common.fl;
+    if (amd && amd_fl < fl) {
+      std::swap(factor, amd);
+      used = Ordering::amd;
+      lnz = amd_lnz;
+      fl = amd_fl;
+    }
+    cholmod_l_free_factor(&amd, &common);
   }
 
   bool factorize() {
@@ -158,6 +237,10 @@ struct SparseCholesky::Impl {
   Eigen::SimplicialLLT<Lower, Eigen::Lower> llt;
   bool is_analyzed = false;
   bool factorized = false;
+  Ordering used = Ordering::amd;
+  double lnz = 0, fl = 0;
+
+  explicit Impl(Ordering) {}
 
   bool analyzed() const { return is_analyzed; }
   void analyze() {
@@ -177,7 +260,8 @@ const char* SparseCholesky::backend() {
 
 #endif
 
-SparseCholesky::SparseCholesky() : impl_(std::make_unique<Impl>()) {}
+SparseCholesky::SparseCholesky(Ordering ordering)
+    : ordering_(ordering), impl_(std::make_unique<Impl>(ordering)) {}
 SparseCholesky::~SparseCholesky() = default;
 SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
 SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
@@ -186,7 +270,7 @@ void SparseCholesky::analyze(const SparseMatrix<double>& A) {
   if (A.rows() != A.cols())
     throw InvalidInput(fmt::format("SparseCholesky::analyze: the matrix is {}x{}, not square",
                                    A.rows(), A.cols()));
-  if (!impl_) impl_ = std::make_unique<Impl>();  // moved from
+  if (!impl_) impl_ = std::make_unique<Impl>(ordering_);  // moved from
   impl_->factorized = false;
   impl_->lower = A.triangularView<Eigen::Lower>();
   impl_->lower.makeCompressed();
@@ -216,6 +300,15 @@ bool SparseCholesky::analyzed() const {
 }
 bool SparseCholesky::factorized() const {
   return impl_ && impl_->factorized;
+}
+Ordering SparseCholesky::ordering_used() const {
+  return analyzed() ? impl_->used : Ordering::automatic;
+}
+double SparseCholesky::factor_nonzeros() const {
+  return analyzed() ? impl_->lnz : 0.0;
+}
+double SparseCholesky::factorization_flops() const {
+  return analyzed() ? impl_->fl : 0.0;
 }
 
 }  // namespace ricci

@@ -6,6 +6,15 @@
 // Backend: CHOLMOD (supernodal, on the system BLAS, OpenBLAS when installed) when built with
 // RICCI_WITH_CHOLMOD, else Eigen's SimplicialLLT; the choice is made in the .cpp (PIMPL) and the
 // interface is the same. After BFF's and geometry-central's wrappers.
+//
+// The fill-reducing ordering (CHOLMOD backend): `automatic` analyzes matrices of at least
+// kNestedDissectionMinRows rows twice, with AMD and with nested dissection on breadth-first level
+// structures (linalg/nested_dissection.hpp; its order computed in a TBB task while AMD runs), and
+// keeps the analysis whose numeric factorization needs fewer flops; smaller matrices take AMD.
+// On a mesh's Hessian the dissection wins from some 10^4 unknowns on (1M-face disk: 36% fewer
+// nonzeros in L and 3.2 times fewer flops); on a CAD mesh of needle triangles (turbineblade) AMD
+// does, with half the nonzeros. `amd` and `nested_dissection` force one. The Eigen backend always
+// uses AMD.
 #pragma once
 
 #include <Eigen/SparseCore>
@@ -13,9 +22,13 @@
 
 namespace ricci {
 
+enum class Ordering { automatic, amd, nested_dissection };
+
 class SparseCholesky {
  public:
-  SparseCholesky();
+  static constexpr long kNestedDissectionMinRows = 4096;
+
+  explicit SparseCholesky(Ordering ordering = Ordering::automatic);
   ~SparseCholesky();
   SparseCholesky(SparseCholesky&&) noexcept;
   SparseCholesky& operator=(SparseCholesky&&) noexcept;
@@ -33,9 +46,15 @@ class SparseCholesky {
 
   bool analyzed() const;
   bool factorized() const;
+  // After analyze(): the ordering the analysis took (Ordering::amd or nested_dissection) and the
+  // number of nonzeros of the Cholesky factor it predicts (0 with the Eigen backend).
+  Ordering ordering_used() const;  // Ordering::automatic before any analysis
+  double factor_nonzeros() const;
+  double factorization_flops() const;  // CHOLMOD's count for the numeric factorization (0: Eigen)
   static const char* backend();  // "cholmod-supernodal" or "eigen-simplicial"
 
  private:
+  Ordering ordering_;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
