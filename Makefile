@@ -4,7 +4,7 @@ FUZZ_BUILD ?= build-fuzz
 JOBS       ?= $(shell nproc)
 CMAKE_ARGS ?=
 FUZZ_SECONDS ?= 600
-FUZZERS    := fuzz_obj fuzz_off fuzz_ply fuzz_stl fuzz_flow fuzz_map
+FUZZERS    := fuzz_obj fuzz_off fuzz_ply fuzz_stl fuzz_flow fuzz_map fuzz_order
 DEMO_MESH  := tests/data/cat_head.obj
 PREFIX     ?= /usr/local
 

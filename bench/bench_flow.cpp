@@ -10,8 +10,10 @@
 // plus one solve of the Hessian of the same system (vertex scaling at the input metric on the
 // input triangulation: interior vertices free for the disk, every vertex but one for genus 0,
 // every vertex in H2 for genus 2), after its symbolic analysis, best of two, with the solver the
-// flow uses (CHOLMOD supernodal, AMD). `ratio` is the whole process over the floor, `flow/floor`
-// the flow phase alone. The growth exponent of each family is the log-log slope of the whole
+// flow uses (CHOLMOD supernodal, the ordering its automatic choice takes: `ord`, nd for the nested
+// dissection, amd for AMD). `ratio` is the whole process over the floor, `flow/floor` the flow
+// phase alone. `amd f` is the same floor under AMD (the floor of sessions before the nested
+// dissection), for comparison. The growth exponent of each family is the log-log slope of the whole
 // process's seconds against faces from its smallest to its largest case.
 //
 // `bench_flow --max-faces N` skips larger cases, `--case K` runs case K only, `--keep DIR` keeps
@@ -76,7 +78,8 @@ const Case kCases[] = {
 
 struct Prepared {
   int faces = 0;
-  double floor_s = 0, analysis_s = 0;
+  double floor_s = 0, analysis_s = 0, amd_floor_s = 0;
+  bool dissection = false;  // the floor's ordering
   char error[160] = {};
 };
 
@@ -106,20 +109,30 @@ Prepared prepare(const Case& c, const fs::path& path) {
       row_of[static_cast<std::size_t>(v.idx)] = n++;
   HessianAssembler H(sm, row_of, n);
   H.fill(sm, state, c.geometry);
-  SparseCholesky chol;
-  const auto analysis_start = Clock::now();
-  chol.analyze(H.lower());
-  p.analysis_s = seconds_since(analysis_start);
   const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
-  double best = 1e300;
-  for (int rep = 0; rep < 2; ++rep) {
-    const auto start = Clock::now();
-    const bool ok = chol.factorize(H.lower());
-    const Eigen::VectorXd x = chol.solve(b);
-    best = std::min(best, seconds_since(start));
-    if (!ok || !x.allFinite()) std::snprintf(p.error, sizeof p.error, "floor failed");
+  // One numeric factorization plus one solve, best of two, after the analysis.
+  auto floor = [&](SparseCholesky& chol) {
+    double best = 1e300;
+    for (int rep = 0; rep < 2; ++rep) {
+      const auto start = Clock::now();
+      const bool ok = chol.factorize(H.lower());
+      const Eigen::VectorXd x = chol.solve(b);
+      best = std::min(best, seconds_since(start));
+      if (!ok || !x.allFinite()) std::snprintf(p.error, sizeof p.error, "floor failed");
+    }
+    return best;
+  };
+  {
+    SparseCholesky chol;
+    const auto analysis_start = Clock::now();
+    chol.analyze(H.lower());
+    p.analysis_s = seconds_since(analysis_start);
+    p.dissection = chol.ordering_used() == Ordering::nested_dissection;
+    p.floor_s = floor(chol);
   }
-  p.floor_s = best;
+  SparseCholesky amd(Ordering::amd);
+  amd.analyze(H.lower());
+  p.amd_floor_s = floor(amd);
   return p;
 }
 
@@ -150,9 +163,10 @@ int main(int argc, char** argv) {
       "ricci map --to auto, whole process, on refined meshes; floor: one Cholesky "
       "factorization + solve (%s)\n",
       SparseCholesky::backend());
-  std::printf("%-7s %-16s %8s %5s %4s %4s %7s %6s %6s %7s %7s %6s %7s %7s %6s %6s %5s  %s\n",
-              "family", "mesh", "faces", "steps", "chol", "cg", "flips", "read", "valid", "flow",
-              "layout", "output", "total", "floor", "ratio", "flow/f", "B/f", "status");
+  std::printf(
+      "%-7s %-16s %8s %5s %4s %4s %7s %6s %6s %7s %7s %6s %7s %7s %3s %6s %6s %7s %5s  %s\n",
+      "family", "mesh", "faces", "steps", "chol", "cg", "flips", "read", "valid", "flow", "layout",
+      "output", "total", "floor", "ord", "ratio", "flow/f", "amd f", "B/f", "status");
   nlohmann::json rows = nlohmann::json::array();
   std::map<std::string, std::vector<std::pair<double, double>>> growth;  // family: (faces, s)
   for (int i = 0; i < static_cast<int>(std::size(kCases)); ++i) {
@@ -191,12 +205,12 @@ int main(int argc, char** argv) {
     const double flow_ratio = p.floor_s > 0 ? flow / p.floor_s : 0.0;
     const double bytes_per_face = p.faces ? usage.peak_mb * 1024.0 * 1024.0 / p.faces : 0.0;
     std::printf(
-        "%-7s %-16s %8d %5.0f %4.0f %4.0f %7.0f %6.2f %6.2f %7.2f %7.2f %6.2f %7.2f %7.3f "
-        "%6.2f %6.2f %5.0f  %s\n",
+        "%-7s %-16s %8d %5.0f %4.0f %4.0f %7.0f %6.2f %6.2f %7.2f %7.2f %6.2f %7.2f %7.3f %3s "
+        "%6.2f %6.2f %7.3f %5.0f  %s\n",
         c.family, c.file, p.faces, get("newton_iterations"), get("factorizations"),
         get("cg_iterations"), get("flips"), phase(r, "read"), phase(r, "validation"), flow,
-        phase(r, "layout"), phase(r, "output"), total, p.floor_s, ratio, flow_ratio, bytes_per_face,
-        status.c_str());
+        phase(r, "layout"), phase(r, "output"), total, p.floor_s, p.dissection ? "nd" : "amd",
+        ratio, flow_ratio, p.amd_floor_s, bytes_per_face, status.c_str());
     std::fflush(stdout);
     rows.push_back(
         {{"family", c.family},
@@ -211,6 +225,9 @@ int main(int argc, char** argv) {
          {"total_s", total},
          {"floor_s", p.floor_s},
          {"floor_analysis_s", p.analysis_s},
+         {"floor_ordering", p.dissection ? "nested_dissection" : "amd"},
+         {"amd_floor_s", p.amd_floor_s},
+         {"ratio_to_amd_floor", p.amd_floor_s > 0 ? total / p.amd_floor_s : 0.0},
          {"ratio_to_floor", ratio},
          {"flow_ratio_to_floor", flow_ratio},
          {"peak_bytes_per_face", bytes_per_face},

@@ -51,7 +51,7 @@ endif()
 target_compile_options(ricci_all_fuzz PUBLIC
   -fsanitize=fuzzer-no-link,${RICCI_FUZZ_SANITIZERS} -fno-sanitize-recover=all
   -fno-omit-frame-pointer -g)
-foreach(target flow map)
+foreach(target flow map order)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE ricci_all_fuzz ricci_warnings)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,${RICCI_FUZZ_SANITIZERS})

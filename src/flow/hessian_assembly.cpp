@@ -78,7 +78,7 @@ void HessianAssembler::fill(const SurfaceMesh& mesh, const MetricState& state, G
   std::fill(value, value + lower_.nonZeros(), 0.0);
   // Blocks of a chunk of faces in parallel, then summed into the entries in order (the sum is
   // then the same whatever the thread count).
-  constexpr int chunk = 1 << 18;
+  constexpr int chunk = 1 << 15;  // 2.4 MB of blocks at a time
   blocks_.resize(9 * static_cast<std::size_t>(std::min(chunk, mesh.num_faces())));
   for (int f0 = 0; f0 < mesh.num_faces(); f0 += chunk) {
     const int f1 = std::min(mesh.num_faces(), f0 + chunk);

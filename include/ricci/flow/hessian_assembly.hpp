@@ -37,7 +37,8 @@ class HessianAssembler {
   Eigen::SparseMatrix<double> lower_;
   std::vector<int> row_of_;
   std::vector<int> edge_slot_;  // value index of each edge's below-diagonal entry, or -1
-  std::vector<double> blocks_;  // 9 per face: the face's B_f, filled in parallel, then summed
+  std::vector<double>
+      blocks_;  // 9 per face of a chunk of 2^15: B_f, filled in parallel, then summed
 };
 
 }  // namespace ricci

@@ -2,11 +2,15 @@
 // George, "Nested dissection of a regular finite element mesh", SIAM J. Numer. Anal. 10, 1973;
 // the level-structure separators of George and Liu, "Computer solution of large sparse positive
 // definite systems", 1981, ch. 8). For the Hessian of a Ricci flow, whose graph is the mesh's
-// vertex graph, a separator is a ring of O(sqrt n) vertices, and nested dissection gives
-// nnz(L) = O(n log n) and O(n^1.5) flops (Lipton, Rose and Tarjan 1979), where minimum degree
-// orderings give more: on a 1M-face disk (511k unknowns) this order's Cholesky factor has 2.8e7
-// nonzeros and needs 9.6e9 flops, AMD's 4.3e7 and 3.2e10, METIS's 2.7e7 and 9.3e9 (CHOLMOD's
-// counts), and the order takes 0.3 s where AMD takes 0.7 to 1.0 s and METIS 2.7 s.
+// vertex graph, a separator is a ring of vertices, and on a regular mesh (a subdivision, a
+// remeshing) nested dissection gives nnz(L) = O(n log n) and O(n^1.5) flops (Lipton, Rose and
+// Tarjan 1979), fewer than minimum degree: on a 1M-face subdivided hemisphere (511k unknowns)
+// this order's Cholesky factor has 2.8e7 nonzeros and needs 9.6e9 flops, AMD's 4.3e7 and 3.2e10,
+// METIS's 2.7e7 and 9.3e9 (CHOLMOD's counts); the order takes 0.3 s where AMD takes 0.7 to 1.0 s
+// and METIS 2.7 s. Level structures are a crude partitioner, though: on irregular meshes (scans,
+// CAD meshes of needle triangles, even subdivided) the factor has 1.1 to 1.7 times AMD's nonzeros
+// (horse 1.29, stanford-bunny 1.22, turbineblade subdivided twice 1.66), and SparseCholesky keeps
+// AMD there (sparse_cholesky.hpp).
 //
 // The order. Vertices of degree above max(64, 10 sqrt n) ("dense", as AMD treats them) go last.
 // Each connected component is dissected on its own. A component of more than `leaf_size`

@@ -9,12 +9,13 @@
 //
 // The fill-reducing ordering (CHOLMOD backend): `automatic` analyzes matrices of at least
 // kNestedDissectionMinRows rows twice, with AMD and with nested dissection on breadth-first level
-// structures (linalg/nested_dissection.hpp; its order computed in a TBB task while AMD runs), and
+// structures (linalg/nested_dissection.hpp; AMD analyzed in a TBB task meanwhile), and
 // keeps the analysis whose numeric factorization needs fewer flops; smaller matrices take AMD.
-// On a mesh's Hessian the dissection wins from some 10^4 unknowns on (1M-face disk: 36% fewer
-// nonzeros in L and 3.2 times fewer flops); on a CAD mesh of needle triangles (turbineblade) AMD
-// does, with half the nonzeros. `amd` and `nested_dissection` force one. The Eigen backend always
-// uses AMD.
+// On regular meshes (subdivisions, as in bench_flow) the dissection wins from some 10^4 unknowns
+// on (1M-face disk: 36% fewer nonzeros in L and 3.2 times fewer flops); on scans and CAD meshes
+// (horse, stanford-bunny, turbineblade, also when subdivided) AMD does, and costs 0.02 to 0.3 s
+// more analysis than AMD alone (the dissection competing for the cores). `amd` and
+// `nested_dissection` force one. The Eigen backend always uses AMD.
 #pragma once
 
 #include <Eigen/SparseCore>
