@@ -142,6 +142,9 @@ TEST(NestedDissection, RejectsBadInput) {
   EXPECT_THROW(nested_dissection_order({0, 1, 1}, {5}), InvalidInput);     // out of range
   EXPECT_THROW(nested_dissection_order({0, 1, 2}, {0, 0}), InvalidInput);  // self-loop
   EXPECT_THROW(nested_dissection_order({0, 2, 1}, {1, 0}), InvalidInput);  // decreasing
+  // One-sided: 0 lists 2, which lists 1 (found by fuzz_order: searches from different roots then
+  // reached different vertices, and the order had holes).
+  EXPECT_THROW(nested_dissection_order({0, 1, 2, 3}, {2, 2, 1}), InvalidInput);
   EXPECT_EQ(nested_dissection_order({0, 1, 2}, {1, 0}).size(), 2u);
 }
 

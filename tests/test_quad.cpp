@@ -3,8 +3,11 @@
 // torus, against long double and against the group relation.
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <numbers>
 
 #include "../src/flow/polish_quad.hpp"
@@ -54,6 +57,35 @@ TEST(Quad, PolishReachesBinary128) {
   EXPECT_LT(static_cast<double>(pq.max_error), 1e-6 * static_cast<double>(pl.max_error));
   for (Edge e : f.mesh.edges())
     EXPECT_NEAR(static_cast<double>(pq.lengths[e]), static_cast<double>(pl.lengths[e]), 1e-14);
+}
+
+// The long-double polish: one step from the converged double metric reaches the rounding of the
+// angle sums (below 8 eps 2 pi, where it stops), and its residual, evaluated in parallel, is the
+// same bit for bit on one thread as on all; so are the binary128 polish's lengths.
+TEST(Quad, LongDoublePolishStopsAtItsFloorWhateverTheThreads) {
+  const Flowed& f = double_torus();
+  const VertexData<double> zero(static_cast<std::size_t>(f.mesh.num_vertices()), 0.0);
+  PolishedMetric one;
+  PolishedMetricQuad quad_one;
+  {
+    tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+    one = polish_hyperbolic_metric(f.mesh, f.flow.structure, f.flow.u, zero);
+    quad_one = polish_hyperbolic_metric_quad(f.mesh, f.flow.structure, f.flow.u, zero);
+  }
+  const PolishedMetric all = polish_hyperbolic_metric(f.mesh, f.flow.structure, f.flow.u, zero);
+  const long double floor =
+      8 * std::numeric_limits<long double>::epsilon() * 2 * std::numbers::pi_v<long double>;
+  EXPECT_GT(one.initial_error, floor);
+  EXPECT_LT(one.max_error, floor);
+  EXPECT_EQ(one.steps, 1);
+  EXPECT_EQ(one.steps, all.steps);
+  EXPECT_EQ(one.max_error, all.max_error);
+  for (Edge e : f.mesh.edges()) ASSERT_EQ(one.lengths[e], all.lengths[e]) << "edge " << e.idx;
+  const PolishedMetricQuad quad_all =
+      polish_hyperbolic_metric_quad(f.mesh, f.flow.structure, f.flow.u, zero);
+  EXPECT_EQ(quad_one.steps, quad_all.steps);
+  for (Edge e : f.mesh.edges())
+    ASSERT_TRUE(quad_one.lengths[e] == quad_all.lengths[e]) << "edge " << e.idx;
 }
 
 // Holonomies in binary128 agree with long double, and their group relation holds to what

@@ -2,16 +2,21 @@
 
 #include <fmt/format.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Sparse>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <type_traits>
 
+#include "polish_quad.hpp"
 #include "ricci/error.hpp"
+#include "ricci/flow/hessian_assembly.hpp"
 #include "ricci/flow/metric_state.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
-#include "polish_quad.hpp"
 
 namespace ricci {
 
@@ -29,41 +34,71 @@ T pi_of() {
     return std::numbers::pi_v<T>;
 }
 
-// Lengths and curvature residual K - Kbar at u (in T); +inf if a face is no triangle.
-// `counted`: the vertices whose residual is measured (empty: every referenced vertex).
+// Lengths and curvature residual K - Kbar at u (in T); +inf if a face is no triangle (the first
+// such face in `bad_face`). `counted`: the vertices whose residual is measured (empty: every
+// referenced vertex). Lengths and angles are computed in parallel (TBB), the angles into
+// `scratch` (3 per face), and then subtracted from the vertices in face order: the result does
+// not depend on the number of threads.
 template <class T>
 T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vector<T>& u,
            const VertexData<double>& target, EdgeData<T>& lengths, std::vector<T>& r,
-           int* bad_face = nullptr, const std::vector<char>& counted = {}) {
+           std::vector<T>& scratch, int* bad_face = nullptr,
+           const std::vector<char>& counted = {}) {
   using std::abs, std::asinh, std::atan, std::exp, std::sinh, std::sqrt;
   const bool flat = cs.geometry == Geometry::euclidean;
-  for (Edge e : mesh.edges()) {
-    const Halfedge h = SurfaceMesh::halfedge(e);
-    const T lambda = sqrt(T(2) * T(cs.eta[e]) *
-                          exp(u[static_cast<std::size_t>(mesh.tail(h).idx)] +
-                              u[static_cast<std::size_t>(mesh.tip(h).idx)]));
-    lengths[e] = flat ? lambda : T(2) * asinh(lambda);
-  }
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
+                    [&](const tbb::blocked_range<int>& range) {
+                      for (int i = range.begin(); i != range.end(); ++i) {
+                        const Edge e(i);
+                        const Halfedge h = SurfaceMesh::halfedge(e);
+                        const T lambda = sqrt(T(2) * T(cs.eta[e]) *
+                                              exp(u[static_cast<std::size_t>(mesh.tail(h).idx)] +
+                                                  u[static_cast<std::size_t>(mesh.tip(h).idx)]));
+                        lengths[e] = flat ? lambda : T(2) * asinh(lambda);
+                      }
+                    });
   const T pi = pi_of<T>();
+  scratch.resize(3 * static_cast<std::size_t>(mesh.num_faces()));
+  std::atomic<int> first_bad{std::numeric_limits<int>::max()};
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, mesh.num_faces(), 2048),
+      [&](const tbb::blocked_range<int>& range) {
+        for (int i = range.begin(); i != range.end(); ++i) {
+          const Face f(i);
+          const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
+          const T a = lengths[SurfaceMesh::edge(h0)], b = lengths[SurfaceMesh::edge(h1)],
+                  c = lengths[SurfaceMesh::edge(h2)], s = (a + b + c) / T(2);
+          if (!(s - a > T(0)) || !(s - b > T(0)) || !(s - c > T(0))) {
+            int seen = first_bad.load(std::memory_order_relaxed);
+            while (i < seen &&
+                   !first_bad.compare_exchange_weak(seen, i, std::memory_order_relaxed)) {
+            }
+            continue;
+          }
+          // The angle opposite x, between y and z.
+          auto angle = [&](const T& x, const T& y, const T& z) {
+            if (flat) return T(2) * atan(sqrt((s - y) * (s - z) / (s * (s - x))));
+            return T(2) * atan(sqrt(sinh(s - y) * sinh(s - z) / (sinh(s) * sinh(s - x))));
+          };
+          // tail(h0) is opposite h1, tail(h1) opposite h2, tail(h2) opposite h0.
+          T* out = &scratch[3 * static_cast<std::size_t>(i)];
+          out[0] = angle(b, a, c);
+          out[1] = angle(c, a, b);
+          out[2] = angle(a, b, c);
+        }
+      });
+  if (first_bad.load() != std::numeric_limits<int>::max()) {
+    if (bad_face) *bad_face = first_bad.load();
+    return T(std::numeric_limits<double>::infinity());
+  }
   for (Vertex v : mesh.vertices())
     r[static_cast<std::size_t>(v.idx)] = (mesh.is_boundary(v) ? pi : T(2) * pi) - T(target[v]);
   for (Face f : mesh.faces()) {
     const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
-    const T a = lengths[SurfaceMesh::edge(h0)], b = lengths[SurfaceMesh::edge(h1)],
-            c = lengths[SurfaceMesh::edge(h2)], s = (a + b + c) / T(2);
-    if (!(s - a > T(0)) || !(s - b > T(0)) || !(s - c > T(0))) {
-      if (bad_face) *bad_face = f.idx;
-      return T(std::numeric_limits<double>::infinity());
-    }
-    // The angle opposite x, between y and z.
-    auto angle = [&](T x, T y, T z) {
-      if (flat) return T(2) * atan(sqrt((s - y) * (s - z) / (s * (s - x))));
-      return T(2) * atan(sqrt(sinh(s - y) * sinh(s - z) / (sinh(s) * sinh(s - x))));
-    };
-    // tail(h0) is opposite h1, tail(h1) opposite h2, tail(h2) opposite h0.
-    r[static_cast<std::size_t>(mesh.tail(h0).idx)] -= angle(b, a, c);
-    r[static_cast<std::size_t>(mesh.tail(h1).idx)] -= angle(c, a, b);
-    r[static_cast<std::size_t>(mesh.tail(h2).idx)] -= angle(a, b, c);
+    const T* in = &scratch[3 * static_cast<std::size_t>(f.idx)];
+    r[static_cast<std::size_t>(mesh.tail(h0).idx)] -= in[0];
+    r[static_cast<std::size_t>(mesh.tail(h1).idx)] -= in[1];
+    r[static_cast<std::size_t>(mesh.tail(h2).idx)] -= in[2];
   }
   T worst = T(0);
   for (Vertex v : mesh.vertices())
@@ -98,9 +133,10 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   else
     p.u.assign(u.raw().begin(), u.raw().end());
   p.lengths = EdgeData<T>(static_cast<std::size_t>(mesh.num_edges()), T(0));
-  std::vector<T> r(nv);
+  std::vector<T> r(nv), scratch;
   int bad_face = -1;
-  p.initial_error = p.max_error = residual(mesh, cs, p.u, target, p.lengths, r, &bad_face, counted);
+  p.initial_error = p.max_error =
+      residual(mesh, cs, p.u, target, p.lengths, r, scratch, &bad_face, counted);
   if (!std::isfinite(static_cast<double>(p.max_error)))
     throw InvalidInput(fmt::format(
         "{}: u is no valid metric in {}: face {} breaks the triangle inequality",
@@ -120,27 +156,26 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   for (Vertex v : mesh.vertices())
     if (!mesh.is_isolated(v) && (free.empty() || free[static_cast<std::size_t>(v.idx)]))
       row[static_cast<std::size_t>(v.idx)] = n++;
-  const Eigen::SparseMatrix<double> full = curvature_hessian(mesh, state, geometry);
-  std::vector<Eigen::Triplet<double>> triplets;
-  for (int c = 0; c < full.outerSize(); ++c)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(full, c); it; ++it) {
-      const int i = row[static_cast<std::size_t>(it.row())], j = row[static_cast<std::size_t>(c)];
-      if (i >= 0 && j >= 0) triplets.emplace_back(i, j, it.value());
-    }
-  Eigen::SparseMatrix<double> H(n, n);
-  H.setFromTriplets(triplets.begin(), triplets.end());
+  HessianAssembler hessian(mesh, row, n);
+  hessian.fill(mesh, state, geometry);
   SparseCholesky cholesky;
-  if (!cholesky.factorize(H)) return p;
+  if (!cholesky.factorize(hessian.lower())) return p;
   EdgeData<T> trial_lengths = p.lengths;
   std::vector<T> trial_u = p.u, trial_r(nv);
-  for (int step = 0; step < max_steps && p.max_error > T(0); ++step) {
+  // In long double one step reaches the rounding of the angle sums (about 1e-18 against 3e-15
+  // before; a second one only trades rounding): steps stop below 8 eps 2 pi.
+  const T floor = std::is_same_v<T, long double>
+                      ? T(8 * std::numeric_limits<long double>::epsilon()) * T(2) * pi_of<T>()
+                      : T(0);
+  for (int step = 0; step < max_steps && p.max_error > floor; ++step) {
     Eigen::VectorXd rhs(n);
     for (std::size_t v = 0; v < nv; ++v)
       if (row[v] >= 0) rhs[row[v]] = static_cast<double>(-r[v]);
     const Eigen::VectorXd du = cholesky.solve(rhs);
     for (std::size_t v = 0; v < nv; ++v)
       if (row[v] >= 0) trial_u[v] = p.u[v] + T(du[row[v]]);
-    const T worst = residual(mesh, cs, trial_u, target, trial_lengths, trial_r, nullptr, counted);
+    const T worst =
+        residual(mesh, cs, trial_u, target, trial_lengths, trial_r, scratch, nullptr, counted);
     if (!(worst < p.max_error)) break;
     p.max_error = worst;
     p.u = trial_u;

@@ -121,6 +121,10 @@ class Dissector {
       }
       reset_levels(queue);
       const int next = search(root, lab, queue);
+      if (queue.size() != ids.size()) {  // cannot happen on a symmetric graph: keep the order
+        reset_levels(queue);
+        return emit(ids, offset);
+      }
       if (next <= depth) break;
       depth = next;
     }
@@ -238,6 +242,18 @@ std::vector<int> nested_dissection_order(const std::vector<int>& xadj,
             "nested_dissection_order: vertex {} has neighbour {} (a self-loop or out of 0..{})", v,
             adjncy[k], n - 1));
   }
+  // Each edge at both ends: a one-sided entry would make searches from different roots reach
+  // different vertices.
+  std::vector<int> sorted(adjncy);
+  for (int v = 0; v < n; ++v) std::sort(sorted.begin() + xadj[v], sorted.begin() + xadj[v + 1]);
+  for (int v = 0; v < n; ++v)
+    for (int k = xadj[v]; k < xadj[v + 1]; ++k) {
+      const int w = adjncy[k];
+      if (!std::binary_search(sorted.begin() + xadj[w], sorted.begin() + xadj[w + 1], v))
+        throw InvalidInput(fmt::format(
+            "nested_dissection_order: vertex {} lists neighbour {}, which does not list it", v, w));
+    }
+  sorted = {};
   std::vector<int> order(n);
   Dissector(xadj, adjncy, options, order).run();
   return order;

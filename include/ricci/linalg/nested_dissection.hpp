@@ -51,7 +51,7 @@ std::vector<int> nested_dissection_order(
     const NestedDissectionOptions& options = {});
 
 // The same for a graph in compressed form: the neighbours of v are adjncy[xadj[v] .. xadj[v+1]),
-// each edge listed at both ends, no self-loops (throws InvalidInput otherwise).
+// each edge listed at both ends, no self-loops (throws InvalidInput otherwise, naming the vertex).
 std::vector<int> nested_dissection_order(const std::vector<int>& xadj,
                                          const std::vector<int>& adjncy,
                                          const NestedDissectionOptions& options = {});
