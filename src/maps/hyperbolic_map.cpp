@@ -1,5 +1,10 @@
 #include "ricci/maps/hyperbolic_map.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -408,30 +413,38 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     }
     const MobiusL Mi = inverse_det1(M);
     std::vector<Vec2> moved(map.corner_uv.size());
-    bool all = true;
-    for (std::size_t f = 0; f < nf && all; ++f) {
-      CL z[3];
-      for (std::size_t k = 0; k < 3; ++k) {
-        const Vec2& p = map.corner_uv[3 * f + k];
-        z[k] = act(M, CL(p.x(), p.y()));
-      }
-      // The Klein centroid is not carried along by isometries: locate it again after the move
-      // until the moved face's own centroid is inside. A face whose centroid lies on a side may
-      // go back and forth across it; it stays where the third move puts it (straddling).
-      for (int round = 0; round < 3; ++round) {
-        const CL centroid = (to_klein(z[0]) + to_klein(z[1]) + to_klein(z[2])) / 3.0L;
-        const std::optional<MobiusL> g =
-            locate(centred, centroid / (1.0L + std::sqrt(1.0L - std::norm(centroid))), 5000);
-        if (!g) {
-          all = false;
-          break;
-        }
-        if ((*g - MobiusL::Identity()).cwiseAbs().maxCoeff() < 1e-12L) break;
-        for (CL& w : z) w = act(*g, w);
-      }
-      for (std::size_t k = 0; k < 3; ++k)
-        moved[3 * f + k] = Vec2(static_cast<double>(z[k].real()), static_cast<double>(z[k].imag()));
-    }
+    // Faces in parallel (each on its own): the result does not depend on the thread count.
+    std::atomic<bool> failed{false};
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, nf, 1024),
+        [&](const tbb::blocked_range<std::size_t>& range) {
+          for (std::size_t f = range.begin();
+               f != range.end() && !failed.load(std::memory_order_relaxed); ++f) {
+            CL z[3];
+            for (std::size_t k = 0; k < 3; ++k) {
+              const Vec2& p = map.corner_uv[3 * f + k];
+              z[k] = act(M, CL(p.x(), p.y()));
+            }
+            // The Klein centroid is not carried along by isometries: locate it again after the move
+            // until the moved face's own centroid is inside. A face whose centroid lies on a side
+            // may go back and forth across it; it stays where the third move puts it (straddling).
+            for (int round = 0; round < 3; ++round) {
+              const CL centroid = (to_klein(z[0]) + to_klein(z[1]) + to_klein(z[2])) / 3.0L;
+              const std::optional<MobiusL> g =
+                  locate(centred, centroid / (1.0L + std::sqrt(1.0L - std::norm(centroid))), 5000);
+              if (!g) {
+                failed.store(true, std::memory_order_relaxed);
+                break;
+              }
+              if ((*g - MobiusL::Identity()).cwiseAbs().maxCoeff() < 1e-12L) break;
+              for (CL& w : z) w = act(*g, w);
+            }
+            for (std::size_t k = 0; k < 3; ++k)
+              moved[3 * f + k] =
+                  Vec2(static_cast<double>(z[k].real()), static_cast<double>(z[k].imag()));
+          }
+        });
+    const bool all = !failed.load();
     // A long, thin polygon reaches where the disk model cannot draw faces in double precision
     // (botijo: corners at 1 - |z| = 2e-9, 50 faces inverted): the cut-graph domain is kept
     // unless the polygon's has no more inverted faces.
