@@ -92,7 +92,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   NestedDissectionOptions options;
   options.leaf_size = 1 + in.next(64);
-  options.min_balance = 0.05 + 0.4 * in.next(100) / 100.0;
+  options.min_balance = 0.1 + 0.39 * in.next(100) / 100.0;
   options.peripheral_passes = in.next(4);
   check_permutation(nested_dissection_order(A, options), n);
 
@@ -102,6 +102,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     adjncy.insert(adjncy.end(), list.begin(), list.end());
     xadj.push_back(static_cast<int>(adjncy.size()));
   }
+  if (in.next(4) == 0)  // or xadj
+    xadj[static_cast<std::size_t>(wide(in, n + 1))] =
+        wide(in, 2 * static_cast<int>(adjncy.size()) + 2) - 1;
   if (in.next(2) && !adjncy.empty())
     adjncy[static_cast<std::size_t>(wide(in, static_cast<int>(adjncy.size())))] =
         wide(in, n + 2) - 1;

@@ -129,6 +129,10 @@ TEST(NestedDissection, IsAPermutationOnAssortedGraphs) {
   EXPECT_EQ(nested_dissection_order(wide), nested_dissection_order(A));
 
   EXPECT_TRUE(nested_dissection_order(SparseMatrix<double>(0, 0)).empty());
+  std::vector<std::pair<int, int>> k100;  // every vertex dense (degree 99 > 64)
+  for (int a = 0; a < 100; ++a)
+    for (int b = a + 1; b < 100; ++b) k100.emplace_back(a, b);
+  expect_permutation(nested_dissection_order(laplacian(100, k100)), 100);
   expect_permutation(nested_dissection_order(laplacian(1, {})), 1);
   expect_permutation(nested_dissection_order(laplacian(5000, {})), 5000);  // no edges at all
 }
@@ -141,7 +145,12 @@ TEST(NestedDissection, RejectsBadInput) {
   EXPECT_THROW(nested_dissection_order(std::vector<int>{}, {}), InvalidInput);
   EXPECT_THROW(nested_dissection_order({0, 1, 1}, {5}), InvalidInput);     // out of range
   EXPECT_THROW(nested_dissection_order({0, 1, 2}, {0, 0}), InvalidInput);  // self-loop
-  EXPECT_THROW(nested_dissection_order({0, 2, 1}, {1, 0}), InvalidInput);  // decreasing
+  EXPECT_THROW(nested_dissection_order({0, 2, 1}, {1, 0}), InvalidInput);  // does not end at 2
+  // Decreasing, then rising to adjncy's size: refused before vertex 0's entries are read (they
+  // would run past adjncy's end).
+  EXPECT_THROW(nested_dissection_order({0, 5, 1}, {1}), InvalidInput);
+  EXPECT_THROW(nested_dissection_order(laplacian(4, {}), {16, 0.05, 1}), InvalidInput);
+  EXPECT_TRUE(nested_dissection_order({0}, {}).empty());
   // One-sided: 0 lists 2, which lists 1 (found by fuzz_order: searches from different roots then
   // reached different vertices, and the order had holes).
   EXPECT_THROW(nested_dissection_order({0, 1, 2, 3}, {2, 2, 1}), InvalidInput);

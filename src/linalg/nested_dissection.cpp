@@ -17,6 +17,8 @@ namespace {
 constexpr int kParallelSize = 1 << 14;  // parts at least this large are dissected as TBB tasks
 constexpr int kDense = -2;              // the label of the dense vertices, ordered last
 constexpr int kSeparator = -1;          // the label of vertices already ordered in a separator
+// Labels are ints and up to 3 per vertex are handed out: a bound that keeps them from wrapping.
+constexpr std::size_t kMaxVertices = INT32_MAX / 4;
 
 // Every vertex carries the label of the part it is in; a part is dissected by one task, which
 // alone writes the levels and labels of its vertices, but reads the labels of their neighbours,
@@ -217,9 +219,9 @@ class Dissector {
 };
 
 void check_options(const NestedDissectionOptions& o) {
-  if (o.leaf_size < 1 || !(o.min_balance > 0.0 && o.min_balance < 0.5) || o.peripheral_passes < 0)
+  if (o.leaf_size < 1 || !(o.min_balance >= 0.1 && o.min_balance < 0.5) || o.peripheral_passes < 0)
     throw InvalidInput(fmt::format(
-        "nested_dissection_order: leaf_size {} (at least 1), min_balance {} (in (0, 0.5)), "
+        "nested_dissection_order: leaf_size {} (at least 1), min_balance {} (in [0.1, 0.5)), "
         "peripheral_passes {} (at least 0)",
         o.leaf_size, o.min_balance, o.peripheral_passes));
 }
@@ -232,10 +234,16 @@ std::vector<int> nested_dissection_order(const std::vector<int>& xadj,
   check_options(options);
   if (xadj.empty() || xadj.front() != 0 || xadj.back() != static_cast<int>(adjncy.size()))
     throw InvalidInput("nested_dissection_order: xadj must start at 0 and end at adjncy's size");
+  if (xadj.size() - 1 > kMaxVertices || adjncy.size() > static_cast<std::size_t>(INT32_MAX))
+    throw InvalidInput(
+        fmt::format("nested_dissection_order: {} vertices and {} entries is too many",
+                    xadj.size() - 1, adjncy.size()));
   const int n = static_cast<int>(xadj.size()) - 1;
-  for (int v = 0; v < n; ++v) {
+  // xadj first, whole: a decrease followed by a rise would send the scan below past adjncy's end.
+  for (int v = 0; v < n; ++v)
     if (xadj[v + 1] < xadj[v])
       throw InvalidInput(fmt::format("nested_dissection_order: xadj decreases at vertex {}", v));
+  for (int v = 0; v < n; ++v) {
     for (int k = xadj[v]; k < xadj[v + 1]; ++k)
       if (adjncy[k] < 0 || adjncy[k] >= n || adjncy[k] == v)
         throw InvalidInput(fmt::format(
@@ -267,8 +275,11 @@ std::vector<int> nested_dissection_order(
   if (A.rows() != A.cols())
     throw InvalidInput(fmt::format("nested_dissection_order: the matrix is {}x{}, not square",
                                    A.rows(), A.cols()));
-  if (A.rows() > INT32_MAX / 2)
-    throw InvalidInput(fmt::format("nested_dissection_order: {} rows is too many", A.rows()));
+  if (A.rows() > static_cast<Eigen::Index>(kMaxVertices) ||
+      A.nonZeros() > static_cast<Eigen::Index>(INT32_MAX / 2))
+    throw InvalidInput(fmt::format(
+        "nested_dissection_order: {} rows and {} stored entries is too many (at most {} and {})",
+        A.rows(), A.nonZeros(), kMaxVertices, INT32_MAX / 2));
   const int n = static_cast<int>(A.rows());
   // Symmetrize the pattern: an edge for each stored off-diagonal entry, at both ends, then drop
   // the repeats where both triangles are stored.

@@ -11,6 +11,7 @@
 #include "ricci/linalg/nested_dissection.hpp"
 
 #if RICCI_WITH_CHOLMOD
+#include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 #endif
 
@@ -154,52 +155,60 @@ struct SparseCholesky::Impl {
       return;
     }
     // Automatic: AMD's analysis runs in a task, on a cholmod_common of its own (`side`), while
-    // the dissection's order (itself parallel) and analysis run here; the analysis needing fewer
-    // flops is kept. A factor may be freed through either common: they share the allocator and
-    // keep only usage statistics.
+    // the dissection's order (itself parallel, isolated so that this thread does not take up the
+    // AMD task meanwhile) and analysis run here; the analysis needing fewer flops is kept, or the
+    // one that succeeded. The factor kept may have been allocated through `side` and is then
+    // refactorized and freed through `common`: both use SuiteSparse's one allocator, and only
+    // the commons' memory statistics (which nothing here reads) are off.
     cholmod_factor* amd = nullptr;
     double amd_lnz = 0, amd_fl = 0;
+    int amd_status = CHOLMOD_OK;
+    bool dissection_failed = false;
     {
       tbb::task_group tasks;
       if (ordering == Ordering::automatic)
-        tasks.run([this, &amd, &amd_lnz, &amd_fl] {
+        tasks.run([this, &amd, &amd_lnz, &amd_fl, &amd_status] {
           cholmod_sparse B = view();
           side.method[0].ordering = CHOLMOD_AMD;
           amd = cholmod_l_analyze(&B, &side);
           amd_lnz = side.lnz;
           amd_fl = side.fl;
+          amd_status = side.status;
         });
       try {
-        const std::vector<int> order = nested_dissection_order(lower);
+        const std::vector<int> order =
+            tbb::this_task_arena::isolate([this] { return nested_dissection_order(lower); });
         std::vector<SuiteSparse_long> perm(order.begin(), order.end());
         common.method[0].ordering = CHOLMOD_GIVEN;
         factor = cholmod_l_analyze_p(&A, perm.data(), nullptr, 0, &common);
       } catch (...) {
+        // Automatic: AMD may still do (a matrix too large for the dissection, memory).
         tasks.wait();
-        cholmod_l_free_factor(&amd, &common);
-        throw;
+        if (ordering != Ordering::automatic || !amd) {
+          cholmod_l_free_factor(&amd, &common);
+          throw;
+        }
+        dissection_failed = true;
       }
       tasks.wait();
     }
-    if (ordering == Ordering::automatic && !amd) {
-      cholmod_l_free_factor(&factor, &common);
-      common.status = side.status;
-      fail("analyze");
+    const bool have_dissection = factor != nullptr && !dissection_failed;
+    if (have_dissection) {
+      used = Ordering::nested_dissection;
+      lnz = common.lnz;
+      fl = common.fl;
     }
-    if (!factor) {
-      cholmod_l_free_factor(&amd, &common);
-      fail("analyze");
-    }
-    used = Ordering::nested_dissection;
-    lnz = common.lnz;
-    fl = common.fl;
-    if (amd && amd_fl < fl) {
+    if (amd && (!have_dissection || amd_fl < fl)) {
       std::swap(factor, amd);
       used = Ordering::amd;
       lnz = amd_lnz;
       fl = amd_fl;
     }
     cholmod_l_free_factor(&amd, &common);
+    if (!factor) {
+      if (ordering == Ordering::automatic) common.status = amd_status;
+      fail("analyze");
+    }
   }
 
   bool factorize() {

@@ -20,12 +20,12 @@
 //   2. the levels L_0 = {r}, L_1, ..., L_d of the search from r; each level L_k separates the
 //      levels below it from those above it;
 //   3. the separator: the smallest level L_k with at least `min_balance` of the vertices below
-//      it and above it (the median level when none is), thinned to the vertices of L_k with a
-//      neighbour in L_(k+1) (the others join the part below);
+//      it and above it, thinned to the vertices of L_k with a neighbour in L_(k+1) (the others
+//      join the part below); when no level is that balanced, the median level, whole;
 //   4. the order: the part below, dissected, then the part above, dissected, then the separator.
-// A component of diameter below 3 (a clique, a star) has no separating level and keeps the input
-// order. Parts above 2^14 vertices are dissected in parallel (TBB); the order does not depend on
-// the number of threads.
+// A component whose separating level would be its first or last (a clique, a star: diameter
+// below 3, mostly) keeps the input order. Parts above 2^14 vertices are dissected in parallel
+// (TBB); the order does not depend on the number of threads.
 //
 // The result is a permutation p of 0..n-1: p[k] is the k-th vertex eliminated, the order CHOLMOD
 // takes as a "given" ordering (cholmod_analyze_p).
@@ -38,13 +38,15 @@ namespace ricci {
 
 struct NestedDissectionOptions {
   int leaf_size = 16;         // components of at most this many vertices keep their order
-  double min_balance = 0.3;   // least share of the vertices on each side of a separator
+  double min_balance = 0.3;   // least share of the vertices on each side of a separator, in
+                              // [0.1, 0.5): smaller shares could cut a path 2 vertices at a time
   int peripheral_passes = 1;  // extra searches for a pseudo-peripheral root
 };
 
 // The order for the graph of the pattern of the square matrix A: vertices i != j are adjacent
 // when A(i,j) or A(j,i) is stored (values and the diagonal are ignored; only one triangle needs
-// to be stored). Throws InvalidInput if A is not square or options are out of range.
+// to be stored). Throws InvalidInput if A is not square, has more than 2^29 rows or 2^30 stored
+// entries, or options are out of range.
 template <class StorageIndex>
 std::vector<int> nested_dissection_order(
     const Eigen::SparseMatrix<double, Eigen::ColMajor, StorageIndex>& A,
