@@ -423,6 +423,36 @@ TEST(CliBatch, MapsAFolderPastFailuresWithASummary) {
   fs::remove_all(out);
 }
 
+// The batch's summary says when --to auto took the free-boundary fallback (the maze), and says
+// nothing of it for a mesh whose disk map was kept (cat_head).
+TEST(CliBatch, SummaryNamesTheFreeBoundaryFallback) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  namespace fs = std::filesystem;
+  const std::string tag = std::to_string(::getpid());
+  const fs::path in = fs::temp_directory_path() / ("ricci_batch_fb_in_" + tag);
+  const fs::path out = fs::temp_directory_path() / ("ricci_batch_fb_out_" + tag);
+  fs::remove_all(in);
+  fs::remove_all(out);
+  fs::create_directories(in);
+  fs::copy_file(dir / "maze.obj", in / "maze.obj");
+  fs::copy_file(test::data_dir() / "cat_head.obj", in / "cat_head.obj");
+  const CliRun r =
+      ricci("batch " + quoted(in) + " --out " + quoted(out) + " --no-pictures --quiet");
+  EXPECT_EQ(r.code, 0) << r.err;
+  std::ifstream csv(out / "summary.csv");
+  std::string maze, cat;
+  for (std::string line; std::getline(csv, line);) {
+    if (line.rfind("maze.obj,", 0) == 0) maze = line;
+    if (line.rfind("cat_head.obj,", 0) == 0) cat = line;
+  }
+  EXPECT_NE(maze.find(",free_boundary,converged,0,"), std::string::npos) << maze;
+  EXPECT_NE(maze.find("free_boundary_fallback=used"), std::string::npos) << maze;
+  EXPECT_NE(cat.find(",disk,converged,0,"), std::string::npos) << cat;
+  EXPECT_EQ(cat.find("fallback"), std::string::npos) << cat;
+  fs::remove_all(in);
+  fs::remove_all(out);
+}
+
 TEST(CliMap, RefusesBadCornersTopologiesAndOutputs) {
   const CliRun bad =
       ricci("map " + quoted(test::data_dir() / "cat_head.obj") + " --to rectangle --corners 0,1,2");
