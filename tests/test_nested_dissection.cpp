@@ -3,7 +3,8 @@
 // threads, and fill-reducing: the nonzeros of the Cholesky factor, counted here by a symbolic
 // elimination of our own, are within the O(n log n) of nested dissection on a grid (George 1973)
 // and well below the banded order's n sqrt(n); on a real mesh's Hessian, fewer than AMD's
-// (CHOLMOD's count); SparseCholesky solves with it, and its automatic choice keeps the cheaper.
+// (CHOLMOD's count), while on a scan (horse) AMD's is smaller and kept; SparseCholesky solves with
+// either, and its automatic choice keeps the cheaper.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -219,6 +220,29 @@ TEST(NestedDissection, RealMeshFillBelowAmd) {
   const Eigen::VectorXd x = dissected.solve(b);
   EXPECT_LT((A * x - b).norm(), 1e-12 * b.norm());
   EXPECT_LT((x - amd.solve(b)).norm(), 1e-10 * x.norm());
+}
+
+// A scan (horse, 48k vertices, irregular): level structures are poor separators there, the
+// dissection's factor is larger than AMD's, and the automatic choice keeps AMD, whose factor
+// then solves the system.
+TEST(NestedDissection, IrregularScanKeepsAmd) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  if (std::string(SparseCholesky::backend()) != "cholmod-supernodal") GTEST_SKIP();
+  const SurfaceMesh mesh(read_mesh((dir / "horse.ply").string()).mesh);
+  const int n = mesh.num_vertices();
+  const SparseMatrix<double> A = laplacian(n, mesh_edges(mesh));
+  expect_permutation(nested_dissection_order(A), n);
+  SparseCholesky dissected(Ordering::nested_dissection), amd(Ordering::amd), automatic;
+  dissected.analyze(A);
+  amd.analyze(A);
+  automatic.analyze(A);
+  EXPECT_GT(dissected.factor_nonzeros(), 1.1 * amd.factor_nonzeros());
+  EXPECT_GT(dissected.factorization_flops(), amd.factorization_flops());
+  EXPECT_EQ(automatic.ordering_used(), Ordering::amd);
+  EXPECT_EQ(automatic.factor_nonzeros(), amd.factor_nonzeros());
+  ASSERT_TRUE(automatic.factorize(A));
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  EXPECT_LT((A * automatic.solve(b) - b).norm(), 1e-12 * b.norm());
 }
 
 TEST(NestedDissection, AutomaticKeepsTheCheaperAnalysis) {

@@ -11,12 +11,9 @@
 #include "ricci/linalg/nested_dissection.hpp"
 
 #if RICCI_WITH_CHOLMOD
+#include <cholmod.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
-#endif
-
-#if RICCI_WITH_CHOLMOD
-#include <cholmod.h>
 #else
 #include <Eigen/SparseCholesky>
 #endif
@@ -82,11 +79,10 @@ struct SparseCholesky::Impl {
   cholmod_factor* factor = nullptr;
   Lower lower;  // the lower triangle CHOLMOD reads in place; factorize() refreshes its values
   bool factorized = false;
-  Ordering ordering = Ordering::automatic;
   Ordering used = Ordering::amd;
   double lnz = 0, fl = 0;  // CHOLMOD's counts for the analysis kept
 
-  explicit Impl(Ordering o) : ordering(o) {
+  Impl() {
     cholmod_l_start(&common);
     common.print = 0;  // a library must not write to stdout
     common.error_handler = nullptr;
@@ -143,7 +139,7 @@ struct SparseCholesky::Impl {
     return f;
   }
 
-  void analyze() {
+  void analyze(Ordering ordering) {
     cholmod_l_free_factor(&factor, &common);
     cholmod_sparse A = view();
     const bool small = lower.rows() < SparseCholesky::kNestedDissectionMinRows;
@@ -249,10 +245,8 @@ struct SparseCholesky::Impl {
   Ordering used = Ordering::amd;
   double lnz = 0, fl = 0;
 
-  explicit Impl(Ordering) {}
-
   bool analyzed() const { return is_analyzed; }
-  void analyze() {
+  void analyze(Ordering) {  // always AMD
     llt.analyzePattern(lower);
     is_analyzed = true;
   }
@@ -270,7 +264,7 @@ const char* SparseCholesky::backend() {
 #endif
 
 SparseCholesky::SparseCholesky(Ordering ordering)
-    : ordering_(ordering), impl_(std::make_unique<Impl>(ordering)) {}
+    : ordering_(ordering), impl_(std::make_unique<Impl>()) {}
 SparseCholesky::~SparseCholesky() = default;
 SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
 SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
@@ -279,11 +273,11 @@ void SparseCholesky::analyze(const SparseMatrix<double>& A) {
   if (A.rows() != A.cols())
     throw InvalidInput(fmt::format("SparseCholesky::analyze: the matrix is {}x{}, not square",
                                    A.rows(), A.cols()));
-  if (!impl_) impl_ = std::make_unique<Impl>(ordering_);  // moved from
+  if (!impl_) impl_ = std::make_unique<Impl>();  // moved from
   impl_->factorized = false;
   impl_->lower = A.triangularView<Eigen::Lower>();
   impl_->lower.makeCompressed();
-  impl_->analyze();
+  impl_->analyze(ordering_);
 }
 
 bool SparseCholesky::factorize(const SparseMatrix<double>& A) {
