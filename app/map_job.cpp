@@ -483,7 +483,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
   if (automatic && to == "disk" &&
       (map.crowded_boundary_vertices > 0 ||
        (map.status == FlowStatus::converged && !map.crowded_faces.empty()))) {
-    ConformalMap disk = map;
+    const ConformalMap& disk = map;  // kept as it is unless the flattening replaces it
     const std::string reason =
         disk.crowded_boundary_vertices > 0
             ? fmt::format(

@@ -176,10 +176,18 @@ TEST(DiskMap, ADiskWithoutInteriorVerticesMapsOntoItsCircle) {
     EXPECT_NEAR(after, before, 1e-9 * before) << "edge 0-" << k;
   }
   DiskMapOptions o;
+  auto refusal = [&] {
+    try {
+      map_to_disk(m, fan.positions, o);
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
   o.center = 0;  // a boundary vertex: refused, naming it
-  EXPECT_THROW(map_to_disk(m, fan.positions, o), InvalidInput);
-  o.center = -5;  // not "the default" (-1), not a vertex
-  EXPECT_THROW(map_to_disk(m, fan.positions, o), InvalidInput);
+  EXPECT_NE(refusal().find("vertex 0 is not"), std::string::npos) << refusal();
+  o.center = -5;  // not "the default" (-1), not a vertex: the message names -5
+  EXPECT_NE(refusal().find("not -5"), std::string::npos) << refusal();
 }
 
 TEST(DiskMap, TheTwoMethodsAgree) {

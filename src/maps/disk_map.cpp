@@ -126,10 +126,12 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
   const BoundaryLoop loop = mesh.boundary_loops()[0];
   // -1 when the disk has no interior vertex (a fan, a strip): then no vertex goes to 0; the
   // inscribed polygon's circle is centred at 0 instead.
+  if (options.center < -1)
+    throw InvalidInput(fmt::format(
+        "map_to_disk: the centre must be a vertex (or -1: chosen), not {}", options.center));
   const int center = options.center >= 0 ? options.center : farthest_from_boundary(mesh, lengths);
-  if (options.center < -1 ||
-      (options.center >= 0 && (center >= mesh.num_vertices() || mesh.is_boundary(Vertex(center)) ||
-                               mesh.is_isolated(Vertex(center)))))
+  if (options.center >= 0 && (center >= mesh.num_vertices() || mesh.is_boundary(Vertex(center)) ||
+                              mesh.is_isolated(Vertex(center))))
     throw InvalidInput(fmt::format(
         "map_to_disk: the centre must be an interior vertex; vertex {} is not", center));
   const int anchor = options.boundary_vertex >= 0 ? options.boundary_vertex : loop.vertices[0].idx;
