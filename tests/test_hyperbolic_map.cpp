@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
+#include <complex>
 #include <numbers>
 #include <optional>
 #include <random>
+#include <utility>
 
 #include "fixtures.hpp"
 #include "ricci/error.hpp"
@@ -138,6 +141,32 @@ TEST(HyperbolicMap, DoubleTorusDomainIsTheCanonicalOctagon) {
     EXPECT_LT(best, 1e-7) << "edge " << e.idx;  // measured 6.3e-9: the layout's own seams
   }
   EXPECT_GT(seams, 50);
+}
+
+// polygon_angle_sum against the regular hyperbolic n-gon of interior angle alpha, whose
+// circumradius R has cosh R = cot(pi / n) cot(alpha / 2): n alpha, 2 pi for the genus-2 octagon
+// (alpha = pi / 4); and the double torus's canonical polygon, a fundamental polygon, sums to 2 pi.
+TEST(FundamentalPolygon, AngleSumMatchesRegularPolygonsAndTheDoubleTorus) {
+  const long double lpi = std::numbers::pi_v<long double>;
+  for (const auto& [n, alpha] : {std::pair<int, long double>{8, lpi / 4},
+                                 {12, lpi / 6},
+                                 {5, lpi / 3},
+                                 {8, lpi / 2 - 0.1L}}) {
+    const long double R = std::acosh(1 / std::tan(lpi / n) / std::tan(alpha / 2));
+    FundamentalPolygon P;
+    for (int k = 0; k < n; ++k)
+      P.corners.push_back(std::polar(std::tanh(R / 2), 2 * lpi * k / n + 0.3L));
+    EXPECT_NEAR(static_cast<double>(polygon_angle_sum(P)), static_cast<double>(n * alpha), 1e-12)
+        << n << "-gon";
+  }
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  const HyperbolicMap map = map_to_hyperbolic(SurfaceMesh(t), t.positions);
+  ASSERT_EQ(map.status, FlowStatus::converged);
+  std::vector<MobiusL> gens;
+  for (const Mobius& g : map.generators) gens.push_back(g.cast<std::complex<long double>>());
+  EXPECT_NEAR(static_cast<double>(polygon_angle_sum(canonical_polygon(gens))), 2 * std::numbers::pi,
+              1e-9);
+  EXPECT_NEAR(map.polygon_angle_sum, 2 * std::numbers::pi, 1e-9);
 }
 
 // Point location in the tiling by the canonical octagon: every point of the disk has an image in

@@ -1,6 +1,7 @@
 #include "ricci/layout/fundamental_polygon.hpp"
 
 #include <cmath>
+#include <numbers>
 
 namespace ricci {
 
@@ -163,6 +164,25 @@ FundamentalPolygon centred(const FundamentalPolygon& polygon, MobiusL* move) {
   if (P.simple) P.simple = find_inside(P);
   if (move) *move = M;
   return P;
+}
+
+long double polygon_angle_sum(const FundamentalPolygon& polygon) {
+  const std::vector<std::complex<long double>>& corners = polygon.corners;
+  const std::size_t n = corners.size();
+  long double sum = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::complex<long double> p = corners[k];
+    // Move p to 0: the geodesics to the neighbours become straight rays.
+    auto to_origin = [&](std::complex<long double> z) {
+      return (z - p) / (static_cast<long double>(1) - std::conj(p) * z);
+    };
+    const std::complex<long double> prev = to_origin(corners[(k + n - 1) % n]);
+    const std::complex<long double> next = to_origin(corners[(k + 1) % n]);
+    long double turn = std::arg(prev / next);
+    if (turn < 0) turn += 2 * std::numbers::pi_v<long double>;
+    sum += turn;
+  }
+  return sum;
 }
 
 }  // namespace ricci

@@ -13,6 +13,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <utility>
 
 #include "map_common.hpp"
 #include "ricci/error.hpp"
@@ -205,28 +206,42 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     }
     return best_error;
   };
-  // The root: the one whose canonical generators satisfy the relation best when some do within
-  // 1e-8, else the one whose loop generators do.
+  // The root: among those whose canonical generators satisfy the relation within 1e-8, one whose
+  // canonical polygon is a fundamental polygon (simple, angle sum 2 pi) first, then the smallest
+  // relation error; where none does, the one whose loop generators satisfy theirs best. The
+  // errors of the candidates are mostly rounding (1e-11 to 1e-8 on fertility), so the polygon
+  // must be part of the choice: by error alone, a change of rounding in the flow could pick a
+  // root whose polygon winds twice (angle sum 4 pi), and lose the canonical domain.
+  auto fundamental = [](const std::vector<MobiusL>& gens) {
+    const FundamentalPolygon p = canonical_polygon(gens);
+    return p.simple && std::abs(polygon_angle_sum(p) - 2 * std::numbers::pi_v<long double>) < 1e-6L;
+  };
+  auto rank = [](double error, bool polygon) {
+    return std::pair<int, double>(!(error <= 1e-8) ? 2 : polygon ? 0 : 1, error);
+  };
   HomologyBasis basis;
   std::vector<MobiusL> x, canonical_gens;
   double best_loop_error = std::numeric_limits<double>::infinity();
   double canonical_error = std::numeric_limits<double>::infinity();
+  bool canonical_fundamental = false;
   for (int r : roots) {
     HomologyBasis b = homology_basis(tri, run.result.lengths, r);
     std::vector<MobiusL> xr, cr;
     for (const auto& loop : b.loops) xr.push_back(holonomy(tri, polished.lengths, b.root, loop));
     const double e = distance_to_identity(evaluate(boundary_word(tri, b), xr));
     const double ce = canonical_for(b, xr, cr);
+    const bool cf = ce <= 1e-8 && fundamental(cr);
     const bool better = (ce <= 1e-8 || canonical_error <= 1e-8)
-                            ? ce < canonical_error
+                            ? rank(ce, cf) < rank(canonical_error, canonical_fundamental)
                             : (e < best_loop_error || !std::isfinite(best_loop_error));
     if (!better && basis.root.valid()) continue;
     best_loop_error = e;
     canonical_error = ce;
+    canonical_fundamental = cf;
     basis = std::move(b);
     x = std::move(xr);
     canonical_gens = std::move(cr);
-    if (canonical_error <= 1e-12) break;
+    if (canonical_error <= 1e-12 && canonical_fundamental) break;
   }
   const Word relation = boundary_word(tri, basis);
   for (const MobiusL& g : x) map.loop_generators.push_back(to_double(g));
@@ -244,22 +259,8 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     // the geodesic directions at each corner, sum to 2 pi when it is a fundamental polygon (one
     // vertex cycle), and then its area (4g - 2) pi - 2 pi is 4 pi (g - 1).
     polygon = canonical_polygon(canonical_gens);
-    const std::vector<std::complex<long double>>& corners = polygon.corners;
-    const std::size_t n = corners.size();
-    long double angle_sum = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::complex<long double> p = corners[k];
-      // Move p to 0: directions of the geodesics to the neighbours become straight rays.
-      auto to_origin = [&](std::complex<long double> z) {
-        return (z - p) / (static_cast<long double>(1) - std::conj(p) * z);
-      };
-      const std::complex<long double> prev = to_origin(corners[(k + n - 1) % n]);
-      const std::complex<long double> next = to_origin(corners[(k + 1) % n]);
-      long double turn = std::arg(prev / next);  // from the next side to the previous, ccw
-      if (turn < 0) turn += 2 * std::numbers::pi_v<long double>;
-      angle_sum += turn;
-    }
-    for (const auto& c : corners)
+    const long double angle_sum = polygon_angle_sum(polygon);
+    for (const auto& c : polygon.corners)
       map.polygon.push_back(Vec2(static_cast<double>(c.real()), static_cast<double>(c.imag())));
     map.polygon_partner = polygon.partner;
     for (const MobiusL& t : polygon.pairing) map.polygon_pairings.push_back(to_double(t));

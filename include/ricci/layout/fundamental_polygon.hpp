@@ -37,6 +37,11 @@ struct FundamentalPolygon {
 // Precondition: 2g >= 2 matrices a_1, b_1, ..., a_g, b_g of determinant 1.
 FundamentalPolygon canonical_polygon(const std::vector<MobiusL>& canonical_generators);
 
+// The sum of P's interior angles, each between the geodesic directions to the neighbouring
+// corners (counter-clockwise from the next side to the previous): 2 pi for a fundamental polygon
+// of one vertex cycle, whose area is then (4g - 2) pi - 2 pi = 4 pi (g - 1).
+long double polygon_angle_sum(const FundamentalPolygon& polygon);
+
 // The isometry g of the group with g(z) in P, or nullopt when P is not simple or the walk takes
 // more than max_steps tiles.
 std::optional<MobiusL> locate(const FundamentalPolygon& polygon, std::complex<long double> z,
