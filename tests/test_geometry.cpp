@@ -5,9 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
+#include <vector>
 
 namespace ricci {
 namespace {
@@ -92,6 +95,49 @@ TEST(Triangle, InvalidTrianglesUseLuoExtension) {
   }
   EXPECT_FALSE(is_valid_triangle(Geometry::spherical, {2.2, 2.2, 2.2}));  // perimeter > 2 pi
   EXPECT_TRUE(is_valid_triangle(Geometry::hyperbolic, {2.2, 2.2, 2.2}));
+}
+
+// triangle_metric is the three functions fused on one half perimeter: bitwise the same results,
+// on valid triangles (random, isosceles, needles, caps) and on invalid ones (too long an edge,
+// a zero, an infinite and a NaN length, an S2 perimeter above 2 pi).
+TEST(Triangle, FusedMetricIsBitwiseTheSeparateFunctions) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.01, 1.5);
+  std::vector<Lengths3> cases = {{1, 1, 1},       {1, 1, 1.5},       {1.5, 1, 1},     {1, 1.5, 1},
+                                 {1, 1e-9, 1},    {1, 1, 2 - 1e-12}, {0.1, 0.1, 0.3}, {0, 0.1, 0.1},
+                                 {2.2, 2.2, 2.2}, {1, 1, INFINITY},  {1, NAN, 1},     {-1, 1, 1}};
+  for (int k = 0; k < 2000; ++k) cases.push_back({unit(rng), unit(rng), unit(rng)});
+  for (Geometry g : kAll)
+    for (const Lengths3& l : cases) {
+      const TriangleMetric m = triangle_metric(g, l);
+      EXPECT_EQ(m.valid, is_valid_triangle(g, l));
+      const Angles3 t = triangle_angles(g, l);
+      const double area = triangle_area(g, l);
+      for (int i = 0; i < 3; ++i)
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(m.angle[i]), std::bit_cast<std::uint64_t>(t[i]));
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(m.area), std::bit_cast<std::uint64_t>(area));
+    }
+}
+
+// Relabelling the corners relabels the angles exactly, ties included: the lengths are sorted
+// before the differences s - l_i are formed, and tied lengths get the same difference.
+// The isosceles cases exercise the ties.
+TEST(Triangle, AnglesAreExactlyEquivariantUnderRelabelling) {
+  const std::vector<Lengths3> cases = {{1, 1, 1},    {1, 1, 1.7},     {0.3, 1, 1},
+                                       {1, 1e-8, 1}, {0.4, 0.5, 0.6}, {1, 1, 1e-12}};
+  const std::array<std::array<int, 3>, 6> perms = {
+      {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+  for (Geometry g : kAll)
+    for (const Lengths3& l : cases) {
+      const Angles3 t = triangle_angles(g, l);
+      for (const auto& p : perms) {
+        const Lengths3 lp = {l[p[0]], l[p[1]], l[p[2]]};
+        const Angles3 tp = triangle_angles(g, lp);
+        for (int i = 0; i < 3; ++i) EXPECT_EQ(tp[i], t[p[i]]) << to_string(g) << " corner " << i;
+        // The area multiplies the differences in corner order: equal to rounding only.
+        EXPECT_DOUBLE_EQ(triangle_area(g, lp), triangle_area(g, l));
+      }
+    }
 }
 
 TEST(Triangle, DerivativeCosineLawMatchesFiniteDifferences) {

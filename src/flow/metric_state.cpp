@@ -2,9 +2,11 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <numbers>
 
 namespace ricci {
@@ -29,62 +31,82 @@ FaceFrame face_frame(const SurfaceMesh& mesh, Face f, const EdgeData<EdgeMetric>
 
 MetricState evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                             const VertexData<double>& u) {
-  // Edges and faces in parallel; the sums (curvatures, area) then in face order, so the result
-  // does not depend on the thread count.
   MetricState s;
-  const auto num_edges = static_cast<std::size_t>(mesh.num_edges());
-  const auto num_faces = static_cast<std::size_t>(mesh.num_faces());
-  s.edge = EdgeData<EdgeMetric>(num_edges);
-  s.angle = CornerData<double>(static_cast<std::size_t>(mesh.num_corners()), 0.0);
-  s.curvature = VertexData<double>(static_cast<std::size_t>(mesh.num_vertices()), 0.0);
-  std::vector<char> bad(std::max(num_edges, num_faces), 0);
-  std::atomic<bool> any_bad{false};
-  tbb::parallel_for(
-      tbb::blocked_range<int>(0, mesh.num_edges(), 4096), [&](const tbb::blocked_range<int>& r) {
-        for (int idx = r.begin(); idx != r.end(); ++idx) {
-          const Edge e(idx);
-          const Halfedge h = SurfaceMesh::halfedge(e);
-          const Vertex i = mesh.tail(h), j = mesh.tip(h);
-          EdgeLength el;
-          if (!edge_length(cs.geometry, cs.eps[i], cs.eps[j], cs.eta[e], u[i], u[j], el)) {
-            bad[static_cast<std::size_t>(idx)] = 1;
-            any_bad = true;
-            continue;
-          }
-          // A loop edge (i == j after flips) depends on u_i through both ends.
-          s.edge[e] = {el.l, el.dl_dui, el.dl_duj};
-        }
-      });
-  if (any_bad) {
-    for (std::size_t e = 0; e < num_edges; ++e)
-      if (bad[e]) s.invalid_edges.push_back(static_cast<int>(e));
-    return s;
-  }
+  evaluate_metric(mesh, cs, u, s);
+  return s;
+}
 
-  std::vector<double> area(num_faces, 0.0);
-  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_faces(), 2048),
+void evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                     const VertexData<double>& u, MetricState& s) {
+  s.edge.raw().resize(static_cast<std::size_t>(mesh.num_edges()));
+  s.angle.raw().resize(static_cast<std::size_t>(mesh.num_corners()));
+  s.curvature.raw().resize(static_cast<std::size_t>(mesh.num_vertices()));
+  s.area = 0;
+  s.invalid_edges.clear();
+  s.invalid_faces.clear();
+  auto length = [&](Edge e, EdgeLength& el) {
+    const Halfedge h = SurfaceMesh::halfedge(e);
+    const Vertex i = mesh.tail(h), j = mesh.tip(h);
+    return edge_length(cs.geometry, cs.eps[i], cs.eps[j], cs.eta[e], u[i], u[j], el);
+  };
+  std::atomic<bool> any_bad{false};
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
                     [&](const tbb::blocked_range<int>& r) {
                       for (int idx = r.begin(); idx != r.end(); ++idx) {
-                        const FaceFrame fr = face_frame(mesh, Face(idx), s.edge);
-                        if (!is_valid_triangle(cs.geometry, fr.l)) {
-                          bad[static_cast<std::size_t>(idx)] = 1;
-                          any_bad = true;
+                        EdgeLength el;
+                        if (!length(Edge(idx), el)) {
+                          any_bad.store(true, std::memory_order_relaxed);
+                          continue;
                         }
-                        const Angles3 t = triangle_angles(cs.geometry, fr.l);
-                        for (int k = 0; k < 3; ++k) s.angle[mesh.corner(fr.h[k])] = t[k];
-                        area[static_cast<std::size_t>(idx)] = triangle_area(cs.geometry, fr.l);
+                        // A loop edge (i == j after flips) depends on u_i through both ends.
+                        s.edge[Edge(idx)] = {el.l, el.dl_dui, el.dl_duj};
                       }
                     });
-  constexpr double two_pi = 2 * std::numbers::pi;
-  for (Vertex v : mesh.vertices())
-    if (!mesh.is_isolated(v)) s.curvature[v] = mesh.is_boundary(v) ? std::numbers::pi : two_pi;
-  for (Face f : mesh.faces()) {
-    const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
-    for (const Halfedge h : {h0, h1, h2}) s.curvature[mesh.tail(h)] -= s.angle[mesh.corner(h)];
-    if (any_bad && bad[static_cast<std::size_t>(f.idx)]) s.invalid_faces.push_back(f.idx);
-    s.area += area[static_cast<std::size_t>(f.idx)];
+  if (any_bad) {  // rare: listed in a second, serial pass
+    for (Edge e : mesh.edges()) {
+      EdgeLength el;
+      if (!length(e, el)) s.invalid_edges.push_back(e.idx);
+    }
+    return;
   }
-  return s;
+
+  // Angles per face; the area as a reduction whose split does not depend on the thread count.
+  any_bad = false;
+  s.area = tbb::parallel_deterministic_reduce(
+      tbb::blocked_range<int>(0, mesh.num_faces(), 2048), 0.0,
+      [&](const tbb::blocked_range<int>& r, double sum) {
+        for (int idx = r.begin(); idx != r.end(); ++idx) {
+          const FaceFrame fr = face_frame(mesh, Face(idx), s.edge);
+          const TriangleMetric t = triangle_metric(cs.geometry, fr.l);
+          if (!t.valid) any_bad.store(true, std::memory_order_relaxed);
+          for (int k = 0; k < 3; ++k) s.angle[mesh.corner(fr.h[k])] = t.angle[k];
+          sum += t.area;
+        }
+        return sum;
+      },
+      std::plus<double>());
+  if (any_bad)
+    for (Face f : mesh.faces())
+      if (!is_valid_triangle(cs.geometry, face_frame(mesh, f, s.edge).l))
+        s.invalid_faces.push_back(f.idx);
+
+  // K_v = 2 pi (pi on the boundary) minus the angles at v, summed around v.
+  constexpr double two_pi = 2 * std::numbers::pi;
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_vertices(), 4096),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int idx = r.begin(); idx != r.end(); ++idx) {
+                        const Vertex v(idx);
+                        if (mesh.is_isolated(v)) {
+                          s.curvature[v] = 0;
+                          continue;
+                        }
+                        double k = mesh.is_boundary(v) ? std::numbers::pi : two_pi;
+                        mesh.for_each_outgoing(v, [&](Halfedge h) {
+                          if (!mesh.is_boundary(h)) k -= s.angle[mesh.corner(h)];
+                        });
+                        s.curvature[v] = k;
+                      }
+                    });
 }
 
 double gauss_bonnet_error(const SurfaceMesh& mesh, const VertexData<double>& curvature, double area,

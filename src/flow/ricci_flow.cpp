@@ -132,7 +132,10 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   const int max_flips = 100 * mesh.num_edges() + 1000;
   if (flips)
     r.flips += make_delaunay(r.triangulation, r.structure, r.u, max_flips, &r.flip_log).flips;
-  MetricState state = evaluate_metric(r.triangulation, r.structure, r.u);
+  // One state for the whole flow: each line-search trial is evaluated into it (restored below
+  // when no trial is accepted), so no step allocates a state.
+  MetricState state;
+  evaluate_metric(r.triangulation, r.structure, r.u, state);
   if (!state.valid())
     throw InvalidInput("ricci_flow: the initial metric is not valid: " + describe_invalid(state));
   int version = 0;  // of the triangulation: counts the accepted steps that flipped edges
@@ -144,7 +147,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     if (n == 0) return;
     r.flips += n;
     ++version;
-    state = evaluate_metric(r.triangulation, r.structure, r.u);
+    evaluate_metric(r.triangulation, r.structure, r.u, state);
   };
   power_flip();
   const double initial_area = state.area;
@@ -356,12 +359,12 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       }
       const SurfaceMesh& tri = flipping ? tri_trial : r.triangulation;
       const ConformalStructure& cs = flipping ? cs_trial : r.structure;
-      MetricState trial = evaluate_metric(tri, cs, u_trial);
-      if (!trial.valid()) {
-        last_failure = describe_invalid(trial);
+      evaluate_metric(tri, cs, u_trial, state);  // the trial, in place
+      if (!state.valid()) {
+        last_failure = describe_invalid(state);
         continue;
       }
-      Eigen::VectorXd res_trial = residual(trial, targets, free);
+      Eigen::VectorXd res_trial = residual(state, targets, free);
       if (!(res_trial.norm() < (1 - 1e-4 * t) * norm0)) {
         last_failure = fmt::format("the residual did not decrease (|r| {:.3g} -> {:.3g})", norm0,
                                    res_trial.norm());
@@ -375,12 +378,13 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
         r.flip_log.insert(r.flip_log.end(), trial_log.begin(), trial_log.end());
         if (trial_flips > 0) ++version;
       }
-      state = std::move(trial);
       res = std::move(res_trial);
       accepted = true;
       power_flip();
       break;
     }
+    // No trial accepted: `state` holds the last one; back to the metric at r.u.
+    if (!accepted) evaluate_metric(r.triangulation, r.structure, r.u, state);
     r.seconds_line_search += lap();
     ++r.newton_iterations;
     if (options.progress) options.progress({iter + 1, err, accepted ? t : 0.0, r.flips, options.phase});
@@ -453,7 +457,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     // Scale only: every E2 length formula is homogeneous of degree 1 in e^u.
     const double shift = 0.5 * std::log(initial_area / state.area);
     for (double& x : r.u.raw()) x += shift;
-    state = evaluate_metric(r.triangulation, r.structure, r.u);
+    evaluate_metric(r.triangulation, r.structure, r.u, state);
   }
   r.relative_u = r.u;
   for (Vertex v : mesh.vertices()) r.relative_u[v] -= init.u[v];

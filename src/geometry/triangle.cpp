@@ -21,14 +21,18 @@ struct HalfPerimeter {
 };
 
 HalfPerimeter half_perimeter(const Lengths3& l) {
-  std::array<int, 3> idx = {0, 1, 2};
-  std::sort(idx.begin(), idx.end(), [&](int x, int y) { return l[x] > l[y]; });
-  const double a = l[idx[0]], b = l[idx[1]], c = l[idx[2]];
+  // The lengths in decreasing order (a >= b >= c) by three compare-exchanges; ties may go either
+  // way, since tied lengths get the same difference.
+  int i0 = 0, i1 = 1, i2 = 2;
+  if (l[i0] < l[i1]) std::swap(i0, i1);
+  if (l[i1] < l[i2]) std::swap(i1, i2);
+  if (l[i0] < l[i1]) std::swap(i0, i1);
+  const double a = l[i0], b = l[i1], c = l[i2];
   HalfPerimeter h;
   h.s = (a + (b + c)) / 2;
-  h.d[idx[0]] = (c - (a - b)) / 2;
-  h.d[idx[1]] = (c + (a - b)) / 2;
-  h.d[idx[2]] = (a + (b - c)) / 2;
+  h.d[i0] = (c - (a - b)) / 2;
+  h.d[i1] = (c + (a - b)) / 2;
+  h.d[i2] = (a + (b - c)) / 2;
   return h;
 }
 
@@ -66,25 +70,30 @@ Geometry geometry_from_string(std::string_view name) {
       fmt::format("unknown geometry '{}': expected euclidean, hyperbolic or spherical", name));
 }
 
-bool is_valid_triangle(Geometry g, const Lengths3& l) {
+namespace {
+
+bool valid_lengths(const Lengths3& l) {
   for (double x : l)
     if (!(x > 0) || !std::isfinite(x)) return false;
-  const HalfPerimeter h = half_perimeter(l);
+  return true;
+}
+
+bool valid_half_perimeter(Geometry g, const HalfPerimeter& h) {
   if (!(h.d[0] > 0 && h.d[1] > 0 && h.d[2] > 0)) return false;
   return g != Geometry::spherical || h.s < pi;
 }
 
-Angles3 triangle_angles(Geometry g, const Lengths3& l) {
-  if (!is_valid_triangle(g, l)) {
-    const HalfPerimeter h = half_perimeter(l);
-    if (g == Geometry::spherical && h.s >= pi && h.d[0] > 0 && h.d[1] > 0 && h.d[2] > 0)
-      return {pi, pi, pi};
-    const int longest = static_cast<int>(std::max_element(l.begin(), l.end()) - l.begin());
-    Angles3 out = {0, 0, 0};
-    out[longest] = pi;
-    return out;
-  }
-  const HalfPerimeter h = half_perimeter(l);
+// Luo's extension at an invalid triangle (see triangle_angles).
+Angles3 degenerate_angles(Geometry g, const Lengths3& l, const HalfPerimeter& h) {
+  if (g == Geometry::spherical && h.s >= pi && h.d[0] > 0 && h.d[1] > 0 && h.d[2] > 0)
+    return {pi, pi, pi};
+  const int longest = static_cast<int>(std::max_element(l.begin(), l.end()) - l.begin());
+  Angles3 out = {0, 0, 0};
+  out[longest] = pi;
+  return out;
+}
+
+Angles3 valid_angles(Geometry g, const HalfPerimeter& h) {
   Angles3 t;
   for (int i = 0; i < 3; ++i) {
     const int j = (i + 1) % 3, k = (i + 2) % 3;
@@ -95,9 +104,7 @@ Angles3 triangle_angles(Geometry g, const Lengths3& l) {
   return t;
 }
 
-double triangle_area(Geometry g, const Lengths3& l) {
-  if (!is_valid_triangle(g, l)) return 0;
-  const HalfPerimeter h = half_perimeter(l);
+double valid_area(Geometry g, const HalfPerimeter& h) {
   switch (g) {
     case Geometry::euclidean:
       return std::sqrt(h.s * h.d[0] * h.d[1] * h.d[2]);
@@ -109,6 +116,37 @@ double triangle_area(Geometry g, const Lengths3& l) {
                                      std::tan(h.d[1] / 2) * std::tan(h.d[2] / 2)));
   }
   return 0;
+}
+
+}  // namespace
+
+bool is_valid_triangle(Geometry g, const Lengths3& l) {
+  return valid_lengths(l) && valid_half_perimeter(g, half_perimeter(l));
+}
+
+Angles3 triangle_angles(Geometry g, const Lengths3& l) {
+  const HalfPerimeter h = half_perimeter(l);
+  if (!valid_lengths(l) || !valid_half_perimeter(g, h)) return degenerate_angles(g, l, h);
+  return valid_angles(g, h);
+}
+
+double triangle_area(Geometry g, const Lengths3& l) {
+  if (!valid_lengths(l)) return 0;
+  const HalfPerimeter h = half_perimeter(l);
+  return valid_half_perimeter(g, h) ? valid_area(g, h) : 0;
+}
+
+TriangleMetric triangle_metric(Geometry g, const Lengths3& l) {
+  const HalfPerimeter h = half_perimeter(l);
+  TriangleMetric m;
+  m.valid = valid_lengths(l) && valid_half_perimeter(g, h);
+  if (!m.valid) {
+    m.angle = degenerate_angles(g, l, h);
+    return m;
+  }
+  m.angle = valid_angles(g, h);
+  m.area = valid_area(g, h);
+  return m;
 }
 
 Eigen::Matrix3d angle_length_jacobian(Geometry g, const Lengths3& l, const Angles3& t) {

@@ -36,9 +36,17 @@ struct MetricState {
 };
 
 // O(F). Never throws for an invalid metric: it is reported in invalid_edges / invalid_faces, and
-// angles there follow Luo's extension (triangle_angles).
+// angles there follow Luo's extension (triangle_angles); where an edge has no real length, only
+// invalid_edges is meaningful. Edges, faces and vertices are evaluated in parallel; the result
+// does not depend on the thread count (the area is a deterministic reduction, each curvature a
+// sum around its vertex in orbit order).
 MetricState evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                             const VertexData<double>& u);
+// The same into `out`, reusing its storage: a flow's line search evaluates every trial into one
+// state without allocating (at 1M faces a state is about 64 MB, whose fresh pages cost more to
+// fault in than the evaluation itself).
+void evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
+                     const VertexData<double>& u, MetricState& out);
 
 // sum_i K_i + e * area - 2 pi chi (e = curvature_sign): zero up to rounding for a valid metric,
 // since the areas come from formulas independent of the angles (triangle.hpp).

@@ -49,6 +49,15 @@ Angles3 triangle_angles(Geometry g, const Lengths3& l);
 // Area of a valid triangle (0 for an invalid one).
 double triangle_area(Geometry g, const Lengths3& l);
 
+// All three at once, from one sorted half perimeter: exactly (bitwise) is_valid_triangle,
+// triangle_angles and triangle_area. The metric evaluation of a flow calls this per face.
+struct TriangleMetric {
+  bool valid = false;
+  Angles3 angle{};
+  double area = 0;
+};
+TriangleMetric triangle_metric(Geometry g, const Lengths3& l);
+
 // J(i, j) = d angle[i] / d l[j] for a valid triangle with the given angles.
 Eigen::Matrix3d angle_length_jacobian(Geometry g, const Lengths3& l, const Angles3& angles);
 
