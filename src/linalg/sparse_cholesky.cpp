@@ -87,6 +87,12 @@ struct SparseCholesky::Impl {
     common.print = 0;  // a library must not write to stdout
     common.error_handler = nullptr;
     common.supernodal = CHOLMOD_AUTO;
+    // Supernodal only from 120 flops per factor entry on (CHOLMOD's default switch is 40). On
+    // this project's meshes (2 cores, OpenBLAS) the simplicial factorization is 2.2 times as fast
+    // at 70 flops per entry (face, camelhead: 17k unknowns), level at about 150 (horse,
+    // camelhead subdivided), and the supernodal one 1.1 and 3 times as fast at 210 and 350 (a
+    // 106k-face sphere, a 256k-face disk); simplicial solves are faster throughout.
+    common.supernodal_switch = 120;
     // A simplicial LDL' (CHOLMOD's default for small problems) succeeds on indefinite matrices;
     // LL' fails on them, as factorize() promises.
     common.final_ll = true;
@@ -98,6 +104,7 @@ struct SparseCholesky::Impl {
     side.print = 0;
     side.error_handler = nullptr;
     side.supernodal = common.supernodal;
+    side.supernodal_switch = common.supernodal_switch;
     side.final_ll = common.final_ll;
     side.nmethods = 1;
   }
