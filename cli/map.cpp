@@ -35,9 +35,8 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
   const ReadResult file = read_mesh(a->mesh);
   const double read_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
-  app::MapOutcome outcome =
-      app::compute_map(file.mesh, args, progress_printer("map", a->progress, a->quiet || a->silent));
-  const SurfaceMesh mesh(file.mesh);
+  app::MapOutcome outcome = app::compute_map(
+      file.mesh, args, progress_printer("map", a->progress, a->quiet || a->silent));
   const ConformalMap& map = outcome.map;
   const nlohmann::json& invariants = outcome.report;
   const bool converged = outcome.converged, clean = outcome.clean;
@@ -95,8 +94,8 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
       pic.geodesic_polygons = map.target == "hyperbolic";
     }
     SvgOptions so;
-    so.edges = mesh.num_faces() <= 200000;
-    write_file_atomic(a->svg, domain_svg(mesh, pic, so));
+    so.edges = file.mesh.num_faces() <= 200000;
+    write_file_atomic(a->svg, domain_svg(SurfaceMesh(file.mesh), pic, so));
   }
   if (!a->png.empty() && !map.corner_uv.empty()) {
     CheckerOptions co;

@@ -18,6 +18,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "ricci/error.hpp"
@@ -548,6 +549,74 @@ TEST(WriteMesh, ObjCornerUvsShareVtExceptAtSeams) {
   EXPECT_EQ(vt, 5u);
   EXPECT_EQ(faces, (std::vector<std::string>{"f 1/1 2/2 3/3", "f 1/1 3/4 4/5"}));
   expect_bit_exact(m, read_mesh(dir.path() / "uv.obj").mesh);
+}
+
+// The texture indices against a reference numbering (a map from (vertex, uv) to the index of
+// its first corner), on a fan of 300 triangles around a hub, whose 300 corners take 7 uvs (one
+// of them as both 0.0 and -0.0): the writer sorts the corners of such a vertex, and pairs those
+// of the rim vertices; both must number in the order of first corners, across 5 format chunks
+// of the faces' lines.
+TEST(WriteMesh, ObjTextureIndicesAtAHighValenceVertexMatchAReferenceNumbering) {
+  TempDir dir;
+  TriangleMesh m;
+  const int n = 300;
+  m.positions.push_back(Vec3(0, 0, 0));
+  for (int k = 0; k < n; ++k)
+    m.positions.push_back(Vec3(std::cos(2 * M_PI * k / n), std::sin(2 * M_PI * k / n), 0));
+  for (int k = 0; k < n; ++k) m.triangles.push_back({0, 1 + k, 1 + (k + 1) % n});
+  // 20000 more faces, far away, so that the face lines span several chunks.
+  for (int k = 0; k < 20000; ++k) {
+    const int b = static_cast<int>(m.positions.size());
+    m.positions.push_back(Vec3(10 + k, 0, 0));
+    m.positions.push_back(Vec3(11 + k, 0, 0));
+    m.positions.push_back(Vec3(10 + k, 1, 0));
+    m.triangles.push_back({b, b + 1, b + 2});
+  }
+  std::vector<Vec2> uvs;
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int v = m.triangles[f][static_cast<std::size_t>(c)];
+      if (v == 0)
+        uvs.push_back(f % 7 == 3   ? Vec2(-0.0, 0.0)
+                      : f % 7 == 0 ? Vec2(0.0, 0.0)
+                                   : Vec2(0.1 * static_cast<double>(f % 7), 0.5));
+      else if (f < static_cast<std::size_t>(n))
+        uvs.push_back(Vec2(
+            v,
+            c == 1 ? 0.0 : 0.25 * static_cast<double>(f % 2)));  // a seam at every other rim corner
+      else
+        uvs.push_back(Vec2(v, c));
+    }
+  WriteOptions options;
+  options.corner_uvs = uvs;
+  write_mesh(dir.path() / "fan.obj", m, options);
+  std::map<std::tuple<int, std::uint64_t, std::uint64_t>, long long> index;
+  std::vector<long long> expected(uvs.size());
+  for (std::size_t c = 0; c < uvs.size(); ++c) {
+    const auto key =
+        std::tuple(m.triangles[c / 3][c % 3], std::bit_cast<std::uint64_t>(uvs[c].x() + 0.0),
+                   std::bit_cast<std::uint64_t>(uvs[c].y() + 0.0));
+    expected[c] = index.try_emplace(key, static_cast<long long>(index.size()) + 1).first->second;
+  }
+  const std::string text = read_text(dir.path() / "fan.obj");
+  std::istringstream lines(text);
+  std::size_t vt = 0, f = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("vt ", 0) == 0) ++vt;
+    if (line.rfind("f ", 0) != 0) continue;
+    std::istringstream fields(line.substr(2));
+    for (std::size_t k = 0; k < 3; ++k) {
+      std::string corner;
+      fields >> corner;
+      const std::size_t slash = corner.find('/');
+      ASSERT_EQ(std::stoi(corner.substr(0, slash)), m.triangles[f][k] + 1);
+      ASSERT_EQ(std::stoll(corner.substr(slash + 1)), expected[3 * f + k]) << "face " << f;
+    }
+    ++f;
+  }
+  EXPECT_EQ(f, m.triangles.size());
+  EXPECT_EQ(vt, index.size());
+  EXPECT_EQ(read_corner_uvs(dir.path() / "fan.obj", m), uvs);
 }
 
 TEST(WriteMesh, RefusesInvalidMeshesAndLeavesNoFile) {

@@ -5,7 +5,10 @@
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <charconv>
@@ -14,7 +17,8 @@
 #include <cstring>
 #include <random>
 #include <system_error>
-#include <unordered_map>
+#include <tuple>
+#include <vector>
 
 #include "io_internal.hpp"
 #include "ricci/error.hpp"
@@ -89,9 +93,113 @@ class TextBuffer {
   std::string out_;
 };
 
+// Appends item(buffer, i) for i in [0, n) to out, formatted in parallel chunks and joined in
+// order: the text is the same as a serial loop's, whatever the thread count.
+template <class F>
+void append_parallel(TextBuffer& out, std::size_t n, std::size_t bytes_per_item, F&& item) {
+  constexpr std::size_t chunk = std::size_t{1} << 14;
+  const std::size_t chunks = (n + chunk - 1) / chunk;
+  std::vector<std::string> parts(chunks);
+  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+    const std::size_t begin = c * chunk, end = std::min(n, begin + chunk);
+    TextBuffer buffer((end - begin) * bytes_per_item);
+    for (std::size_t i = begin; i < end; ++i) item(buffer, i);
+    parts[c] = std::move(buffer.str());
+  });
+  std::size_t total = out.str().size();
+  for (const std::string& part : parts) total += part.size();
+  out.str().reserve(total);
+  for (std::string& part : parts) {
+    out << std::string_view(part);
+    std::string().swap(part);
+  }
+}
+
 void append_vertices(TextBuffer& out, const TriangleMesh& mesh, std::string_view prefix) {
-  for (const Vec3& p : mesh.positions)
-    out << prefix << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+  append_parallel(out, mesh.positions.size(), 64, [&](TextBuffer& b, std::size_t i) {
+    const Vec3& p = mesh.positions[i];
+    b << prefix << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+  });
+}
+
+// "3 i j k" lines (OFF, ASCII PLY).
+void append_faces(TextBuffer& out, const TriangleMesh& mesh) {
+  append_parallel(out, mesh.triangles.size(), 32, [&](TextBuffer& b, std::size_t f) {
+    const Triangle& t = mesh.triangles[f];
+    b << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+  });
+}
+
+// One texture index per distinct (vertex, uv), numbered from 1 in the order of each one's first
+// corner, and those first corners in order. Adding 0.0 turns -0.0 into 0.0, the same UV.
+struct TextureIndex {
+  std::vector<long long> of_corner;
+  std::vector<std::size_t> first_corners;
+};
+
+TextureIndex texture_index(const TriangleMesh& mesh, std::span<const Vec2> corner_uvs) {
+  const std::size_t nc = corner_uvs.size(), nv = mesh.positions.size();
+  auto vertex_of = [&](std::size_t c) {
+    return static_cast<std::size_t>(mesh.triangles[c / 3][c % 3]);
+  };
+  auto same_uv = [&](std::size_t a, std::size_t b) {
+    return std::bit_cast<std::uint64_t>(corner_uvs[a].x() + 0.0) ==
+               std::bit_cast<std::uint64_t>(corner_uvs[b].x() + 0.0) &&
+           std::bit_cast<std::uint64_t>(corner_uvs[a].y() + 0.0) ==
+               std::bit_cast<std::uint64_t>(corner_uvs[b].y() + 0.0);
+  };
+  // The corners of each vertex, in increasing order.
+  std::vector<std::size_t> start(nv + 1, 0), corners(nc);
+  for (std::size_t c = 0; c < nc; ++c) ++start[vertex_of(c) + 1];
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  {
+    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t c = 0; c < nc; ++c) corners[fill[vertex_of(c)]++] = c;
+  }
+  // rep[c]: the first corner of c's vertex with c's uv. Pairwise among a few corners; by sorting
+  // at a vertex of high valence.
+  std::vector<std::size_t> rep(nc);
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, nv, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+        std::vector<std::size_t> sorted;
+        for (std::size_t v = r.begin(); v != r.end(); ++v) {
+          const auto b = corners.begin() + static_cast<std::ptrdiff_t>(start[v]);
+          const auto e = corners.begin() + static_cast<std::ptrdiff_t>(start[v + 1]);
+          if (e - b <= 32) {
+            for (auto i = b; i != e; ++i) {
+              rep[*i] = *i;
+              for (auto j = b; j != i; ++j)
+                if (same_uv(*i, *j)) {
+                  rep[*i] = rep[*j];
+                  break;
+                }
+            }
+            continue;
+          }
+          sorted.assign(b, e);
+          auto key = [&](std::size_t c) {
+            return std::tuple(std::bit_cast<std::uint64_t>(corner_uvs[c].x() + 0.0),
+                              std::bit_cast<std::uint64_t>(corner_uvs[c].y() + 0.0), c);
+          };
+          std::sort(sorted.begin(), sorted.end(),
+                    [&](std::size_t x, std::size_t y) { return key(x) < key(y); });
+          for (std::size_t k = 0; k < sorted.size(); ++k)
+            rep[sorted[k]] =
+                k > 0 && same_uv(sorted[k], sorted[k - 1]) ? rep[sorted[k - 1]] : sorted[k];
+        }
+      });
+  TextureIndex t;
+  t.of_corner.resize(nc);
+  long long next = 1;
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (rep[c] == c) {
+      t.of_corner[c] = next++;
+      t.first_corners.push_back(c);
+    } else {
+      t.of_corner[c] = t.of_corner[rep[c]];  // rep[c] < c
+    }
+  }
+  return t;
 }
 
 std::string format_obj(const TriangleMesh& mesh, std::span<const Vec2> corner_uvs) {
@@ -99,48 +207,25 @@ std::string format_obj(const TriangleMesh& mesh, std::span<const Vec2> corner_uv
   out << "# written by Ricci\n";
   append_vertices(out, mesh, "v ");
   if (corner_uvs.empty()) {
-    for (const Triangle& t : mesh.triangles) {
-      out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
-    }
+    append_parallel(out, mesh.triangles.size(), 32, [&](TextBuffer& b, std::size_t f) {
+      const Triangle& t = mesh.triangles[f];
+      b << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+    });
     return std::move(out.str());
   }
-
   // One `vt` per distinct (vertex, uv): corners sharing both share the line, so a seam shows
   // as a vertex with several `vt`.
-  struct Key {
-    int vertex;
-    std::uint64_t u;
-    std::uint64_t v;
-    bool operator==(const Key&) const = default;
-  };
-  struct KeyHash {
-    std::size_t operator()(const Key& k) const {
-      std::uint64_t h = static_cast<std::uint64_t>(k.vertex) * 0x9e3779b97f4a7c15ULL;
-      h ^= k.u + 0xbf58476d1ce4e5b9ULL + (h << 6) + (h >> 2);
-      h ^= k.v + 0x94d049bb133111ebULL + (h << 6) + (h >> 2);
-      return static_cast<std::size_t>(h);
-    }
-  };
-  std::unordered_map<Key, long long, KeyHash> texture_index;
-  texture_index.reserve(corner_uvs.size());
-  std::vector<long long> corner_texture(corner_uvs.size());
-  for (std::size_t c = 0; c < corner_uvs.size(); ++c) {
-    const Vec2& uv = corner_uvs[c];
-    // Adding 0.0 turns -0.0 into 0.0, which is the same UV.
-    const Key key{mesh.triangles[c / 3][c % 3], std::bit_cast<std::uint64_t>(uv.x() + 0.0),
-                  std::bit_cast<std::uint64_t>(uv.y() + 0.0)};
-    const auto [it, inserted] =
-        texture_index.try_emplace(key, static_cast<long long>(texture_index.size()) + 1);
-    if (inserted) out << "vt " << uv.x() << ' ' << uv.y() << '\n';
-    corner_texture[c] = it->second;
-  }
-  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-    out << 'f';
-    for (std::size_t k = 0; k < 3; ++k) {
-      out << ' ' << mesh.triangles[f][k] + 1 << '/' << corner_texture[3 * f + k];
-    }
-    out << '\n';
-  }
+  const TextureIndex tex = texture_index(mesh, corner_uvs);
+  append_parallel(out, tex.first_corners.size(), 48, [&](TextBuffer& b, std::size_t i) {
+    const Vec2& uv = corner_uvs[tex.first_corners[i]];
+    b << "vt " << uv.x() << ' ' << uv.y() << '\n';
+  });
+  append_parallel(out, mesh.triangles.size(), 48, [&](TextBuffer& b, std::size_t f) {
+    b << 'f';
+    for (std::size_t k = 0; k < 3; ++k)
+      b << ' ' << mesh.triangles[f][k] + 1 << '/' << tex.of_corner[3 * f + k];
+    b << '\n';
+  });
   return std::move(out.str());
 }
 
@@ -148,9 +233,7 @@ std::string format_off(const TriangleMesh& mesh) {
   TextBuffer out(mesh.positions.size() * 60 + mesh.triangles.size() * 30);
   out << "OFF\n" << mesh.positions.size() << ' ' << mesh.triangles.size() << " 0\n";
   append_vertices(out, mesh, "");
-  for (const Triangle& t : mesh.triangles) {
-    out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
-  }
+  append_faces(out, mesh);
   return std::move(out.str());
 }
 
@@ -166,9 +249,7 @@ std::string format_ply_ascii(const TriangleMesh& mesh) {
   TextBuffer out(mesh.positions.size() * 60 + mesh.triangles.size() * 30);
   out << ply_header(mesh, /*binary=*/false);
   append_vertices(out, mesh, "");
-  for (const Triangle& t : mesh.triangles) {
-    out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
-  }
+  append_faces(out, mesh);
   return std::move(out.str());
 }
 
