@@ -111,7 +111,6 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   StructureInit init = make_conformal_structure(mesh, lengths, geometry, scheme, options.structure);
 
   FlowResult r;
-  r.triangulation = mesh;
   r.structure = std::move(init.structure);
   r.u = init.u;
   r.changed_edges = init.changed_edges;
@@ -130,12 +129,21 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   const bool flips = options.delaunay_flips && supports_delaunay_flips(r.structure);
   const bool power_flips = options.delaunay_flips && supports_power_delaunay_flips(r.structure);
   const int max_flips = 100 * mesh.num_edges() + 1000;
-  if (flips)
+  // The triangulation is the input's until an edge flips: r.triangulation is a copy of its own
+  // from then on (`own`), and otherwise gets the input at the end, once the factorization's
+  // memory is released (at 1M faces the copy is 55 MB that need not be there at the peak).
+  bool own = power_flips;  // power flips are tried without a test first
+  if (own) r.triangulation = mesh;
+  auto tri = [&]() -> const SurfaceMesh& { return own ? r.triangulation : mesh; };
+  if (flips && !is_delaunay(mesh, r.structure, r.u)) {
+    if (!own) r.triangulation = mesh;
+    own = true;
     r.flips += make_delaunay(r.triangulation, r.structure, r.u, max_flips, &r.flip_log).flips;
+  }
   // One state for the whole flow: each line-search trial is evaluated into it (restored below
   // when no trial is accepted), so no step allocates a state.
   MetricState state;
-  evaluate_metric(r.triangulation, r.structure, r.u, state);
+  evaluate_metric(tri(), r.structure, r.u, state);
   if (!state.valid())
     throw InvalidInput("ricci_flow: the initial metric is not valid: " + describe_invalid(state));
   int version = 0;  // of the triangulation: counts the accepted steps that flipped edges
@@ -147,7 +155,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     if (n == 0) return;
     r.flips += n;
     ++version;
-    evaluate_metric(r.triangulation, r.structure, r.u, state);
+    evaluate_metric(tri(), r.structure, r.u, state);
   };
   power_flip();
   const double initial_area = state.area;
@@ -203,10 +211,10 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       return dt;
     };
     if (!hessian || hessian_version != version) {
-      hessian.emplace(r.triangulation, row_of, unknowns);
+      hessian.emplace(tri(), row_of, unknowns);
       hessian_version = version;
     }
-    hessian->fill(r.triangulation, state, geometry);
+    hessian->fill(tri(), state, geometry);
     r.seconds_assembly += lap();
     // With the gauge, the residual's mean is the rounding error of Gauss-Bonnet (sum K = 2 pi chi
     // holds exactly in exact arithmetic, so no u changes it); removing it spreads that error
@@ -231,8 +239,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
         Eigen::SparseMatrix<double> shifted = H;
         s2_minres = false;
         if (allow_minres) {
-          const std::vector<double> area =
-              vertex_areas(r.triangulation, state, geometry, row_of, unknowns);
+          const std::vector<double> area = vertex_areas(tri(), state, geometry, row_of, unknowns);
           for (int k = 0; k < unknowns; ++k)
             shifted.valuePtr()[shifted.outerIndexPtr()[k]] += 4 * area[static_cast<std::size_t>(k)];
           s2_minres = cholesky.factorize(shifted);
@@ -351,15 +358,15 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       int trial_flips = 0;
       std::vector<int> trial_log;
       // A flipped copy only where the trial metric is not Delaunay on the current triangulation.
-      const bool flipping = flips && !is_delaunay(r.triangulation, r.structure, u_trial);
+      const bool flipping = flips && !is_delaunay(tri(), r.structure, u_trial);
       if (flipping) {
-        tri_trial = r.triangulation;
+        tri_trial = tri();
         cs_trial = r.structure;
         trial_flips = make_delaunay(tri_trial, cs_trial, u_trial, max_flips, &trial_log).flips;
       }
-      const SurfaceMesh& tri = flipping ? tri_trial : r.triangulation;
+      const SurfaceMesh& trial_tri = flipping ? tri_trial : tri();
       const ConformalStructure& cs = flipping ? cs_trial : r.structure;
-      evaluate_metric(tri, cs, u_trial, state);  // the trial, in place
+      evaluate_metric(trial_tri, cs, u_trial, state);  // the trial, in place
       if (!state.valid()) {
         last_failure = describe_invalid(state);
         continue;
@@ -373,6 +380,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       r.u = std::move(u_trial);
       if (flipping) {
         r.triangulation = std::move(tri_trial);
+        own = true;
         r.structure = std::move(cs_trial);
         r.flips += trial_flips;
         r.flip_log.insert(r.flip_log.end(), trial_log.begin(), trial_log.end());
@@ -384,7 +392,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       break;
     }
     // No trial accepted: `state` holds the last one; back to the metric at r.u.
-    if (!accepted) evaluate_metric(r.triangulation, r.structure, r.u, state);
+    if (!accepted) evaluate_metric(tri(), r.structure, r.u, state);
     r.seconds_line_search += lap();
     ++r.newton_iterations;
     if (options.progress) options.progress({iter + 1, err, accepted ? t : 0.0, r.flips, options.phase});
@@ -430,15 +438,14 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     PolishedMetric p;
     p.max_error = std::numeric_limits<long double>::infinity();
     try {
-      p = polish_euclidean_metric(r.triangulation, r.structure, r.u, targets, gauge ? free[0] : -1);
+      p = polish_euclidean_metric(tri(), r.structure, r.u, targets, gauge ? free[0] : -1);
     } catch (const std::exception&) {
       // no valid metric in long double, or no memory for it: the double result stands
     }
     VertexData<double> rounded = r.u;
     for (std::size_t v = 0; v < p.u.size(); ++v) rounded.raw()[v] = static_cast<double>(p.u[v]);
     MetricState polished;
-    if (p.max_error < options.tolerance)
-      polished = evaluate_metric(r.triangulation, r.structure, rounded);
+    if (p.max_error < options.tolerance) polished = evaluate_metric(tri(), r.structure, rounded);
     if (p.max_error < options.tolerance && polished.valid()) {
       r.u = std::move(rounded);
       state = std::move(polished);
@@ -457,21 +464,26 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     // Scale only: every E2 length formula is homogeneous of degree 1 in e^u.
     const double shift = 0.5 * std::log(initial_area / state.area);
     for (double& x : r.u.raw()) x += shift;
-    evaluate_metric(r.triangulation, r.structure, r.u, state);
+    evaluate_metric(tri(), r.structure, r.u, state);
   }
   r.relative_u = r.u;
   for (Vertex v : mesh.vertices()) r.relative_u[v] -= init.u[v];
   r.curvature = state.curvature;
   r.area = state.area;
-  r.gauss_bonnet_error = gauss_bonnet_error(r.triangulation, r.curvature, r.area, geometry);
-  r.lengths = EdgeData<double>(static_cast<std::size_t>(r.triangulation.num_edges()), 0.0);
-  for (Edge e : r.triangulation.edges()) r.lengths[e] = state.edge[e].l;
+  r.gauss_bonnet_error = gauss_bonnet_error(tri(), r.curvature, r.area, geometry);
+  r.lengths = EdgeData<double>(static_cast<std::size_t>(tri().num_edges()), 0.0);
+  for (Edge e : tri().edges()) r.lengths[e] = state.edge[e].l;
   r.max_curvature_error = 0;
   for (int v : free)
     r.max_curvature_error = std::max(
         r.max_curvature_error, std::abs(targets.curvature.raw()[v] - state.curvature.raw()[v]));
   // Measured in long double where the metric was polished there (double rounds it to ~1e-9).
   if (extended_error >= 0) r.max_curvature_error = extended_error;
+  if (!own) {  // nothing flipped: the input's triangulation, copied once the factor is freed
+    cholesky = SparseCholesky();
+    hessian.reset();
+    r.triangulation = mesh;
+  }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

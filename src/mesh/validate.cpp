@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <Eigen/Geometry>
 
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
@@ -39,86 +40,97 @@ ValidationReport validate_mesh(const TriangleMesh& mesh) {
   const auto& F = mesh.triangles;
   const auto& P = mesh.positions;
 
-  std::vector<char> referenced(static_cast<std::size_t>(nv), 0);
-  for (int f = 0; f < nf; ++f) {
-    const Triangle& t = F[f];
-    if (std::any_of(t.begin(), t.end(), [nv](int v) { return v < 0 || v >= nv; })) {
-      r.invalid_faces.push_back(f);
-      continue;
+  // Four independent checks, run side by side; each writes its own fields of r.
+  auto faces_and_components = [&] {
+    std::vector<char> referenced(static_cast<std::size_t>(nv), 0);
+    for (int f = 0; f < nf; ++f) {
+      const Triangle& t = F[f];
+      if (std::any_of(t.begin(), t.end(), [nv](int v) { return v < 0 || v >= nv; })) {
+        r.invalid_faces.push_back(f);
+        continue;
+      }
+      for (int v : t) referenced[v] = 1;
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+        r.repeated_vertex_faces.push_back(f);
+      } else if (zero_area(P[t[0]], P[t[1]], P[t[2]])) {
+        r.degenerate_faces.push_back(f);
+      }
     }
-    for (int v : t) referenced[v] = 1;
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
-      r.repeated_vertex_faces.push_back(f);
-    } else if (zero_area(P[t[0]], P[t[1]], P[t[2]])) {
-      r.degenerate_faces.push_back(f);
+    for (int v = 0; v < nv; ++v)
+      if (!referenced[v]) r.unreferenced_vertices.push_back(v);
+    detail::UnionFind uf(nv);
+    for (const Triangle& t : F)
+      if (std::all_of(t.begin(), t.end(), [nv](int v) { return v >= 0 && v < nv; })) {
+        uf.unite(t[0], t[1]);
+        uf.unite(t[1], t[2]);
+      }
+    for (int v = 0; v < nv; ++v) r.components += referenced[v] && uf.find(v) == v;
+  };
+
+  auto edges_and_orientation = [&] {
+    const detail::EdgeTable table = detail::build_edge_table(nv, F);
+    for (int e = 0; e < table.num_edges(); ++e) {
+      const auto sides = table.sides_of(e);
+      if (sides.size() > 2)
+        r.nonmanifold_edges.push_back(table.edges[e]);
+      else if (sides.size() == 2 &&
+               detail::side_tail(F, sides[0]) == detail::side_tail(F, sides[1]))
+        r.misoriented_edges.push_back(table.edges[e]);
     }
-  }
-  for (int v = 0; v < nv; ++v)
-    if (!referenced[v]) r.unreferenced_vertices.push_back(v);
-
-  const detail::EdgeTable table = detail::build_edge_table(nv, F);
-  for (int e = 0; e < table.num_edges(); ++e) {
-    const auto sides = table.sides_of(e);
-    if (sides.size() > 2)
-      r.nonmanifold_edges.push_back(table.edges[e]);
-    else if (sides.size() == 2 && detail::side_tail(F, sides[0]) == detail::side_tail(F, sides[1]))
-      r.misoriented_edges.push_back(table.edges[e]);
-  }
-
-  const std::vector<int> fan = detail::corner_fans(F, table);
-  std::vector<int> fans_at(static_cast<std::size_t>(nv), 0);
-  for (int c = 0; c < 3 * nf; ++c)
-    if (fan[c] == c) ++fans_at[F[c / 3][c % 3]];
-  for (int v = 0; v < nv; ++v)
-    if (fans_at[v] > 1) r.nonmanifold_vertices.push_back(v);
-
-  const detail::Orientation orientation = detail::orient_consistently(F, table);
-  r.orientable = std::all_of(orientation.orientable.begin(), orientation.orientable.end(),
-                             [](char o) { return o != 0; });
+    const std::vector<int> fan = detail::corner_fans(F, table);
+    std::vector<int> fans_at(static_cast<std::size_t>(nv), 0);
+    for (int c = 0; c < 3 * nf; ++c)
+      if (fan[c] == c) ++fans_at[F[c / 3][c % 3]];
+    for (int v = 0; v < nv; ++v)
+      if (fans_at[v] > 1) r.nonmanifold_vertices.push_back(v);
+    const detail::Orientation orientation = detail::orient_consistently(F, table);
+    r.orientable = std::all_of(orientation.orientable.begin(), orientation.orientable.end(),
+                               [](char o) { return o != 0; });
+  };
 
   // Duplicate faces: equal sorted vertex triples, all but the first of each group. Sorted as
   // plain records (no indirection), in parallel.
-  struct FaceKey {
-    int a, b, c, f;
-    bool operator<(const FaceKey& o) const {
-      return std::tie(a, b, c, f) < std::tie(o.a, o.b, o.c, o.f);
+  auto duplicate_faces = [&] {
+    struct FaceKey {
+      int a, b, c, f;
+      bool operator<(const FaceKey& o) const {
+        return std::tie(a, b, c, f) < std::tie(o.a, o.b, o.c, o.f);
+      }
+      bool same(const FaceKey& o) const { return std::tie(a, b, c) == std::tie(o.a, o.b, o.c); }
+    };
+    std::vector<FaceKey> keys(static_cast<std::size_t>(nf));
+    for (int f = 0; f < nf; ++f) {
+      Triangle t = F[f];
+      std::sort(t.begin(), t.end());
+      keys[static_cast<std::size_t>(f)] = {t[0], t[1], t[2], f};
     }
-    bool same(const FaceKey& o) const { return std::tie(a, b, c) == std::tie(o.a, o.b, o.c); }
+    tbb::parallel_sort(keys.begin(), keys.end());
+    for (std::size_t i = 1; i < keys.size(); ++i)
+      if (keys[i].same(keys[i - 1])) r.duplicate_faces.push_back(keys[i].f);
+    std::sort(r.duplicate_faces.begin(), r.duplicate_faces.end());
   };
-  std::vector<FaceKey> keys(static_cast<std::size_t>(nf));
-  for (int f = 0; f < nf; ++f) {
-    Triangle t = F[f];
-    std::sort(t.begin(), t.end());
-    keys[static_cast<std::size_t>(f)] = {t[0], t[1], t[2], f};
-  }
-  tbb::parallel_sort(keys.begin(), keys.end());
-  for (std::size_t i = 1; i < keys.size(); ++i)
-    if (keys[i].same(keys[i - 1])) r.duplicate_faces.push_back(keys[i].f);
-  std::sort(r.duplicate_faces.begin(), r.duplicate_faces.end());
 
   // Duplicate vertices: equal positions (0.0 == -0.0), all but the lowest index of each group.
-  struct VertexKey {
-    double x, y, z;
-    int v;
-    bool operator<(const VertexKey& o) const {
-      return std::tie(x, y, z, v) < std::tie(o.x, o.y, o.z, o.v);
-    }
-    bool same(const VertexKey& o) const { return std::tie(x, y, z) == std::tie(o.x, o.y, o.z); }
+  auto duplicate_vertices = [&] {
+    struct VertexKey {
+      double x, y, z;
+      int v;
+      bool operator<(const VertexKey& o) const {
+        return std::tie(x, y, z, v) < std::tie(o.x, o.y, o.z, o.v);
+      }
+      bool same(const VertexKey& o) const { return std::tie(x, y, z) == std::tie(o.x, o.y, o.z); }
+    };
+    std::vector<VertexKey> vkeys(static_cast<std::size_t>(nv));
+    for (int v = 0; v < nv; ++v)
+      vkeys[static_cast<std::size_t>(v)] = {P[v][0], P[v][1], P[v][2], v};
+    tbb::parallel_sort(vkeys.begin(), vkeys.end());
+    for (std::size_t i = 1; i < vkeys.size(); ++i)
+      if (vkeys[i].same(vkeys[i - 1])) r.duplicate_vertices.push_back(vkeys[i].v);
+    std::sort(r.duplicate_vertices.begin(), r.duplicate_vertices.end());
   };
-  std::vector<VertexKey> vkeys(static_cast<std::size_t>(nv));
-  for (int v = 0; v < nv; ++v) vkeys[static_cast<std::size_t>(v)] = {P[v][0], P[v][1], P[v][2], v};
-  tbb::parallel_sort(vkeys.begin(), vkeys.end());
-  for (std::size_t i = 1; i < vkeys.size(); ++i)
-    if (vkeys[i].same(vkeys[i - 1])) r.duplicate_vertices.push_back(vkeys[i].v);
-  std::sort(r.duplicate_vertices.begin(), r.duplicate_vertices.end());
 
-  detail::UnionFind uf(nv);
-  for (const Triangle& t : F)
-    if (std::all_of(t.begin(), t.end(), [nv](int v) { return v >= 0 && v < nv; })) {
-      uf.unite(t[0], t[1]);
-      uf.unite(t[1], t[2]);
-    }
-  for (int v = 0; v < nv; ++v) r.components += referenced[v] && uf.find(v) == v;
+  tbb::parallel_invoke(faces_and_components, edges_and_orientation, duplicate_faces,
+                       duplicate_vertices);
   return r;
 }
 
