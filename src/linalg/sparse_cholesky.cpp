@@ -70,20 +70,20 @@ const char* status_text(int status) {
 }  // namespace
 
 struct SparseCholesky::Impl {
-  using Lower = SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
-
-  // cholmod_l_solve records its status here, so solve() stays const only by making this mutable;
-  // one object must not be solved with from two threads at once.
-  mutable cholmod_common common;
+  // CHOLMOD's int interface reads the caller's matrix in place (Eigen's default index is int):
+  // no copy of it is kept, only its pattern, to check that a later matrix has the analyzed one.
+  // With stype -1 CHOLMOD reads the lower triangle and ignores entries above the diagonal.
+  mutable cholmod_common common;  // cholmod_solve records its status here (see solve())
   cholmod_common side;  // for AMD's analysis, run beside the nested dissection's
   cholmod_factor* factor = nullptr;
-  Lower lower;  // the lower triangle CHOLMOD reads in place; factorize() refreshes its values
+  std::vector<int> outer, inner;  // the analyzed pattern
+  bool sorted = true;             // its columns' row indices increase
   bool factorized = false;
   Ordering used = Ordering::amd;
   double lnz = 0, fl = 0;  // CHOLMOD's counts for the analysis kept
 
   Impl() {
-    cholmod_l_start(&common);
+    cholmod_start(&common);
     common.print = 0;  // a library must not write to stdout
     common.error_handler = nullptr;
     common.supernodal = CHOLMOD_AUTO;
@@ -100,7 +100,7 @@ struct SparseCholesky::Impl {
     // default also tries METIS on large meshes: on a 1M-face disk its factor is as small as the
     // nested dissection's, but its analysis takes 2.7 s against 0.3 to 0.5 s.
     common.nmethods = 1;
-    cholmod_l_start(&side);
+    cholmod_start(&side);
     side.print = 0;
     side.error_handler = nullptr;
     side.supernodal = common.supernodal;
@@ -109,49 +109,72 @@ struct SparseCholesky::Impl {
     side.nmethods = 1;
   }
   ~Impl() {
-    cholmod_l_free_factor(&factor, &common);
-    cholmod_l_finish(&common);
-    cholmod_l_finish(&side);
+    cholmod_free_factor(&factor, &common);
+    cholmod_finish(&common);
+    cholmod_finish(&side);
   }
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
 
   bool analyzed() const { return factor != nullptr; }
 
-  cholmod_sparse view() {
-    cholmod_sparse A{};
-    A.nrow = A.ncol = lower.rows();
-    A.nzmax = lower.nonZeros();
-    A.p = lower.outerIndexPtr();
-    A.i = lower.innerIndexPtr();
-    A.x = lower.valuePtr();
-    A.stype = -1;
-    A.itype = CHOLMOD_LONG;
-    A.xtype = CHOLMOD_REAL;
-    A.dtype = CHOLMOD_DOUBLE;
-    A.sorted = true;
-    A.packed = true;
-    return A;
+  // Precondition: A is compressed.
+  cholmod_sparse view(const SparseMatrix<double>& A) const {
+    cholmod_sparse V{};
+    V.nrow = V.ncol = static_cast<std::size_t>(A.rows());
+    V.nzmax = static_cast<std::size_t>(A.nonZeros());
+    // CHOLMOD takes non-const pointers but only reads a matrix it analyzes or factorizes.
+    V.p = const_cast<int*>(A.outerIndexPtr());
+    V.i = const_cast<int*>(A.innerIndexPtr());
+    V.x = const_cast<double*>(A.valuePtr());
+    V.stype = -1;
+    V.itype = CHOLMOD_INT;
+    V.xtype = CHOLMOD_REAL;
+    V.dtype = CHOLMOD_DOUBLE;
+    V.sorted = sorted;
+    V.packed = true;
+    return V;
+  }
+
+  std::size_t rows() const { return outer.empty() ? 0 : outer.size() - 1; }
+
+  // True when compressed A has the analyzed pattern (factorize() then reads it in place).
+  bool takes(const SparseMatrix<double>& A) const {
+    const auto n = static_cast<std::size_t>(A.outerSize());
+    if (outer.size() != n + 1 || A.rows() != A.cols()) return false;
+    const auto nnz = static_cast<std::size_t>(A.nonZeros());
+    return inner.size() == nnz && std::equal(outer.begin(), outer.end(), A.outerIndexPtr()) &&
+           std::equal(inner.begin(), inner.end(), A.innerIndexPtr());
   }
 
   [[noreturn]] void fail(const char* what) const {
     throw SolverError(fmt::format("SparseCholesky::{}: CHOLMOD failed ({}) on a {}x{} matrix", what,
-                                  status_text(common.status), lower.rows(), lower.cols()));
+                                  status_text(common.status), rows(), rows()));
   }
 
   cholmod_factor* analyze_amd(cholmod_sparse& A) {
     common.method[0].ordering = CHOLMOD_AMD;
-    cholmod_factor* f = cholmod_l_analyze(&A, &common);
+    cholmod_factor* f = cholmod_analyze(&A, &common);
     if (!f) fail("analyze");
     return f;
   }
 
-  void analyze(Ordering ordering) {
-    cholmod_l_free_factor(&factor, &common);
-    cholmod_sparse A = view();
-    const bool small = lower.rows() < SparseCholesky::kNestedDissectionMinRows;
+  // Precondition: A is compressed and square.
+  void analyze(const SparseMatrix<double>& A, Ordering ordering) {
+    cholmod_free_factor(&factor, &common);
+    outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
+    inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+    sorted = true;
+    for (std::size_t j = 0; j + 1 < outer.size() && sorted; ++j)
+      for (int k = outer[j] + 1; k < outer[j + 1]; ++k)
+        if (inner[static_cast<std::size_t>(k)] <= inner[static_cast<std::size_t>(k) - 1]) {
+          sorted = false;
+          break;
+        }
+    cholmod_sparse V = view(A);
+    const bool small = A.rows() < SparseCholesky::kNestedDissectionMinRows;
     if (ordering == Ordering::amd || (ordering == Ordering::automatic && small)) {
-      factor = analyze_amd(A);
+      factor = analyze_amd(V);
       used = Ordering::amd;
       lnz = common.lnz;
       fl = common.fl;
@@ -170,25 +193,24 @@ struct SparseCholesky::Impl {
     {
       tbb::task_group tasks;
       if (ordering == Ordering::automatic)
-        tasks.run([this, &amd, &amd_lnz, &amd_fl, &amd_status] {
-          cholmod_sparse B = view();
+        tasks.run([this, &A, &amd, &amd_lnz, &amd_fl, &amd_status] {
+          cholmod_sparse B = view(A);
           side.method[0].ordering = CHOLMOD_AMD;
-          amd = cholmod_l_analyze(&B, &side);
+          amd = cholmod_analyze(&B, &side);
           amd_lnz = side.lnz;
           amd_fl = side.fl;
           amd_status = side.status;
         });
       try {
-        const std::vector<int> order =
-            tbb::this_task_arena::isolate([this] { return nested_dissection_order(lower); });
-        std::vector<SuiteSparse_long> perm(order.begin(), order.end());
+        std::vector<int> perm =
+            tbb::this_task_arena::isolate([&A] { return nested_dissection_order(A); });
         common.method[0].ordering = CHOLMOD_GIVEN;
-        factor = cholmod_l_analyze_p(&A, perm.data(), nullptr, 0, &common);
+        factor = cholmod_analyze_p(&V, perm.data(), nullptr, 0, &common);
       } catch (...) {
         // Automatic: AMD may still do (a matrix too large for the dissection, memory).
         tasks.wait();
         if (ordering != Ordering::automatic || !amd) {
-          cholmod_l_free_factor(&amd, &common);
+          cholmod_free_factor(&amd, &common);
           throw;
         }
         dissection_failed = true;
@@ -207,31 +229,32 @@ struct SparseCholesky::Impl {
       lnz = amd_lnz;
       fl = amd_fl;
     }
-    cholmod_l_free_factor(&amd, &common);
+    cholmod_free_factor(&amd, &common);
     if (!factor) {
       if (ordering == Ordering::automatic) common.status = amd_status;
       fail("analyze");
     }
   }
 
-  bool factorize() {
-    cholmod_sparse A = view();
-    cholmod_l_factorize(&A, factor, &common);
+  // Precondition: A is compressed, with the analyzed pattern.
+  bool factorize(const SparseMatrix<double>& A) {
+    cholmod_sparse V = view(A);
+    cholmod_factorize(&V, factor, &common);
     if (common.status < CHOLMOD_OK) fail("factorize");
     return common.status != CHOLMOD_NOT_POSDEF && factor->minor == factor->n;
   }
 
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const {
     cholmod_dense B{};
-    B.nrow = B.nzmax = B.d = b.size();
+    B.nrow = B.nzmax = B.d = static_cast<std::size_t>(b.size());
     B.ncol = 1;
-    B.x = const_cast<double*>(b.data());  // cholmod_l_solve only reads B
+    B.x = const_cast<double*>(b.data());  // cholmod_solve only reads B
     B.xtype = CHOLMOD_REAL;
     B.dtype = CHOLMOD_DOUBLE;
-    cholmod_dense* X = cholmod_l_solve(CHOLMOD_A, factor, &B, &common);
+    cholmod_dense* X = cholmod_solve(CHOLMOD_A, factor, &B, &common);
     if (!X) fail("solve");
     Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(static_cast<double*>(X->x), b.size());
-    cholmod_l_free_dense(&X, &common);
+    cholmod_free_dense(&X, &common);
     return x;
   }
 };
@@ -245,7 +268,7 @@ const char* SparseCholesky::backend() {
 struct SparseCholesky::Impl {
   using Lower = SparseMatrix<double>;
 
-  Lower lower;  // the analyzed pattern, refreshed by factorize()
+  Lower lower;  // the analyzed pattern, refreshed by takes()
   Eigen::SimplicialLLT<Lower, Eigen::Lower> llt;
   bool is_analyzed = false;
   bool factorized = false;
@@ -253,11 +276,16 @@ struct SparseCholesky::Impl {
   double lnz = 0, fl = 0;
 
   bool analyzed() const { return is_analyzed; }
-  void analyze(Ordering) {  // always AMD
+  std::size_t rows() const { return static_cast<std::size_t>(lower.rows()); }
+  // True when A's lower triangle has the analyzed pattern; its values are then copied.
+  bool takes(const SparseMatrix<double>& A) { return copy_lower_values(A, lower); }
+  void analyze(const SparseMatrix<double>& A, Ordering) {  // always AMD
+    lower = A.triangularView<Eigen::Lower>();
+    lower.makeCompressed();
     llt.analyzePattern(lower);
     is_analyzed = true;
   }
-  bool factorize() {
+  bool factorize(const SparseMatrix<double>&) {  // the values takes() copied
     llt.factorize(lower);
     return llt.info() == Eigen::Success;
   }
@@ -280,28 +308,37 @@ void SparseCholesky::analyze(const SparseMatrix<double>& A) {
   if (A.rows() != A.cols())
     throw InvalidInput(fmt::format("SparseCholesky::analyze: the matrix is {}x{}, not square",
                                    A.rows(), A.cols()));
+  if (!A.isCompressed()) {
+    SparseMatrix<double> compressed = A;
+    compressed.makeCompressed();
+    analyze(compressed);
+    return;
+  }
   if (!impl_) impl_ = std::make_unique<Impl>();  // moved from
   impl_->factorized = false;
-  impl_->lower = A.triangularView<Eigen::Lower>();
-  impl_->lower.makeCompressed();
-  impl_->analyze(ordering_);
+  impl_->analyze(A, ordering_);
 }
 
 bool SparseCholesky::factorize(const SparseMatrix<double>& A) {
-  if (!analyzed() || !copy_lower_values(A, impl_->lower)) analyze(A);
+  if (!A.isCompressed()) {
+    SparseMatrix<double> compressed = A;
+    compressed.makeCompressed();
+    return factorize(compressed);
+  }
+  if (!analyzed() || !impl_->takes(A)) analyze(A);
   impl_->factorized = false;
-  impl_->factorized = impl_->factorize();
+  impl_->factorized = impl_->factorize(A);
   return impl_->factorized;
 }
 
 Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   if (!factorized())
     throw SolverError("SparseCholesky::solve: no successful factorization to solve with");
-  if (b.size() != impl_->lower.rows())
+  if (static_cast<std::size_t>(b.size()) != impl_->rows())
     throw InvalidInput(
         fmt::format("SparseCholesky::solve: right-hand side of size {} for a {}x{} "
                     "matrix",
-                    b.size(), impl_->lower.rows(), impl_->lower.rows()));
+                    b.size(), impl_->rows(), impl_->rows()));
   return impl_->solve(b);
 }
 

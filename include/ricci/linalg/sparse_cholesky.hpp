@@ -5,7 +5,9 @@
 //
 // Backend: CHOLMOD (supernodal, on the system BLAS, OpenBLAS when installed) when built with
 // RICCI_WITH_CHOLMOD, else Eigen's SimplicialLLT; the choice is made in the .cpp (PIMPL) and the
-// interface is the same. After BFF's and geometry-central's wrappers.
+// interface is the same. After BFF's and geometry-central's wrappers. CHOLMOD (its int
+// interface) reads the caller's compressed matrix in place and keeps only its pattern, so that
+// nothing but the factor is stored beside the caller's matrix.
 //
 // The fill-reducing ordering (CHOLMOD backend): `automatic` analyzes matrices of at least
 // kNestedDissectionMinRows rows twice, with AMD and with nested dissection on breadth-first level
