@@ -150,21 +150,28 @@ TriangleMetric triangle_metric(Geometry g, const Lengths3& l) {
 }
 
 Eigen::Matrix3d angle_length_jacobian(Geometry g, const Lengths3& l, const Angles3& t) {
+  // Each sine, cosine and s(l_i) once (the Hessian assembly calls this per face).
+  double sine[3], cosine[3], sl[3];
+  for (int i = 0; i < 3; ++i) {
+    sine[i] = std::sin(t[i]);
+    cosine[i] = std::cos(t[i]);
+    sl[i] = s_of(g, l[i]);
+  }
   // A = s(l_1) s(l_2) sin t_0; the sine law makes the three expressions equal, and the one at the
   // angle closest to pi/2 is the best conditioned.
   int i0 = 0;
   for (int i = 1; i < 3; ++i)
-    if (std::sin(t[i]) > std::sin(t[i0])) i0 = i;
-  const double A = s_of(g, l[(i0 + 1) % 3]) * s_of(g, l[(i0 + 2) % 3]) * std::sin(t[i0]);
+    if (sine[i] > sine[i0]) i0 = i;
+  const double A = sl[(i0 + 1) % 3] * sl[(i0 + 2) % 3] * sine[i0];
   Eigen::Matrix3d J;
   for (int i = 0; i < 3; ++i) {
-    const double c = s_of(g, l[i]) / A;
+    const double c = sl[i] / A;
     for (int j = 0; j < 3; ++j) {
       if (j == i) {
         J(i, j) = c;
       } else {
         const int k = 3 - i - j;  // the third corner
-        J(i, j) = -c * std::cos(t[k]);
+        J(i, j) = -c * cosine[k];
       }
     }
   }
