@@ -1,10 +1,13 @@
 #include "ricci/topology/homology.hpp"
 
 #include <fmt/format.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
+#include <vector>
 
 #include "../mesh/edge_table.hpp"
 #include "closed_surface.hpp"
@@ -37,17 +40,21 @@ HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& le
     const Halfedge h = SurfaceMesh::halfedge(e);
     return sp.dist[mesh.tail(h).idx] + lengths[e] + sp.dist[mesh.tip(h).idx];
   };
-  std::vector<int> order;
-  for (Edge e : mesh.edges())
-    if (!in_tree[e.idx]) order.push_back(e.idx);
   // Longest first; lengths equal to 1e-11 of the mean edge length count as ties, broken by edge
-  // index, so the basis does not depend on rounding (rigid motions, scalings).
+  // index, so the basis does not depend on rounding (rigid motions, scalings). The quantized keys
+  // are computed once and sorted with their indices (in parallel; the order is total).
   double mean = 0;
   for (double l : lengths.raw()) mean += l;
   const double quantum = 1e-11 * (mean > 0 ? mean / static_cast<double>(lengths.size()) : 1.0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int c) {
-    return std::llround(sigma(Edge(a)) / quantum) > std::llround(sigma(Edge(c)) / quantum);
+  std::vector<std::pair<long long, int>> keyed;
+  for (Edge e : mesh.edges())
+    if (!in_tree[e.idx]) keyed.emplace_back(std::llround(sigma(e) / quantum), e.idx);
+  tbb::parallel_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& c) {
+    return a.first != c.first ? a.first > c.first : a.second < c.second;
   });
+  std::vector<int> order(keyed.size());
+  for (std::size_t k = 0; k < keyed.size(); ++k) order[k] = keyed[k].second;
+  std::vector<std::pair<long long, int>>().swap(keyed);
   detail::UnionFind faces(mesh.num_faces());
   for (int ei : order) {
     const Halfedge h = SurfaceMesh::halfedge(Edge(ei));
