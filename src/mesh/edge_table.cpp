@@ -1,5 +1,8 @@
 #include "edge_table.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <utility>
 
@@ -27,22 +30,44 @@ EdgeTable build_edge_table(int num_vertices, std::span<const Triangle> faces) {
     }
   }
 
-  table.sides.reserve(bucket.size());
-  table.offsets.push_back(0);
-  for (int v = 0; v < num_vertices; ++v) {
-    auto first = bucket.begin() + bucket_start[v], last = bucket.begin() + bucket_start[v + 1];
-    std::sort(first, last);
-    for (auto it = first; it != last;) {
-      const int hi = it->first;
-      const int e = table.num_edges();
-      table.edges.push_back({v, hi});
-      for (; it != last && it->first == hi; ++it) {
-        table.sides.push_back(it->second);
-        table.side_edge[it->second] = e;
-      }
-      table.offsets.push_back(static_cast<int>(table.sides.size()));
-    }
-  }
+  // Per vertex, in parallel: sort its bucket and count its distinct edges; then the edges are
+  // numbered in vertex order and the table filled, in parallel again. Sides keep their sorted
+  // bucket positions, so the table is the one a serial pass would build.
+  std::vector<int> edges_at(static_cast<std::size_t>(num_vertices) + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, num_vertices, 4096),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int v = r.begin(); v != r.end(); ++v) {
+                        const auto first = bucket.begin() + bucket_start[v];
+                        const auto last = bucket.begin() + bucket_start[v + 1];
+                        std::sort(first, last);
+                        int distinct = 0;
+                        for (auto it = first; it != last; ++it)
+                          distinct += it == first || it->first != (it - 1)->first;
+                        edges_at[static_cast<std::size_t>(v) + 1] = distinct;
+                      }
+                    });
+  for (int v = 0; v < num_vertices; ++v) edges_at[v + 1] += edges_at[v];
+  const int ne = edges_at.back();
+  table.edges.resize(static_cast<std::size_t>(ne));
+  table.offsets.resize(static_cast<std::size_t>(ne) + 1);
+  table.sides.resize(bucket.size());
+  table.offsets.back() = static_cast<int>(bucket.size());
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, num_vertices, 4096), [&](const tbb::blocked_range<int>& r) {
+        for (int v = r.begin(); v != r.end(); ++v) {
+          int e = edges_at[v] - 1;
+          for (int k = bucket_start[v]; k < bucket_start[v + 1]; ++k) {
+            const auto [hi, side] = bucket[static_cast<std::size_t>(k)];
+            if (k == bucket_start[v] || hi != bucket[static_cast<std::size_t>(k) - 1].first) {
+              ++e;
+              table.edges[static_cast<std::size_t>(e)] = {v, hi};
+              table.offsets[static_cast<std::size_t>(e)] = k;
+            }
+            table.sides[static_cast<std::size_t>(k)] = side;
+            table.side_edge[static_cast<std::size_t>(side)] = e;
+          }
+        }
+      });
   return table;
 }
 
