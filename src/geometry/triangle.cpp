@@ -21,8 +21,8 @@ struct HalfPerimeter {
 };
 
 HalfPerimeter half_perimeter(const Lengths3& l) {
-  // The lengths in decreasing order (a >= b >= c) by three compare-exchanges; ties may go either
-  // way, since tied lengths get the same difference.
+  // The lengths in decreasing order (a >= b >= c) by three compare-exchanges, which keep tied
+  // lengths in index order, as std::sort's insertion sort of three did: the same differences.
   int i0 = 0, i1 = 1, i2 = 2;
   if (l[i0] < l[i1]) std::swap(i0, i1);
   if (l[i1] < l[i2]) std::swap(i1, i2);
