@@ -3,7 +3,8 @@
 // factorization, so that a sequence of matrices with one sparsity pattern - the Hessians of the
 // Newton steps of a Ricci flow between edge flips - pays for the analysis once.
 //
-// Backend: CHOLMOD (supernodal, on the system BLAS, OpenBLAS when installed) when built with
+// Backend: CHOLMOD (supernodal on the system BLAS, OpenBLAS when installed, from 120 flops per
+// factor entry on; simplicial below) when built with
 // RICCI_WITH_CHOLMOD, else Eigen's SimplicialLLT; the choice is made in the .cpp (PIMPL) and the
 // interface is the same. After BFF's and geometry-central's wrappers. CHOLMOD (its int
 // interface) reads the caller's compressed matrix in place and keeps only its pattern, so that
