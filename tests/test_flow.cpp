@@ -200,7 +200,10 @@ TEST(Flow, ReportsProgressAndResidualHistory) {
   EXPECT_LT(h[h.size() - 2], h[h.size() - 3] * h[h.size() - 3] * 1e3);
 }
 
-// Without flips the flow must fail and say why; with them it must converge.
+// Without flips the flow must fail and say why; with them it must converge. The failed flow
+// reports the metric at the u it returns (its line search evaluates trials in place and must
+// restore the state when none is accepted): curvatures, area and lengths are those of
+// evaluate_metric there, to the bit.
 void expect_flips_rescue(const Loaded& m, Scheme scheme, const CurvatureTargets& t,
                          const char* reason) {
   FlowOptions no_flips;
@@ -213,6 +216,15 @@ void expect_flips_rescue(const Loaded& m, Scheme scheme, const CurvatureTargets&
   if (without.status == FlowStatus::line_search_failed) {
     EXPECT_NE(without.message.find(reason), std::string::npos) << without.message;
   }
+  const MetricState at_u = evaluate_metric(without.triangulation, without.structure, without.u);
+  ASSERT_TRUE(at_u.valid());
+  EXPECT_EQ(without.curvature.raw(), at_u.curvature.raw());
+  EXPECT_EQ(without.area, at_u.area);
+  for (Edge e : without.triangulation.edges()) ASSERT_EQ(without.lengths[e], at_u.edge[e].l);
+  double worst = 0;
+  for (Vertex v : m.mesh.vertices())
+    if (!t.fixed[v]) worst = std::max(worst, std::abs(t.curvature[v] - at_u.curvature[v]));
+  EXPECT_EQ(without.max_curvature_error, worst);
   const FlowResult with = ricci_flow(m.mesh, m.lengths, Geometry::euclidean, scheme, t);
   ASSERT_EQ(with.status, FlowStatus::converged) << with.message;
   EXPECT_GT(with.flips, 0);

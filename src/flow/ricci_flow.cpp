@@ -460,11 +460,19 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       extended_error = static_cast<double>(p.max_error);
     }
   }
-  if (gauge && state.area > 0) {
-    // Scale only: every E2 length formula is homogeneous of degree 1 in e^u.
+  if (gauge && state.area > 0 && state.valid()) {
+    // Scale only: every E2 length formula is homogeneous of degree 1 in e^u. A face at the edge
+    // of the triangle inequality may still break it when the scaled lengths round (maxplanck's
+    // inversive-distance flow without flips stops with one such face): the metric then stays
+    // unscaled, and valid.
+    VertexData<double> unscaled = r.u;
     const double shift = 0.5 * std::log(initial_area / state.area);
     for (double& x : r.u.raw()) x += shift;
     evaluate_metric(tri(), r.structure, r.u, state);
+    if (!state.valid()) {
+      r.u = std::move(unscaled);
+      evaluate_metric(tri(), r.structure, r.u, state);
+    }
   }
   r.relative_u = r.u;
   for (Vertex v : mesh.vertices()) r.relative_u[v] -= init.u[v];
