@@ -9,6 +9,8 @@
 
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 #include <random>
 #include <set>
@@ -101,6 +103,90 @@ TEST(HessianAssembly, MatchesTheTripletHessianOnAFlippedTorusWithMultiEdgesAndLo
     expect_same_hessian(mesh, s, g, row_of, n);
   }
   RecordProperty("loops", loops);
+}
+
+// evaluate_metric sums each curvature around its vertex (in parallel): against a serial scatter
+// of the same angles over the faces, on a flipped torus with loops and multi-edges (E2, H2), on
+// the hemisphere (boundary vertices) and with an unreferenced vertex; Gauss-Bonnet holds; the
+// result is bitwise the same on one thread as on all, and into a state reused from a larger
+// mesh. A vertex shrunk by u = -12 breaks exactly the triangles around it, which a reused state
+// lists (and no stale entries).
+TEST(MetricState, CurvatureAroundEachVertexMatchesTheFaceScatter) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> du(-0.05, 0.05);
+  SurfaceMesh torus(read_mesh(test::data_dir() / "bob_small.ply").mesh);
+  std::uniform_int_distribution<int> pick(0, torus.num_edges() - 1);
+  for (int k = 0; k < 20 * torus.num_edges(); ++k) torus.flip(Edge(pick(rng)));
+  const TriangleMesh hemi = read_mesh(test::data_dir() / "hemisphere.obj").mesh;
+  TriangleMesh lonely = hemi;
+  lonely.positions.push_back(Vec3(5, 5, 5));  // unreferenced
+  const SurfaceMesh big(read_mesh(test::data_dir() / "double-torus.obj").mesh);
+  struct Case {
+    const SurfaceMesh* mesh;
+    EdgeData<double> lengths;
+    Geometry geometry;
+  };
+  const SurfaceMesh hemi_mesh(hemi), lonely_mesh(lonely);
+  const EdgeData<double> ones(static_cast<std::size_t>(torus.num_edges()), 1.0);
+  const std::vector<Case> cases = {
+      {&torus, ones, Geometry::euclidean},
+      {&torus, EdgeData<double>(ones.size(), 0.5), Geometry::hyperbolic},
+      {&hemi_mesh, edge_lengths(hemi_mesh, hemi.positions), Geometry::euclidean},
+      {&lonely_mesh, edge_lengths(lonely_mesh, lonely.positions), Geometry::euclidean}};
+  for (const Case& c : cases) {
+    const SurfaceMesh& m = *c.mesh;
+    const StructureInit init = make_conformal_structure(m, c.lengths, c.geometry, Scheme::yamabe);
+    VertexData<double> u = init.u;
+    for (double& x : u.raw()) x += du(rng);
+    const MetricState s = evaluate_metric(m, init.structure, u);
+    ASSERT_TRUE(s.valid());
+    std::vector<double> scatter(static_cast<std::size_t>(m.num_vertices()), 0.0);
+    for (Vertex v : m.vertices())
+      if (!m.is_isolated(v))
+        scatter[v.idx] = m.is_boundary(v) ? std::numbers::pi : 2 * std::numbers::pi;
+    for (Face f : m.faces()) {
+      Halfedge h = m.halfedge(f);
+      for (int k = 0; k < 3; ++k, h = m.next(h)) scatter[m.tail(h).idx] -= s.angle[m.corner(h)];
+    }
+    for (Vertex v : m.vertices()) EXPECT_NEAR(s.curvature[v], scatter[v.idx], 1e-13) << v.idx;
+    EXPECT_LT(std::abs(gauss_bonnet_error(m, s.curvature, s.area, c.geometry)), 1e-10);
+    MetricState one;
+    {
+      tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+      one = evaluate_metric(m, init.structure, u);
+    }
+    EXPECT_EQ(one.area, s.area);
+    EXPECT_EQ(one.curvature.raw(), s.curvature.raw());
+    MetricState reused =
+        evaluate_metric(big,
+                        make_conformal_structure(
+                            big, EdgeData<double>(static_cast<std::size_t>(big.num_edges()), 1.0),
+                            Geometry::euclidean, Scheme::yamabe)
+                            .structure,
+                        VertexData<double>(static_cast<std::size_t>(big.num_vertices()), 0.0));
+    evaluate_metric(m, init.structure, u, reused);
+    EXPECT_EQ(reused.area, s.area);
+    EXPECT_EQ(reused.curvature.raw(), s.curvature.raw());
+    EXPECT_EQ(reused.angle.raw(), s.angle.raw());
+  }
+  // Faces around a shrunk interior vertex of the hemisphere break the triangle inequality.
+  const StructureInit init = make_conformal_structure(
+      hemi_mesh, edge_lengths(hemi_mesh, hemi.positions), Geometry::euclidean, Scheme::yamabe);
+  int v = 0;
+  while (hemi_mesh.is_boundary(Vertex(v))) ++v;
+  VertexData<double> u = init.u;
+  u[Vertex(v)] -= 12;
+  MetricState state = evaluate_metric(hemi_mesh, init.structure, init.u);
+  ASSERT_TRUE(state.valid());
+  evaluate_metric(hemi_mesh, init.structure, u, state);
+  std::vector<int> around;
+  hemi_mesh.for_each_outgoing(Vertex(v),
+                              [&](Halfedge h) { around.push_back(hemi_mesh.face(h).idx); });
+  std::sort(around.begin(), around.end());
+  EXPECT_TRUE(state.invalid_edges.empty());
+  EXPECT_EQ(state.invalid_faces, around);
+  evaluate_metric(hemi_mesh, init.structure, init.u, state);
+  EXPECT_TRUE(state.valid());
 }
 
 TEST(HessianAssembly, MatchesTheTripletHessianAfterDelaunayFlipsOnTheDoubleTorus) {
