@@ -78,7 +78,7 @@ void expect_solves(SparseCholesky& chol, const SparseMatrix<double>& A, std::mt1
 
 TEST(SparseCholesky, Backend) {
   const std::string backend = SparseCholesky::backend();
-  EXPECT_EQ(backend, RICCI_EXPECT_CHOLMOD ? "cholmod-supernodal" : "eigen-simplicial");
+  EXPECT_EQ(backend, RICCI_EXPECT_CHOLMOD ? "cholmod" : "eigen-simplicial");
 }
 
 TEST(SparseCholesky, SolvesGridLaplacianAndRandomSpd) {

@@ -204,7 +204,8 @@ TEST(NestedDissection, RealMeshFillBelowAmd) {
   automatic.analyze(A);
   EXPECT_EQ(dissected.ordering_used(), Ordering::nested_dissection);
   EXPECT_EQ(amd.ordering_used(), Ordering::amd);
-  if (std::string(SparseCholesky::backend()) != "cholmod-supernodal") GTEST_SKIP();
+  if (std::string(SparseCholesky::backend()) != "cholmod")
+    GTEST_SKIP() << "needs the CHOLMOD backend";
   EXPECT_EQ(automatic.ordering_used(), Ordering::nested_dissection);
   // CHOLMOD's count (after its postorder, which keeps the fill) agrees with ours.
   EXPECT_NEAR(dissected.factor_nonzeros(), nd, 1e-9 * nd);
@@ -227,7 +228,8 @@ TEST(NestedDissection, RealMeshFillBelowAmd) {
 // then solves the system.
 TEST(NestedDissection, IrregularScanKeepsAmd) {
   RICCI_REQUIRE_SHARED_MESHES(dir);
-  if (std::string(SparseCholesky::backend()) != "cholmod-supernodal") GTEST_SKIP();
+  if (std::string(SparseCholesky::backend()) != "cholmod")
+    GTEST_SKIP() << "needs the CHOLMOD backend";
   const SurfaceMesh mesh(read_mesh((dir / "horse.ply").string()).mesh);
   const int n = mesh.num_vertices();
   const SparseMatrix<double> A = laplacian(n, mesh_edges(mesh));
@@ -246,7 +248,8 @@ TEST(NestedDissection, IrregularScanKeepsAmd) {
 }
 
 TEST(NestedDissection, AutomaticKeepsTheCheaperAnalysis) {
-  if (std::string(SparseCholesky::backend()) != "cholmod-supernodal") GTEST_SKIP();
+  if (std::string(SparseCholesky::backend()) != "cholmod")
+    GTEST_SKIP() << "needs the CHOLMOD backend";
   // A random graph of degree about 6 has no small separators; a grid has. Whichever ordering's
   // factorization needs fewer flops is kept; on the grid that is the dissection.
   std::mt19937 rng(11);

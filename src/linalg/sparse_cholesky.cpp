@@ -19,32 +19,8 @@
 #endif
 
 namespace ricci {
-namespace {
 
 using Eigen::SparseMatrix;
-
-// Overwrites the values of L with those of the lower triangle of A. False if that triangle's
-// pattern is not L's: the analysis is then stale, and factorizing with it would be wrong (CHOLMOD)
-// or undefined (Eigen), even when the size and nonzero count agree.
-template <class I>
-bool copy_lower_values(const SparseMatrix<double>& A, SparseMatrix<double, Eigen::ColMajor, I>& L) {
-  if (A.rows() != L.rows() || A.cols() != L.cols()) return false;
-  const I* p = L.outerIndexPtr();
-  const I* r = L.innerIndexPtr();
-  double* x = L.valuePtr();
-  for (Eigen::Index j = 0; j < A.outerSize(); ++j) {
-    I k = p[j];
-    for (SparseMatrix<double>::InnerIterator it(A, j); it; ++it) {
-      if (it.row() < j) continue;
-      if (k == p[j + 1] || r[k] != it.row()) return false;
-      x[k++] = it.value();
-    }
-    if (k != p[j + 1]) return false;
-  }
-  return true;
-}
-
-}  // namespace
 
 #if RICCI_WITH_CHOLMOD
 
@@ -260,10 +236,34 @@ struct SparseCholesky::Impl {
 };
 
 const char* SparseCholesky::backend() {
-  return "cholmod-supernodal";
+  return "cholmod";
 }
 
 #else
+
+namespace {
+
+// Overwrites the values of L with those of the lower triangle of A. False if that triangle's
+// pattern is not L's: the analysis is then stale, and factorizing with it would be undefined,
+// even when the size and nonzero count agree.
+bool copy_lower_values(const SparseMatrix<double>& A, SparseMatrix<double>& L) {
+  if (A.rows() != L.rows() || A.cols() != L.cols()) return false;
+  const int* p = L.outerIndexPtr();
+  const int* r = L.innerIndexPtr();
+  double* x = L.valuePtr();
+  for (Eigen::Index j = 0; j < A.outerSize(); ++j) {
+    int k = p[j];
+    for (SparseMatrix<double>::InnerIterator it(A, j); it; ++it) {
+      if (it.row() < j) continue;
+      if (k == p[j + 1] || r[k] != it.row()) return false;
+      x[k++] = it.value();
+    }
+    if (k != p[j + 1]) return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 struct SparseCholesky::Impl {
   using Lower = SparseMatrix<double>;

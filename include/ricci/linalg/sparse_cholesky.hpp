@@ -55,7 +55,7 @@ class SparseCholesky {
   Ordering ordering_used() const;  // Ordering::automatic before any analysis
   double factor_nonzeros() const;
   double factorization_flops() const;  // CHOLMOD's count for the numeric factorization (0: Eigen)
-  static const char* backend();  // "cholmod-supernodal" or "eigen-simplicial"
+  static const char* backend();        // "cholmod" or "eigen-simplicial"
 
  private:
   Ordering ordering_;
