@@ -48,30 +48,6 @@ double s_of(Geometry g, double x) {
   return x;
 }
 
-}  // namespace
-
-const char* to_string(Geometry g) {
-  switch (g) {
-    case Geometry::euclidean:
-      return "euclidean";
-    case Geometry::hyperbolic:
-      return "hyperbolic";
-    case Geometry::spherical:
-      return "spherical";
-  }
-  return "?";
-}
-
-Geometry geometry_from_string(std::string_view name) {
-  if (name == "euclidean" || name == "E2") return Geometry::euclidean;
-  if (name == "hyperbolic" || name == "H2") return Geometry::hyperbolic;
-  if (name == "spherical" || name == "S2") return Geometry::spherical;
-  throw InvalidInput(
-      fmt::format("unknown geometry '{}': expected euclidean, hyperbolic or spherical", name));
-}
-
-namespace {
-
 bool valid_lengths(const Lengths3& l) {
   for (double x : l)
     if (!(x > 0) || !std::isfinite(x)) return false;
@@ -119,6 +95,26 @@ double valid_area(Geometry g, const HalfPerimeter& h) {
 }
 
 }  // namespace
+
+const char* to_string(Geometry g) {
+  switch (g) {
+    case Geometry::euclidean:
+      return "euclidean";
+    case Geometry::hyperbolic:
+      return "hyperbolic";
+    case Geometry::spherical:
+      return "spherical";
+  }
+  return "?";
+}
+
+Geometry geometry_from_string(std::string_view name) {
+  if (name == "euclidean" || name == "E2") return Geometry::euclidean;
+  if (name == "hyperbolic" || name == "H2") return Geometry::hyperbolic;
+  if (name == "spherical" || name == "S2") return Geometry::spherical;
+  throw InvalidInput(
+      fmt::format("unknown geometry '{}': expected euclidean, hyperbolic or spherical", name));
+}
 
 bool is_valid_triangle(Geometry g, const Lengths3& l) {
   return valid_lengths(l) && valid_half_perimeter(g, half_perimeter(l));

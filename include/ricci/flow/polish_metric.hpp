@@ -12,10 +12,9 @@
 //     u <- u + H^-1 (Kbar - K),   H = dK/du from the double state, factorized once
 // (a simplified Newton method: the exact Jacobian of the double solution; it converges linearly
 // with a rate of about the Jacobian's relative error, 1e-13). Steps continue while the largest
-// residual decreases, at most max_steps, and
-// in long double until it is below 8 eps 2 pi (the rounding of an angle sum: one step from a
-// converged double metric gets there). The residual's lengths and angles are evaluated in
-// parallel (TBB), summed in a fixed order.
+// residual decreases, at most max_steps, and in long double only until it is below 8 eps 2 pi
+// (the rounding of an angle sum: one step from a converged double metric gets there). The
+// residual's lengths and angles are evaluated in parallel (TBB), summed in a fixed order.
 #pragma once
 
 #include "ricci/flow/conformal_structure.hpp"
