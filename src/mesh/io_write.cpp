@@ -17,7 +17,7 @@
 #include <cstring>
 #include <random>
 #include <system_error>
-#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "io_internal.hpp"
@@ -142,12 +142,12 @@ TextureIndex texture_index(const TriangleMesh& mesh, std::span<const Vec2> corne
   auto vertex_of = [&](std::size_t c) {
     return static_cast<std::size_t>(mesh.triangles[c / 3][c % 3]);
   };
-  auto same_uv = [&](std::size_t a, std::size_t b) {
-    return std::bit_cast<std::uint64_t>(corner_uvs[a].x() + 0.0) ==
-               std::bit_cast<std::uint64_t>(corner_uvs[b].x() + 0.0) &&
-           std::bit_cast<std::uint64_t>(corner_uvs[a].y() + 0.0) ==
-               std::bit_cast<std::uint64_t>(corner_uvs[b].y() + 0.0);
+  // The uv's bits, -0.0 made 0.0: equal bits, the same texture coordinate.
+  auto uv_bits = [&](std::size_t c) {
+    return std::pair(std::bit_cast<std::uint64_t>(corner_uvs[c].x() + 0.0),
+                     std::bit_cast<std::uint64_t>(corner_uvs[c].y() + 0.0));
   };
+  auto same_uv = [&](std::size_t a, std::size_t b) { return uv_bits(a) == uv_bits(b); };
   // The corners of each vertex, in increasing order.
   std::vector<std::size_t> start(nv + 1, 0), corners(nc);
   for (std::size_t c = 0; c < nc; ++c) ++start[vertex_of(c) + 1];
@@ -177,10 +177,7 @@ TextureIndex texture_index(const TriangleMesh& mesh, std::span<const Vec2> corne
             continue;
           }
           sorted.assign(b, e);
-          auto key = [&](std::size_t c) {
-            return std::tuple(std::bit_cast<std::uint64_t>(corner_uvs[c].x() + 0.0),
-                              std::bit_cast<std::uint64_t>(corner_uvs[c].y() + 0.0), c);
-          };
+          auto key = [&](std::size_t c) { return std::pair(uv_bits(c), c); };
           std::sort(sorted.begin(), sorted.end(),
                     [&](std::size_t x, std::size_t y) { return key(x) < key(y); });
           for (std::size_t k = 0; k < sorted.size(); ++k)
