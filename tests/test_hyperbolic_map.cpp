@@ -234,6 +234,52 @@ TEST(PolishMetric, HyperbolicResidualFallsBelowDoublePrecision) {
   for (Edge e : tri.edges()) EXPECT_NEAR(static_cast<double>(p.lengths[e]), r.lengths[e], 1e-10);
 }
 
+// The polish preconditioned by the flow's last factorization (FlowOptions::keep_factorization)
+// solves its step by conjugate gradients and lands where the polish with its own factorization
+// does: the same residual level, the same lengths to long double's rounding of the step. The
+// wrong rows (a vertex missing) make it factorize instead.
+TEST(PolishMetric, FlowFactorizationPreconditionsThePolish) {
+  const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;
+  const SurfaceMesh m(t);
+  FlowOptions fo;
+  fo.delaunay_flips = false;
+  fo.tolerance = 1e-12;
+  fo.keep_factorization = true;
+  const FlowResult r = ricci_flow(m, edge_lengths(m, t.positions), Geometry::hyperbolic,
+                                  Scheme::yamabe, flat_targets(m, false), fo);
+  ASSERT_EQ(r.status, FlowStatus::converged);
+  ASSERT_TRUE(r.factorization);
+  ASSERT_EQ(r.factorization_rows.size(), static_cast<std::size_t>(m.num_vertices()));
+  const VertexData<double> zero(static_cast<std::size_t>(m.num_vertices()), 0.0);
+  const PolishedMetric own = polish_hyperbolic_metric(r.triangulation, r.structure, r.u, zero);
+  const PolishedMetric pre = polish_hyperbolic_metric(
+      r.triangulation, r.structure, r.u, zero, 8, {r.factorization.get(), &r.factorization_rows});
+  EXPECT_EQ(own.krylov_iterations, 0);
+  EXPECT_GT(pre.krylov_iterations, 0);
+  EXPECT_LE(pre.krylov_iterations, 40);
+  EXPECT_GT(pre.steps, 0);
+  EXPECT_EQ(pre.initial_error, own.initial_error);
+  EXPECT_LT(pre.max_error, 1e-15L);
+  EXPECT_LT(pre.max_error, 100 * std::max(own.max_error, 1e-18L));
+  long double worst = 0;
+  for (Edge e : r.triangulation.edges())
+    worst = std::max(worst, std::abs(pre.lengths[e] - own.lengths[e]) / own.lengths[e]);
+  EXPECT_LT(worst, 1e-15L);
+  // Rows that are not the polish's: ignored, the polish factorizes.
+  std::vector<int> rows = r.factorization_rows;
+  rows.back() = -1;
+  const PolishedMetric wrong = polish_hyperbolic_metric(r.triangulation, r.structure, r.u, zero, 8,
+                                                        {r.factorization.get(), &rows});
+  EXPECT_EQ(wrong.krylov_iterations, 0);
+  EXPECT_EQ(wrong.max_error, own.max_error);
+  // Without keep_factorization the flow keeps none.
+  fo.keep_factorization = false;
+  const FlowResult plain = ricci_flow(m, edge_lengths(m, t.positions), Geometry::hyperbolic,
+                                      Scheme::yamabe, flat_targets(m, false), fo);
+  EXPECT_FALSE(plain.factorization);
+  EXPECT_TRUE(plain.factorization_rows.empty());
+}
+
 // Progress reports name the flow they come from.
 TEST(HyperbolicMap, ProgressNamesThePhase) {
   const TriangleMesh t = read_mesh(test::data_dir() / "double-torus.obj").mesh;

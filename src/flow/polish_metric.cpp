@@ -16,6 +16,7 @@
 #include "ricci/error.hpp"
 #include "ricci/flow/hessian_assembly.hpp"
 #include "ricci/flow/metric_state.hpp"
+#include "ricci/linalg/conjugate_gradients.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 
 namespace ricci {
@@ -75,16 +76,15 @@ T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vec
             }
             continue;
           }
-          // The angle opposite x, between y and z.
-          auto angle = [&](const T& x, const T& y, const T& z) {
-            if (flat) return T(2) * atan(sqrt((s - y) * (s - z) / (s * (s - x))));
-            return T(2) * atan(sqrt(sinh(s - y) * sinh(s - z) / (sinh(s) * sinh(s - x))));
-          };
-          // tail(h0) is opposite h1, tail(h1) opposite h2, tail(h2) opposite h0.
+          // The half-angle law in F = identity (E2) or sinh (H2), each F once: the angle
+          // opposite x, between y and z, is 2 atan sqrt(F(s-y) F(s-z) / (F(s) F(s-x))).
+          const T fs = flat ? s : sinh(s), fa = flat ? s - a : sinh(s - a),
+                  fb = flat ? s - b : sinh(s - b), fc = flat ? s - c : sinh(s - c);
+          // tail(h0) is opposite h1 (b), tail(h1) opposite h2 (c), tail(h2) opposite h0 (a).
           T* out = &scratch[3 * static_cast<std::size_t>(i)];
-          out[0] = angle(b, a, c);
-          out[1] = angle(c, a, b);
-          out[2] = angle(a, b, c);
+          out[0] = T(2) * atan(sqrt(fa * fc / (fs * fb)));
+          out[1] = T(2) * atan(sqrt(fa * fb / (fs * fc)));
+          out[2] = T(2) * atan(sqrt(fb * fc / (fs * fa)));
         }
       });
   if (first_bad.load() != std::numeric_limits<int>::max()) {
@@ -115,7 +115,8 @@ template <class T, class Result>
 Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const VertexData<double>& u,
               const VertexData<double>& target, int max_steps,
               const std::vector<T>* start = nullptr, const std::vector<char>& free = {},
-              const std::vector<char>& counted_in = {}) {
+              const std::vector<char>& counted_in = {},
+              const PolishPreconditioner& preconditioner = {}) {
   const std::vector<char>& counted = counted_in.empty() ? free : counted_in;
   const auto nv = static_cast<std::size_t>(mesh.num_vertices());
   const Geometry geometry = free.empty() ? Geometry::hyperbolic : Geometry::euclidean;
@@ -158,20 +159,40 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
       row[static_cast<std::size_t>(v.idx)] = n++;
   HessianAssembler hessian(mesh, row, n);
   hessian.fill(mesh, state, geometry);
-  SparseCholesky cholesky;
-  if (!cholesky.factorize(hessian.lower())) return p;
-  EdgeData<T> trial_lengths = p.lengths;
-  std::vector<T> trial_u = p.u, trial_r(nv);
   // In long double one step reaches the rounding of the angle sums (about 1e-18 against 3e-15
   // before; a second one only trades rounding): steps stop below 8 eps 2 pi.
   const T floor = std::is_same_v<T, long double>
                       ? T(8 * std::numeric_limits<long double>::epsilon()) * T(2) * pi_of<T>()
                       : T(0);
+  // H du = rhs: by conjugate gradients preconditioned with the flow's factorization where one is
+  // given for these rows, else (or when they stall) by a factorization of H.
+  SparseCholesky cholesky;
+  bool krylov = preconditioner.factor && preconditioner.rows && *preconditioner.rows == row &&
+                preconditioner.factor->factorized();
+  auto solve = [&](const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
+    if (krylov) {
+      const CgResult cg = preconditioned_cg(
+          [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) { hessian.multiply(x, y); },
+          [&](const Eigen::VectorXd& b) { return preconditioner.factor->solve(b); }, rhs,
+          std::max(1e-7 * rhs.lpNorm<Eigen::Infinity>(), 0.25 * static_cast<double>(floor)), 40,
+          du);
+      p.krylov_iterations += cg.iterations;
+      if (cg.converged && du.allFinite()) return true;
+      krylov = false;
+    }
+    if (!cholesky.factorized() && !cholesky.factorize(hessian.lower())) return false;
+    du = cholesky.solve(rhs);
+    return true;
+  };
+  if (!krylov && !cholesky.factorize(hessian.lower())) return p;
+  EdgeData<T> trial_lengths = p.lengths;
+  std::vector<T> trial_u = p.u, trial_r(nv);
   for (int step = 0; step < max_steps && p.max_error > floor; ++step) {
     Eigen::VectorXd rhs(n);
     for (std::size_t v = 0; v < nv; ++v)
       if (row[v] >= 0) rhs[row[v]] = static_cast<double>(-r[v]);
-    const Eigen::VectorXd du = cholesky.solve(rhs);
+    Eigen::VectorXd du;
+    if (!solve(rhs, du)) break;
     for (std::size_t v = 0; v < nv; ++v)
       if (row[v] >= 0) trial_u[v] = p.u[v] + T(du[row[v]]);
     const T worst =
@@ -190,13 +211,15 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
 
 PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                                         const VertexData<double>& u,
-                                        const VertexData<double>& target, int max_steps) {
-  return polish<L, PolishedMetric>(mesh, cs, u, target, max_steps);
+                                        const VertexData<double>& target, int max_steps,
+                                        const PolishPreconditioner& preconditioner) {
+  return polish<L, PolishedMetric>(mesh, cs, u, target, max_steps, nullptr, {}, {}, preconditioner);
 }
 
 PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                                        const VertexData<double>& u, const CurvatureTargets& targets,
-                                       int held_vertex, int max_steps) {
+                                       int held_vertex, int max_steps,
+                                       const PolishPreconditioner& preconditioner) {
   const auto nv = static_cast<std::size_t>(mesh.num_vertices());
   if (targets.curvature.size() != nv || targets.fixed.size() != nv)
     throw InvalidInput(
@@ -219,7 +242,7 @@ PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalS
     return p;
   }
   return polish<L, PolishedMetric>(mesh, cs, u, targets.curvature, max_steps, nullptr, free,
-                                   counted);
+                                   counted, preconditioner);
 }
 
 PolishedMetricQuad polish_hyperbolic_metric_quad(const SurfaceMesh& mesh,

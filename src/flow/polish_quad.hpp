@@ -16,6 +16,7 @@ struct PolishedMetricQuad {
   quad::Q initial_error = 0;  // max |K - Kbar| at the given u, evaluated in binary128
   quad::Q max_error = 0;      // after polishing
   int steps = 0;
+  int krylov_iterations = 0;
 };
 
 // As polish_hyperbolic_metric, with the residual in binary128.
@@ -31,6 +32,7 @@ struct PolishedMetricMP {
   mp::Real initial_error = 0;
   mp::Real max_error = 0;
   int steps = 0;
+  int krylov_iterations = 0;
 };
 
 // As polish_hyperbolic_metric, with the residual in 384 bits (about 1e-113 at best), from u or,

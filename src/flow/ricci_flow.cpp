@@ -438,7 +438,9 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     PolishedMetric p;
     p.max_error = std::numeric_limits<long double>::infinity();
     try {
-      p = polish_euclidean_metric(tri(), r.structure, r.u, targets, gauge ? free[0] : -1);
+      PolishPreconditioner pre;
+      if (cholesky.factorized()) pre = {&cholesky, &row_of};
+      p = polish_euclidean_metric(tri(), r.structure, r.u, targets, gauge ? free[0] : -1, 12, pre);
     } catch (const std::exception&) {
       // no valid metric in long double, or no memory for it: the double result stands
     }
@@ -487,11 +489,14 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
         r.max_curvature_error, std::abs(targets.curvature.raw()[v] - state.curvature.raw()[v]));
   // Measured in long double where the metric was polished there (double rounds it to ~1e-9).
   if (extended_error >= 0) r.max_curvature_error = extended_error;
-  if (!own) {  // nothing flipped: the input's triangulation, copied once the factor is freed
-    cholesky = SparseCholesky();
-    hessian.reset();
-    r.triangulation = mesh;
+  hessian.reset();
+  if (options.keep_factorization && geometry != Geometry::spherical && cholesky.factorized()) {
+    r.factorization = std::make_shared<const SparseCholesky>(std::move(cholesky));
+    r.factorization_rows = row_of;
   }
+  cholesky = SparseCholesky();
+  if (!own)
+    r.triangulation = mesh;  // nothing flipped: the input's, copied once the factor is freed
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

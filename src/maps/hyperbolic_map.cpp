@@ -61,6 +61,7 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& leng
   fo.progress = options.progress;
   fo.delaunay_flips = false;
   fo.phase = "H2, exact, no flips";
+  fo.keep_factorization = true;  // the long-double polish preconditions with it
   if (options.allow_flips) {
     fo.max_iterations = std::min(fo.max_iterations, 30);
     fo.stall_steps = 4;
@@ -138,13 +139,15 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   try {
     polished = polish_hyperbolic_metric(
         tri, run.result.structure, run.result.u,
-        VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0));
+        VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0), 8,
+        {run.result.factorization.get(), &run.result.factorization_rows});
   } catch (const InvalidInput&) {
     polished.lengths = EdgeData<long double>(run.result.lengths.size(), 0.0L);
     for (std::size_t e = 0; e < run.result.lengths.size(); ++e)
       polished.lengths.raw()[e] = run.result.lengths.raw()[e];
     polished.max_error = static_cast<long double>(run.result.max_curvature_error);
   }
+  run.result.factorization.reset();  // its memory is not needed after the polish
   map.polished_curvature_error = static_cast<double>(polished.max_error);
   // Canonical a_i, b_i: the normal form chosen by word length, and the one chosen by the sizes
   // of the matrices and then shortened by relation-preserving moves (topology/surface_word.hpp);

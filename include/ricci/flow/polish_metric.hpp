@@ -9,7 +9,12 @@
 //     l_ij = 2 asinh( sqrt(2 eta_ij e^(u_i + u_j)) )     (vertex scaling, eps = 0: DESIGN.md s. 2)
 //     theta_i^jk by the half-angle law tan^2(theta / 2) = sinh(s-b) sinh(s-c) / (sinh s sinh(s-a))
 //     K_i = 2 pi - sum theta (pi - sum on the boundary)
-//     u <- u + H^-1 (Kbar - K),   H = dK/du from the double state, factorized once
+//     u <- u + H^-1 (Kbar - K),   H = dK/du from the double state, factorized once, or, given
+//                                  the flow's last factorization P (FlowResult::factorization),
+//                                  solved by conjugate gradients preconditioned with P to a
+//                                  relative residual of 1e-7 (P is an earlier Newton step's
+//                                  Hessian: no analysis and no factorization here; a fresh
+//                                  factorization when 40 iterations do not get there)
 // (a simplified Newton method: the exact Jacobian of the double solution; it converges linearly
 // with a rate of about the Jacobian's relative error, 1e-13). Steps continue while the largest
 // residual decreases, at most max_steps, and in long double only until it is below 8 eps 2 pi
@@ -23,12 +28,23 @@
 
 namespace ricci {
 
+class SparseCholesky;
+
+// A factorization to precondition the polish's solves with: FlowResult::factorization and
+// FlowResult::factorization_rows of the flow that produced u. Used only when the rows are the
+// polish's own (every referenced vertex that moves, in index order); ignored otherwise.
+struct PolishPreconditioner {
+  const SparseCholesky* factor = nullptr;
+  const std::vector<int>* rows = nullptr;
+};
+
 struct PolishedMetric {
   EdgeData<long double> lengths;
   std::vector<long double> u;
   long double initial_error = 0;  // max |K - Kbar| at the given u, evaluated in long double
   long double max_error = 0;      // after polishing
   int steps = 0;
+  int krylov_iterations = 0;  // conjugate-gradient iterations (0: solved by a factorization)
 };
 
 // Precondition: cs is a hyperbolic vertex-scaling (Yamabe) structure on mesh and u a valid
@@ -37,7 +53,8 @@ struct PolishedMetric {
 PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                                         const VertexData<double>& u,
                                         const VertexData<double>& target_curvature,
-                                        int max_steps = 8);
+                                        int max_steps = 8,
+                                        const PolishPreconditioner& preconditioner = {});
 
 // The same in E2 (vertex scaling: l_ij = sqrt(2 eta_ij e^(u_i + u_j)), the Euclidean half-angle
 // law tan^2(theta / 2) = (s-b)(s-c) / (s (s-a))), for the flow's fallback where double precision
@@ -47,6 +64,7 @@ PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const Conformal
 // E2 vertex scaling or targets of the wrong size.
 PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                                        const VertexData<double>& u, const CurvatureTargets& targets,
-                                       int held_vertex, int max_steps = 12);
+                                       int held_vertex, int max_steps = 12,
+                                       const PolishPreconditioner& preconditioner = {});
 
 }  // namespace ricci

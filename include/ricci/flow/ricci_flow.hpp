@@ -24,6 +24,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,8 @@
 #include "ricci/flow/targets.hpp"
 
 namespace ricci {
+
+class SparseCholesky;
 
 enum class FlowStatus {
   converged,
@@ -74,6 +77,10 @@ struct FlowOptions {
   // a fresh factorization is made when they would need more (and for the step after one that
   // needed more than half). 0: a factorization every step (exact Newton).
   int max_krylov = 24;
+  // Keep the last Cholesky factorization (E2, H2) in FlowResult::factorization, for a caller that
+  // solves with Hessians near the final metric (the long-double polish of polish_metric.hpp uses
+  // it as the conjugate gradients' preconditioner instead of analysing and factorizing anew).
+  bool keep_factorization = false;
 };
 
 struct FlowResult {
@@ -107,6 +114,12 @@ struct FlowResult {
   // re-analysis after flips), triangular solves, and the line search (flips, metric evaluation).
   double seconds_assembly = 0, seconds_factorization = 0, seconds_solve = 0,
          seconds_line_search = 0;
+  // With FlowOptions::keep_factorization, an E2 or H2 flow's last Cholesky factorization: that
+  // of the Hessian at some step's metric, a symmetric positive definite operator on the rows
+  // `factorization_rows` (vertex -> row, -1 for fixed vertices and the gauge). Its pattern may be
+  // an earlier triangulation's (flips keep the vertices, so the rows stay). Empty otherwise.
+  std::shared_ptr<const SparseCholesky> factorization;
+  std::vector<int> factorization_rows;
 };
 
 // A start for H2 and S2 flows from a Euclidean metric in the same discrete conformal class: the
