@@ -364,7 +364,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     if (sp.pole >= 0) invariants["pole"] = sp.pole;
     invariants["centering_iterations"] = sp.centering_iterations;
     invariants["layout_mismatch"] = sp.layout_mismatch;
-    if (sp.status == FlowStatus::converged) {
+    if (sp.status == FlowStatus::converged && a->domain) {
       domain = input;  // vertex i of the image is input vertex i, on the unit sphere
       domain->positions = sp.vertex_sphere;
     }
@@ -384,7 +384,8 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
                            {"boundary", c.boundary}});
       invariants["circles"] = circles;
     }
-    if (tm.status == FlowStatus::converged) domain = torus_domain(tm, mesh, std::max(1, a->copies));
+    if (tm.status == FlowStatus::converged && a->domain)
+      domain = torus_domain(tm, mesh, std::max(1, a->copies));
     map = tm;
   } else if (to == "cones") {
     if (a->cones.empty()) throw InvalidInput("--to cones needs --cones FILE");
@@ -467,7 +468,7 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
       invariants["doubled"] = true;
       invariants["boundary_lengths"] = hm.boundary_lengths;
     }
-    if (hm.status == FlowStatus::converged)
+    if (hm.status == FlowStatus::converged && a->domain)
       domain = hyperbolic_domain(hm, mesh, std::min(a->copies, 3));
     map = hm;
   } else {

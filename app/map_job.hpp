@@ -26,6 +26,9 @@ struct MapArgs {
   double tol = 1e-10;
   bool no_flips = false, progress = false, quiet = false;
   bool silent = false;  // nothing on stdout or stderr (batch runs)
+  // Build MapOutcome::domain (torus copies, hyperbolic tiles: for a 1.57M-face genus-2 map the
+  // tiles take 0.9 s). The CLI wants it only with --domain-out.
+  bool domain = true;
 };
 
 struct MapOutcome {

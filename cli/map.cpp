@@ -35,8 +35,10 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
   const ReadResult file = read_mesh(a->mesh);
   const double read_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
-  app::MapOutcome outcome = app::compute_map(
-      file.mesh, args, progress_printer("map", a->progress, a->quiet || a->silent));
+  app::MapArgs job = args;
+  job.domain = !args.domain_out.empty();
+  app::MapOutcome outcome =
+      app::compute_map(file.mesh, job, progress_printer("map", a->progress, a->quiet || a->silent));
   const ConformalMap& map = outcome.map;
   const nlohmann::json& invariants = outcome.report;
   const bool converged = outcome.converged, clean = outcome.clean;

@@ -77,13 +77,16 @@ HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<doubl
   out.vertex = VertexData<Vec2>(static_cast<std::size_t>(mesh.num_vertices()), Vec2::Zero());
   if (mesh.num_faces() == 0) return out;
   // The root: the middle of a longest path of the dual tree (two sweeps).
-  std::vector<int> parent;
-  std::vector<int> d0 = bfs(mesh, cut, 0, parent);
-  const int far1 = static_cast<int>(std::max_element(d0.begin(), d0.end()) - d0.begin());
-  std::vector<int> d1 = bfs(mesh, cut, far1, parent);
-  int mid = static_cast<int>(std::max_element(d1.begin(), d1.end()) - d1.begin());
-  for (int steps = d1[mid] / 2; steps > 0; --steps) mid = parent[mid];
-  if (root.valid()) mid = mesh.face(root).idx;
+  // The root face: root's, else a central one (halfway along a longest breadth-first path).
+  int mid = root.valid() ? mesh.face(root).idx : -1;
+  if (mid < 0) {
+    std::vector<int> parent;
+    std::vector<int> d0 = bfs(mesh, cut, 0, parent);
+    const int far1 = static_cast<int>(std::max_element(d0.begin(), d0.end()) - d0.begin());
+    std::vector<int> d1 = bfs(mesh, cut, far1, parent);
+    mid = static_cast<int>(std::max_element(d1.begin(), d1.end()) - d1.begin());
+    for (int steps = d1[mid] / 2; steps > 0; --steps) mid = parent[mid];
+  }
   out.root_face = mid;
 
   auto length = [&](Halfedge h) { return lengths[SurfaceMesh::edge(h)]; };
