@@ -76,21 +76,25 @@ void explain_crowding(ConformalMap& map, const SurfaceMesh& mesh, const EdgeData
 // outer loop on the unit circle) with `center` put at 0 is a disk map. Returns false, leaving
 // `map` untouched, when the star touches the boundary (the punctured mesh is then no annulus).
 bool punctured_disk_map(const SurfaceMesh& mesh, std::span<const Vec3> positions,
-                        const EdgeData<double>& lengths, const BoundaryLoop& loop, int center,
-                        int anchor, const DiskMapOptions& options, ConformalMap& map) {
-  std::vector<Triangle> faces;
-  faces.reserve(static_cast<std::size_t>(mesh.num_faces()));
+                        const BoundaryLoop& loop, int center, int anchor,
+                        const DiskMapOptions& options, ConformalMap& map) {
+  // The faces list lives only while the punctured mesh is built (12 bytes per face less at the
+  // flow's peak).
   bool touches = false;
-  for (Face f : mesh.faces()) {
-    const auto vs = mesh.face_vertices(f);
-    if (vs[0].idx == center || vs[1].idx == center || vs[2].idx == center) {
-      for (Vertex v : vs) touches = touches || mesh.is_boundary(v);
-      continue;
+  const SurfaceMesh punctured = [&] {
+    std::vector<Triangle> faces;
+    faces.reserve(static_cast<std::size_t>(mesh.num_faces()));
+    for (Face f : mesh.faces()) {
+      const auto vs = mesh.face_vertices(f);
+      if (vs[0].idx == center || vs[1].idx == center || vs[2].idx == center) {
+        for (Vertex v : vs) touches = touches || mesh.is_boundary(v);
+        continue;
+      }
+      faces.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
     }
-    faces.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
-  }
+    return touches ? SurfaceMesh() : SurfaceMesh(mesh.num_vertices(), faces);
+  }();
   if (touches) return false;
-  const SurfaceMesh punctured(mesh.num_vertices(), faces);
   AnnulusMapOptions ao;
   static_cast<MapOptions&>(ao) = options;
   ao.outer = loop.vertices[0].idx;
@@ -102,7 +106,7 @@ bool punctured_disk_map(const SurfaceMesh& mesh, std::span<const Vec3> positions
   map.untangled_vertices = 0;
   map.crowded_faces.clear();
   if (map.status != FlowStatus::converged) {
-    explain_crowding(map, mesh, lengths, center);
+    explain_crowding(map, mesh, edge_lengths(mesh, positions), center);
     return true;
   }
   const Complex w(map.vertex_uv[anchor].x(), map.vertex_uv[anchor].y());
@@ -122,7 +126,7 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
                          const DiskMapOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   require_disk(mesh, "map_to_disk");
-  const EdgeData<double> lengths = edge_lengths(mesh, positions);
+  EdgeData<double> lengths = edge_lengths(mesh, positions);
   const BoundaryLoop loop = mesh.boundary_loops()[0];
   // -1 when the disk has no interior vertex (a fan, a strip): then no vertex goes to 0; the
   // inscribed polygon's circle is centred at 0 instead.
@@ -141,9 +145,12 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
 
   ConformalMap map;
   ConformalMap punctured;
+  // The input lengths are not kept through the punctured map's flow (12 bytes per face at its
+  // peak): they are measured again if the exact method runs.
+  const bool try_fast = options.method == DiskMethod::punctured_annulus && center >= 0;
+  if (try_fast) lengths = EdgeData<double>();
   const bool fast =
-      options.method == DiskMethod::punctured_annulus && center >= 0 &&
-      punctured_disk_map(mesh, positions, lengths, loop, center, anchor, options, punctured);
+      try_fast && punctured_disk_map(mesh, positions, loop, center, anchor, options, punctured);
   // The punctured map stands unless its straight drawing kept inverted faces; then the exact
   // method gets its chance and the better drawing is kept.
   if (fast && (punctured.status != FlowStatus::converged ||
@@ -153,6 +160,7 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
     return map;
   }
   map.target = "disk";
+  if (lengths.size() == 0) lengths = edge_lengths(mesh, positions);
   const maps_detail::RoundBoundaries round = maps_detail::round_boundaries(
       mesh, lengths, {loop}, {1}, options, options.max_outer_iterations, "map_to_disk", map);
   if (map.status == FlowStatus::converged) {
