@@ -193,6 +193,9 @@ struct SparseCholesky::Impl {
       }
       tasks.wait();
     }
+    // AMD's common is needed again only by the next analysis: its workspace (about 12 bytes per
+    // row) is not kept through the factorization.
+    cholmod_free_work(&side);
     const bool have_dissection = factor != nullptr && !dissection_failed;
     if (have_dissection) {
       used = Ordering::nested_dissection;
