@@ -183,6 +183,8 @@ TEST(FundamentalPolygon, EveryPointHasOneImageInThePolygon) {
   ASSERT_EQ(P.corners.size(), 8u);
   // The polygon of the (centred) generators is the reported one, up to where its base point is.
   EXPECT_TRUE(contains(P, P.inside));
+  const std::vector<std::complex<long double>> klein = klein_corners(P);
+  ASSERT_EQ(klein.size(), P.corners.size());
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   int located = 0;
@@ -191,6 +193,11 @@ TEST(FundamentalPolygon, EveryPointHasOneImageInThePolygon) {
     if (std::abs(z) >= 0.97L) continue;
     const std::optional<MobiusL> g = locate(P, z);
     ASSERT_TRUE(g.has_value());
+    // The overload given the Klein corners walks the same tiles.
+    const std::optional<MobiusL> gk = locate(P, klein, z);
+    ASSERT_TRUE(gk.has_value());
+    EXPECT_EQ(*gk, *g);
+    EXPECT_EQ(contains_klein(klein, 2.0L * z / (1.0L + std::norm(z))), contains(P, z)) << z;
     const std::complex<long double> w = ((*g)(0, 0) * z + (*g)(0, 1)) / ((*g)(1, 0) * z + (*g)(1, 1));
     EXPECT_TRUE(contains(P, w)) << z;
     for (const MobiusL& T : P.pairing) {

@@ -23,6 +23,8 @@ bool intersect(C p, C q, C a, C b, long double& t, long double& u) {
   return true;
 }
 
+}  // namespace
+
 std::vector<C> klein_corners(const FundamentalPolygon& p) {
   std::vector<C> k;
   for (C c : p.corners) k.push_back(to_klein(c));
@@ -32,6 +34,7 @@ std::vector<C> klein_corners(const FundamentalPolygon& p) {
 bool contains_klein(const std::vector<C>& k, C x) {
   bool in = false;
   const std::size_t n = k.size();
+  if (n == 0) return false;
   for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
     const C a = k[i], b = k[j];
     if ((a.imag() > x.imag()) != (b.imag() > x.imag()) &&
@@ -40,6 +43,8 @@ bool contains_klein(const std::vector<C>& k, C x) {
   }
   return in;
 }
+
+namespace {
 
 // A point inside P (the area centroid in the Klein model, else a corner pushed inwards along the
 // bisector of its angle); false if none of them is.
@@ -113,8 +118,12 @@ bool contains(const FundamentalPolygon& polygon, C z) {
 }
 
 std::optional<MobiusL> locate(const FundamentalPolygon& polygon, C z, int max_steps) {
-  if (!polygon.simple) return std::nullopt;
-  const std::vector<C> k = klein_corners(polygon);
+  return locate(polygon, klein_corners(polygon), z, max_steps);
+}
+
+std::optional<MobiusL> locate(const FundamentalPolygon& polygon, const std::vector<C>& k, C z,
+                              int max_steps) {
+  if (!polygon.simple || k.size() != polygon.corners.size()) return std::nullopt;
   const std::size_t n = k.size();
   MobiusL g = MobiusL::Identity();
   C start = to_klein(polygon.inside), target = to_klein(z);

@@ -414,6 +414,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       M = MobiusL::Identity();
     }
     const MobiusL Mi = inverse_det1(M);
+    const std::vector<CL> klein = klein_corners(centred);  // for the test of each face, once
     std::vector<Vec2> moved(map.corner_uv.size());
     // Faces in parallel (each on its own): the result does not depend on the thread count.
     std::atomic<bool> failed{false};
@@ -432,8 +433,9 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
             // may go back and forth across it; it stays where the third move puts it (straddling).
             for (int round = 0; round < 3; ++round) {
               const CL centroid = (to_klein(z[0]) + to_klein(z[1]) + to_klein(z[2])) / 3.0L;
-              const std::optional<MobiusL> g =
-                  locate(centred, centroid / (1.0L + std::sqrt(1.0L - std::norm(centroid))), 5000);
+              if (contains_klein(klein, centroid)) break;  // inside already (most faces)
+              const std::optional<MobiusL> g = locate(
+                  centred, klein, centroid / (1.0L + std::sqrt(1.0L - std::norm(centroid))), 5000);
               if (!g) {
                 failed.store(true, std::memory_order_relaxed);
                 break;

@@ -46,6 +46,10 @@ long double polygon_angle_sum(const FundamentalPolygon& polygon);
 // more than max_steps tiles.
 std::optional<MobiusL> locate(const FundamentalPolygon& polygon, std::complex<long double> z,
                               int max_steps = 100000);
+// The same with P's Klein-model corners given (klein_corners(polygon), below), for many points.
+std::optional<MobiusL> locate(const FundamentalPolygon& polygon,
+                              const std::vector<std::complex<long double>>& klein,
+                              std::complex<long double> z, int max_steps = 100000);
 
 // P moved by the isometry M that takes a centre of its corners to 0 (the fixed point of moving
 // the corners' Klein-model mean to 0): corners M(c_k), pairings M T_k M^-1, a new inside point.
@@ -54,5 +58,11 @@ FundamentalPolygon centred(const FundamentalPolygon& polygon, MobiusL* move = nu
 
 // Whether the Poincare-disk point z lies inside P (crossing number in the Klein model).
 bool contains(const FundamentalPolygon& polygon, std::complex<long double> z);
+
+// The same for many points: P's corners in the Klein model (2 z / (1 + |z|^2), where its sides
+// are straight), once, and whether the Klein-model point x lies inside them.
+std::vector<std::complex<long double>> klein_corners(const FundamentalPolygon& polygon);
+bool contains_klein(const std::vector<std::complex<long double>>& klein,
+                    std::complex<long double> x);
 
 }  // namespace ricci
