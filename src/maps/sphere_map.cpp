@@ -101,10 +101,11 @@ std::vector<Vec3> spherical_flow_images(const SurfaceMesh& mesh, const EdgeData<
 
 // The punctured-plane method: the vertex images, or empty if its flow did not converge. With
 // use_flips the flow goes to Ptolemy flips at once (maps_detail::flat_flow).
+// `lengths` (the input's) are freed before the flow, as is the disk's face list: 24 bytes per
+// face less at the flow's peak.
 std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<const Vec3> positions,
-                                         const EdgeData<double>& lengths,
-                                         const SphereMapOptions& options, bool use_flips,
-                                         SphereMap& map) {
+                                         EdgeData<double> lengths, const SphereMapOptions& options,
+                                         bool use_flips, SphereMap& map) {
   int pole = options.pole;
   if (pole < -1)
     throw InvalidInput(
@@ -124,14 +125,16 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
     throw InvalidInput(
         fmt::format("map_to_sphere: the pole must be a vertex with faces; vertex {} is not", pole));
   map.pole = pole;
-  std::vector<Triangle> faces;
-  faces.reserve(static_cast<std::size_t>(mesh.num_faces()));
-  for (Face f : mesh.faces()) {
-    const auto vs = mesh.face_vertices(f);
-    if (vs[0].idx != pole && vs[1].idx != pole && vs[2].idx != pole)
-      faces.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
-  }
-  const SurfaceMesh disk(mesh.num_vertices(), faces);
+  const SurfaceMesh disk = [&] {
+    std::vector<Triangle> faces;
+    faces.reserve(static_cast<std::size_t>(mesh.num_faces()));
+    for (Face f : mesh.faces()) {
+      const auto vs = mesh.face_vertices(f);
+      if (vs[0].idx != pole && vs[1].idx != pole && vs[2].idx != pole)
+        faces.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
+    }
+    return SurfaceMesh(mesh.num_vertices(), faces);
+  }();
   // Fixed u = -2 log l_pa on the link (relative to the mean, which only scales the plane).
   CurvatureTargets targets = flat_targets(disk, true);
   std::vector<int> link;
@@ -144,6 +147,7 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   for (double x : log_length) mean_log += x / static_cast<double>(link.size());
   for (std::size_t k = 0; k < link.size(); ++k)
     targets.fixed_u[Vertex(link[k])] = -2 * (log_length[k] - mean_log);
+  lengths = EdgeData<double>();
   // On the input triangulation, a flow whose steps stay below 1/4 four times running is taken
   // as blocked (on the shared scans that need flips it crawls at 1/8 to 1/512 from its tenth
   // step or so; where the exact solution exists, steps are 1/2 or 1): flips at once.
@@ -374,7 +378,7 @@ SphereMap map_to_sphere(const SurfaceMesh& mesh, std::span<const Vec3> positions
   const auto start = std::chrono::steady_clock::now();
   maps_detail::require_topology(mesh, 0, 0, 0, "a closed surface of genus 0 (a topological sphere)",
                                 "map_to_sphere");
-  const EdgeData<double> lengths = edge_lengths(mesh, positions);
+  EdgeData<double> lengths = edge_lengths(mesh, positions);
   SphereMap map;
   map.target = "sphere";
   map.outer_iterations = 1;
@@ -387,8 +391,8 @@ SphereMap map_to_sphere(const SurfaceMesh& mesh, std::span<const Vec3> positions
     // Where the spherical flow is blocked by the input triangulation, so, on every shared mesh,
     // is the punctured plane's exact solution (the two agree wherever both exist): as a fallback
     // it goes straight to flips.
-    x = punctured_plane_images(mesh, positions, lengths, options, fallback && options.allow_flips,
-                               map);
+    x = punctured_plane_images(mesh, positions, std::move(lengths), options,
+                               fallback && options.allow_flips, map);
     if (x.empty() && !first.empty())
       map.message =
           fmt::format("{} (before that, the spherical flow on the input triangulation: {})",
