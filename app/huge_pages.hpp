@@ -8,6 +8,14 @@
 // it and re-executes itself, once. Measured on a 1M-face disk map (`ricci map`, 2-core VM):
 // 12.4 s -> 9.5 s whole process, peak memory unchanged (bench_flow prints the current figures).
 //
+//
+// The same re-execution fixes malloc's mmap threshold at 4 MB (glibc.malloc.mmap_threshold;
+// glibc otherwise raises it up to 32 MB as large blocks are freed, and the heaps of the worker
+// threads then keep tens of MB that were freed but stay resident). Measured on the 1M-face disk:
+// peak RSS 711-761 MB (it varies with which thread freed what) -> 694-697 MB, and on a 1.69M-face
+// sphere 1316 -> 1247-1258 MB, time unchanged within the noise; 1 MB saves 10 MB more but costs
+// a second, as blocks returned to the kernel are faulted in again.
+//
 // Skipped when RICCI_NO_HUGE_PAGES is set (set it when debugging under gdb), when the kernel's
 // mode is "always" (nothing to gain) or "never", when GLIBC_TUNABLES already names the tunable,
 // after the one re-execution, in sanitizer builds, under valgrind and when the program was
@@ -51,8 +59,10 @@ inline void reexec_with_huge_pages(char** argv) {
     std::getline(mode_file, mode);
   }
   if (mode.find("[madvise]") == std::string::npos) return;
-  const std::string value =
-      old.empty() ? "glibc.malloc.hugetlb=1" : old + ":glibc.malloc.hugetlb=1";
+  const std::string ours = old.find("glibc.malloc.mmap_threshold") == std::string::npos
+                               ? "glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=4194304"
+                               : "glibc.malloc.hugetlb=1";
+  const std::string value = old.empty() ? ours : old + ":" + ours;
   if (::setenv("RICCI_HUGE_PAGES_SET", "1", 1) != 0) return;
   if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) {
     ::unsetenv("RICCI_HUGE_PAGES_SET");
