@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -92,6 +94,55 @@ TEST(SparseCholesky, SolvesGridLaplacianAndRandomSpd) {
 
   SparseCholesky other;  // factorize() analyzes by itself
   expect_solves(other, random_spd(300, 200, 0.03, rng), rng);
+}
+
+// analyze_permuted: the returned p is a permutation, B = A(p, p) factorizes and solves in that
+// order (x_B[k] = x[p[k]] for b_B[k] = b[p[k]]), on the supernodal path (a 200 x 200 grid under
+// nested dissection) and the simplicial one (random SPD, AMD); a matrix of another pattern is
+// analyzed anew and solved in its own order.
+TEST(SparseCholesky, AnalyzePermutedFactorizesThePermutedMatrix) {
+  std::mt19937 rng(7);
+  for (const SparseMatrix<double>& A :
+       {grid_laplacian(200, 200, 1e-3), random_spd(300, 200, 0.03, rng)}) {
+    SparseCholesky chol;
+    const std::vector<int> p = chol.analyze_permuted(A);
+    ASSERT_EQ(p.size(), static_cast<std::size_t>(A.rows()));
+    std::vector<char> seen(p.size(), 0);
+    for (int k : p) {
+      ASSERT_GE(k, 0);
+      ASSERT_LT(k, A.rows());
+      EXPECT_FALSE(seen[static_cast<std::size_t>(k)]);
+      seen[static_cast<std::size_t>(k)] = 1;
+    }
+    std::vector<int> pinv(p.size());
+    for (std::size_t k = 0; k < p.size(); ++k)
+      pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
+    Triplets t;  // B(k, l) = A(p[k], p[l])
+    for (int j = 0; j < A.outerSize(); ++j)
+      for (SparseMatrix<double>::InnerIterator it(A, j); it; ++it)
+        t.emplace_back(pinv[static_cast<std::size_t>(it.row())], pinv[static_cast<std::size_t>(j)],
+                       it.value());
+    SparseMatrix<double> B_full(A.rows(), A.cols());
+    B_full.setFromTriplets(t.begin(), t.end());
+    for (std::size_t k = 0; k < std::min<std::size_t>(p.size(), 5); ++k)
+      EXPECT_EQ(B_full.coeff(static_cast<Eigen::Index>(k), 0), A.coeff(p[k], p[0]));
+    SparseMatrix<double> B = B_full.triangularView<Eigen::Lower>();
+    B.makeCompressed();
+    ASSERT_TRUE(chol.factorize(B));
+    const VectorXd b = random_vector(A.rows(), rng);
+    VectorXd bB(b.size());
+    for (std::size_t k = 0; k < p.size(); ++k) bB[static_cast<Eigen::Index>(k)] = b[p[k]];
+    const VectorXd xB = chol.solve(bB);
+    const Eigen::SimplicialLDLT<SparseMatrix<double>> ldlt(A);
+    const VectorXd x = ldlt.solve(b);
+    double worst = 0;
+    for (std::size_t k = 0; k < p.size(); ++k)
+      worst = std::max(worst, std::abs(xB[static_cast<Eigen::Index>(k)] - x[p[k]]));
+    EXPECT_LT(worst, 1e-9 * x.lpNorm<Eigen::Infinity>());
+    EXPECT_LT(residual(B_full, xB, bB), 1e-12);
+    // Another pattern: analyzed anew, solved in its own order.
+    expect_solves(chol, grid_laplacian(17, 13, 0.5), rng);
+  }
 }
 
 TEST(SparseCholesky, SolveIsRepeatable) {

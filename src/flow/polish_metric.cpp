@@ -157,8 +157,6 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   for (Vertex v : mesh.vertices())
     if (!mesh.is_isolated(v) && (free.empty() || free[static_cast<std::size_t>(v.idx)]))
       row[static_cast<std::size_t>(v.idx)] = n++;
-  HessianAssembler hessian(mesh, row, n);
-  hessian.fill(mesh, state, geometry);
   // In long double one step reaches the rounding of the angle sums (about 1e-18 against 3e-15
   // before; a second one only trades rounding): steps stop below 8 eps 2 pi.
   const T floor = std::is_same_v<T, long double>
@@ -167,8 +165,24 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   // H du = rhs: by conjugate gradients preconditioned with the flow's factorization where one is
   // given for these rows, else (or when they stall) by a factorization of H.
   SparseCholesky cholesky;
-  bool krylov = preconditioner.factor && preconditioner.rows && *preconditioner.rows == row &&
-                preconditioner.factor->factorized();
+  // The preconditioner's rows may number the same vertices in another order (the flow numbers
+  // them in its factorization's order): the Hessian is then assembled in that order.
+  auto same_vertices = [&](const std::vector<int>& other) {
+    if (other.size() != nv) return false;
+    std::vector<char> seen(static_cast<std::size_t>(n), 0);
+    for (std::size_t v = 0; v < nv; ++v) {
+      if ((other[v] >= 0) != (row[v] >= 0)) return false;
+      if (other[v] < 0) continue;
+      if (other[v] >= n || seen[static_cast<std::size_t>(other[v])]) return false;
+      seen[static_cast<std::size_t>(other[v])] = 1;
+    }
+    return true;
+  };
+  bool krylov = preconditioner.factor && preconditioner.rows &&
+                preconditioner.factor->factorized() && same_vertices(*preconditioner.rows);
+  if (krylov) row = *preconditioner.rows;
+  HessianAssembler hessian(mesh, row, n);
+  hessian.fill(mesh, state, geometry);
   auto solve = [&](const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
     if (krylov) {
       const CgResult cg = preconditioned_cg(

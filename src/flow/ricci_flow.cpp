@@ -212,6 +212,18 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     };
     if (!hessian || hessian_version != version) {
       hessian.emplace(tri(), row_of, unknowns);
+      // On the first pattern, the rows are renumbered in the factorization's own order
+      // (SparseCholesky::analyze_permuted): CHOLMOD then factorizes the assembled Hessian in place,
+      // without a permuted copy. Later patterns (after flips) keep this numbering.
+      if (hessian_version < 0 && unknowns > 0) {
+        const std::vector<int> p = cholesky.analyze_permuted(hessian->lower());
+        std::vector<int> pinv(p.size());
+        for (std::size_t k = 0; k < p.size(); ++k)
+          pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
+        for (int& row : row_of)
+          if (row >= 0) row = pinv[static_cast<std::size_t>(row)];
+        hessian.emplace(tri(), row_of, unknowns);
+      }
       hessian_version = version;
     }
     hessian->fill(tri(), state, geometry);

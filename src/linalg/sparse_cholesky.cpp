@@ -215,6 +215,47 @@ struct SparseCholesky::Impl {
     }
   }
 
+  // The analysis of A, turned into one of B = A(p, p) in its own order (p: the analysis's
+  // permutation, returned): the kept pattern becomes B's lower triangle and the factor's
+  // permutation the identity, so that CHOLMOD factorizes B in place (its natural-ordering path)
+  // and solves without permuting. The symbolic factor is already in the permuted numbering.
+  std::vector<int> analyze_permuted(const SparseMatrix<double>& A, Ordering ordering) {
+    analyze(A, ordering);
+    const std::size_t n = rows();
+    const int* perm = static_cast<const int*>(factor->Perm);
+    std::vector<int> p(perm, perm + n), pinv(n);
+    for (std::size_t k = 0; k < n; ++k) pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
+    // B's lower pattern: entry (i, j) of A's lower triangle is (pinv i, pinv j) of B, in the
+    // column of the smaller index.
+    std::vector<int> b_outer(n + 1, 0), b_inner(inner.size());
+    for (std::size_t j = 0; j < n; ++j)
+      for (int k = outer[j]; k < outer[j + 1]; ++k) {
+        const int bi = pinv[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])],
+                  bj = pinv[j];
+        ++b_outer[static_cast<std::size_t>(std::min(bi, bj)) + 1];
+      }
+    for (std::size_t j = 0; j < n; ++j) b_outer[j + 1] += b_outer[j];
+    std::vector<int> next(b_outer.begin(), b_outer.end() - 1);
+    for (std::size_t j = 0; j < n; ++j)
+      for (int k = outer[j]; k < outer[j + 1]; ++k) {
+        const int bi = pinv[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])],
+                  bj = pinv[j];
+        b_inner[static_cast<std::size_t>(next[static_cast<std::size_t>(std::min(bi, bj))]++)] =
+            std::max(bi, bj);
+      }
+    for (std::size_t j = 0; j < n; ++j)
+      std::sort(b_inner.begin() + b_outer[j], b_inner.begin() + b_outer[j + 1]);
+    outer = std::move(b_outer);
+    inner = std::move(b_inner);
+    sorted = true;
+    int* fp = static_cast<int*>(factor->Perm);
+    for (std::size_t k = 0; k < n; ++k) fp[k] = static_cast<int>(k);
+    if (factor->IPerm)
+      for (std::size_t k = 0; k < n; ++k) static_cast<int*>(factor->IPerm)[k] = static_cast<int>(k);
+    factor->ordering = CHOLMOD_NATURAL;
+    return p;
+  }
+
   // Precondition: A is compressed, with the analyzed pattern.
   bool factorize(const SparseMatrix<double>& A) {
     cholmod_sparse V = view(A);
@@ -288,6 +329,12 @@ struct SparseCholesky::Impl {
     llt.analyzePattern(lower);
     is_analyzed = true;
   }
+  std::vector<int> analyze_permuted(const SparseMatrix<double>& A, Ordering ordering) {
+    analyze(A, ordering);  // Eigen permutes inside: the caller's order stays
+    std::vector<int> p(static_cast<std::size_t>(A.rows()));
+    for (std::size_t k = 0; k < p.size(); ++k) p[k] = static_cast<int>(k);
+    return p;
+  }
   bool factorize(const SparseMatrix<double>&) {  // the values takes() copied
     llt.factorize(lower);
     return llt.info() == Eigen::Success;
@@ -320,6 +367,20 @@ void SparseCholesky::analyze(const SparseMatrix<double>& A) {
   if (!impl_) impl_ = std::make_unique<Impl>();  // moved from
   impl_->factorized = false;
   impl_->analyze(A, ordering_);
+}
+
+std::vector<int> SparseCholesky::analyze_permuted(const SparseMatrix<double>& A) {
+  if (A.rows() != A.cols())
+    throw InvalidInput(fmt::format(
+        "SparseCholesky::analyze_permuted: the matrix is {}x{}, not square", A.rows(), A.cols()));
+  if (!A.isCompressed()) {
+    SparseMatrix<double> compressed = A;
+    compressed.makeCompressed();
+    return analyze_permuted(compressed);
+  }
+  if (!impl_) impl_ = std::make_unique<Impl>();  // moved from
+  impl_->factorized = false;
+  return impl_->analyze_permuted(A, ordering_);
 }
 
 bool SparseCholesky::factorize(const SparseMatrix<double>& A) {

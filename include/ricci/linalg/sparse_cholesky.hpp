@@ -23,6 +23,7 @@
 
 #include <Eigen/SparseCore>
 #include <memory>
+#include <vector>
 
 namespace ricci {
 
@@ -40,6 +41,14 @@ class SparseCholesky {
   // Symbolic analysis of the pattern of A (square, symmetric; only the lower triangle is read).
   // Throws InvalidInput if A is not square.
   void analyze(const Eigen::SparseMatrix<double>& A);
+  // Analyzes A and returns the fill-reducing permutation p the analysis chose (p[k]: the row of A
+  // that is row k of the factor). From then on the factorization works in that order: factorize()
+  // takes B = A(p, p) (its lower triangle, whose pattern the analysis predicted) and solve()
+  // right-hand sides permuted alike. A caller that assembles B directly, with its rows numbered
+  // in this order, saves CHOLMOD's permuted copy of the matrix (about 32 bytes per face of a mesh
+  // Hessian) and two transposes per factorization. A matrix of another pattern is analyzed anew,
+  // as by factorize(). The Eigen backend returns the identity.
+  std::vector<int> analyze_permuted(const Eigen::SparseMatrix<double>& A);
   // Numeric factorization of A, whose pattern must be the analyzed one (analyze() is called first
   // if it was not, or if the pattern's size or nonzero count changed). Returns false if A is not
   // positive definite (numerically); the factorization is then unusable until the next success.
