@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <type_traits>
 
 #include "polish_quad.hpp"
@@ -146,8 +147,10 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
         : std::is_same_v<T, mp::Real> ? mp::kPrecisionName
                                       : "long double",
         bad_face));
-  const MetricState state = evaluate_metric(mesh, cs, u);
-  if (!state.valid())
+  // The double state only assembles the Hessian: it is freed right after (some 60 bytes per face
+  // at the polish's peak, where the flow's factor may still be alive).
+  std::optional<MetricState> state = evaluate_metric(mesh, cs, u);
+  if (!state->valid())
     throw InvalidInput(fmt::format("{}: u is no valid metric", geometry == Geometry::hyperbolic
                                                                    ? "polish_hyperbolic_metric"
                                                                    : "polish_euclidean_metric"));
@@ -182,7 +185,8 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
                 preconditioner.factor->factorized() && same_vertices(*preconditioner.rows);
   if (krylov) row = *preconditioner.rows;
   HessianAssembler hessian(mesh, row, n);
-  hessian.fill(mesh, state, geometry);
+  hessian.fill(mesh, *state, geometry);
+  state.reset();
   auto solve = [&](const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
     if (krylov) {
       const CgResult cg = preconditioned_cg(
