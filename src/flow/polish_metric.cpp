@@ -38,9 +38,9 @@ T pi_of() {
 
 // Lengths and curvature residual K - Kbar at u (in T); +inf if a face is no triangle (the first
 // such face in `bad_face`). `counted`: the vertices whose residual is measured (empty: every
-// referenced vertex). Lengths and angles are computed in parallel (TBB), the angles into
-// `scratch` (3 per face), and then subtracted from the vertices in face order: the result does
-// not depend on the number of threads.
+// referenced vertex). Lengths and angles are computed in parallel (TBB), the angles of a block of
+// faces into `scratch`, and then subtracted from the vertices in face order: the result does not
+// depend on the number of threads.
 template <class T>
 T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vector<T>& u,
            const VertexData<double>& target, EdgeData<T>& lengths, std::vector<T>& r,
@@ -60,46 +60,53 @@ T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vec
                       }
                     });
   const T pi = pi_of<T>();
-  scratch.resize(3 * static_cast<std::size_t>(mesh.num_faces()));
-  std::atomic<int> first_bad{std::numeric_limits<int>::max()};
-  tbb::parallel_for(
-      tbb::blocked_range<int>(0, mesh.num_faces(), 2048),
-      [&](const tbb::blocked_range<int>& range) {
-        for (int i = range.begin(); i != range.end(); ++i) {
-          const Face f(i);
-          const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
-          const T a = lengths[SurfaceMesh::edge(h0)], b = lengths[SurfaceMesh::edge(h1)],
-                  c = lengths[SurfaceMesh::edge(h2)], s = (a + b + c) / T(2);
-          if (!(s - a > T(0)) || !(s - b > T(0)) || !(s - c > T(0))) {
-            int seen = first_bad.load(std::memory_order_relaxed);
-            while (i < seen &&
-                   !first_bad.compare_exchange_weak(seen, i, std::memory_order_relaxed)) {
-            }
-            continue;
-          }
-          // The half-angle law in F = identity (E2) or sinh (H2), each F once: the angle
-          // opposite x, between y and z, is 2 atan sqrt(F(s-y) F(s-z) / (F(s) F(s-x))).
-          const T fs = flat ? s : sinh(s), fa = flat ? s - a : sinh(s - a),
-                  fb = flat ? s - b : sinh(s - b), fc = flat ? s - c : sinh(s - c);
-          // tail(h0) is opposite h1 (b), tail(h1) opposite h2 (c), tail(h2) opposite h0 (a).
-          T* out = &scratch[3 * static_cast<std::size_t>(i)];
-          out[0] = T(2) * atan(sqrt(fa * fc / (fs * fb)));
-          out[1] = T(2) * atan(sqrt(fa * fb / (fs * fc)));
-          out[2] = T(2) * atan(sqrt(fb * fc / (fs * fa)));
-        }
-      });
-  if (first_bad.load() != std::numeric_limits<int>::max()) {
-    if (bad_face) *bad_face = first_bad.load();
-    return T(std::numeric_limits<double>::infinity());
-  }
   for (Vertex v : mesh.vertices())
     r[static_cast<std::size_t>(v.idx)] = (mesh.is_boundary(v) ? pi : T(2) * pi) - T(target[v]);
-  for (Face f : mesh.faces()) {
-    const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
-    const T* in = &scratch[3 * static_cast<std::size_t>(f.idx)];
-    r[static_cast<std::size_t>(mesh.tail(h0).idx)] -= in[0];
-    r[static_cast<std::size_t>(mesh.tail(h1).idx)] -= in[1];
-    r[static_cast<std::size_t>(mesh.tail(h2).idx)] -= in[2];
+  // Faces in blocks: the angles of a block in parallel, then subtracted in face order (the
+  // scratch holds one block, not 3 angles for every face: 48 bytes per face in long double).
+  constexpr int block = 1 << 16;
+  const int nf = mesh.num_faces();
+  scratch.resize(3 * static_cast<std::size_t>(std::min(nf, block)));
+  std::atomic<int> first_bad{std::numeric_limits<int>::max()};
+  for (int f0 = 0; f0 < nf; f0 += block) {
+    const int f1 = std::min(nf, f0 + block);
+    tbb::parallel_for(
+        tbb::blocked_range<int>(f0, f1, 2048), [&](const tbb::blocked_range<int>& range) {
+          for (int i = range.begin(); i != range.end(); ++i) {
+            const Face f(i);
+            const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
+            const T a = lengths[SurfaceMesh::edge(h0)], b = lengths[SurfaceMesh::edge(h1)],
+                    c = lengths[SurfaceMesh::edge(h2)], s = (a + b + c) / T(2);
+            if (!(s - a > T(0)) || !(s - b > T(0)) || !(s - c > T(0))) {
+              int seen = first_bad.load(std::memory_order_relaxed);
+              while (i < seen &&
+                     !first_bad.compare_exchange_weak(seen, i, std::memory_order_relaxed)) {
+              }
+              continue;
+            }
+            // The half-angle law in F = identity (E2) or sinh (H2), each F once: the angle
+            // opposite x, between y and z, is 2 atan sqrt(F(s-y) F(s-z) / (F(s) F(s-x))).
+            const T fs = flat ? s : sinh(s), fa = flat ? s - a : sinh(s - a),
+                    fb = flat ? s - b : sinh(s - b), fc = flat ? s - c : sinh(s - c);
+            // tail(h0) is opposite h1 (b), tail(h1) opposite h2 (c), tail(h2) opposite h0 (a).
+            T* out = &scratch[3 * static_cast<std::size_t>(i - f0)];
+            out[0] = T(2) * atan(sqrt(fa * fc / (fs * fb)));
+            out[1] = T(2) * atan(sqrt(fa * fb / (fs * fc)));
+            out[2] = T(2) * atan(sqrt(fb * fc / (fs * fa)));
+          }
+        });
+    if (first_bad.load() != std::numeric_limits<int>::max()) {  // the first bad face is here
+      if (bad_face) *bad_face = first_bad.load();
+      return T(std::numeric_limits<double>::infinity());
+    }
+    for (int i = f0; i < f1; ++i) {
+      const Face f(i);
+      const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
+      const T* in = &scratch[3 * static_cast<std::size_t>(i - f0)];
+      r[static_cast<std::size_t>(mesh.tail(h0).idx)] -= in[0];
+      r[static_cast<std::size_t>(mesh.tail(h1).idx)] -= in[1];
+      r[static_cast<std::size_t>(mesh.tail(h2).idx)] -= in[2];
+    }
   }
   T worst = T(0);
   for (Vertex v : mesh.vertices())
