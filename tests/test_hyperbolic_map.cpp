@@ -252,15 +252,19 @@ TEST(PolishMetric, FlowFactorizationPreconditionsThePolish) {
   fo.delaunay_flips = false;
   fo.tolerance = 1e-12;
   fo.keep_factorization = true;
+  fo.share_input_triangulation = true;
   const FlowResult r = ricci_flow(m, edge_lengths(m, t.positions), Geometry::hyperbolic,
                                   Scheme::yamabe, flat_targets(m, false), fo);
   ASSERT_EQ(r.status, FlowStatus::converged);
+  ASSERT_EQ(r.flips, 0);
+  EXPECT_EQ(r.triangulation.num_faces(), 0);  // shared: the input mesh is the triangulation
+  const SurfaceMesh& tri = m;
   ASSERT_TRUE(r.factorization);
   ASSERT_EQ(r.factorization_rows.size(), static_cast<std::size_t>(m.num_vertices()));
   const VertexData<double> zero(static_cast<std::size_t>(m.num_vertices()), 0.0);
-  const PolishedMetric own = polish_hyperbolic_metric(r.triangulation, r.structure, r.u, zero);
+  const PolishedMetric own = polish_hyperbolic_metric(tri, r.structure, r.u, zero);
   const PolishedMetric pre = polish_hyperbolic_metric(
-      r.triangulation, r.structure, r.u, zero, 8, {r.factorization.get(), &r.factorization_rows});
+      tri, r.structure, r.u, zero, 8, {r.factorization.get(), &r.factorization_rows});
   EXPECT_EQ(own.krylov_iterations, 0);
   EXPECT_GT(pre.krylov_iterations, 0);
   EXPECT_LE(pre.krylov_iterations, 40);
@@ -269,22 +273,27 @@ TEST(PolishMetric, FlowFactorizationPreconditionsThePolish) {
   EXPECT_LT(pre.max_error, 1e-15L);
   EXPECT_LT(pre.max_error, 100 * std::max(own.max_error, 1e-18L));
   long double worst = 0;
-  for (Edge e : r.triangulation.edges())
+  for (Edge e : tri.edges())
     worst = std::max(worst, std::abs(pre.lengths[e] - own.lengths[e]) / own.lengths[e]);
   EXPECT_LT(worst, 1e-15L);
   // Rows that are not the polish's: ignored, the polish factorizes.
   std::vector<int> rows = r.factorization_rows;
   rows.back() = -1;
-  const PolishedMetric wrong = polish_hyperbolic_metric(r.triangulation, r.structure, r.u, zero, 8,
-                                                        {r.factorization.get(), &rows});
+  const PolishedMetric wrong =
+      polish_hyperbolic_metric(tri, r.structure, r.u, zero, 8, {r.factorization.get(), &rows});
   EXPECT_EQ(wrong.krylov_iterations, 0);
   EXPECT_EQ(wrong.max_error, own.max_error);
   // Without keep_factorization the flow keeps none.
+  // Without keep_factorization the flow keeps none; without sharing it copies the mesh. The
+  // metric is the same to the bit.
   fo.keep_factorization = false;
+  fo.share_input_triangulation = false;
   const FlowResult plain = ricci_flow(m, edge_lengths(m, t.positions), Geometry::hyperbolic,
                                       Scheme::yamabe, flat_targets(m, false), fo);
   EXPECT_FALSE(plain.factorization);
   EXPECT_TRUE(plain.factorization_rows.empty());
+  EXPECT_EQ(plain.triangulation.num_faces(), m.num_faces());
+  EXPECT_EQ(plain.u.raw(), r.u.raw());
 }
 
 // Progress reports name the flow they come from.

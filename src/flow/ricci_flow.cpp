@@ -507,8 +507,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     r.factorization_rows = row_of;
   }
   cholesky = SparseCholesky();
-  if (!own)
-    r.triangulation = mesh;  // nothing flipped: the input's, copied once the factor is freed
+  // Nothing flipped: the input's, copied once the factor is freed (or shared with the caller).
+  if (!own && !options.share_input_triangulation) r.triangulation = mesh;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -548,6 +548,8 @@ FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, 
   // Delaunay triangulation; the spherical Newton steps then only polish it.
   FlowOptions pre_options = options;
   pre_options.progress = {};
+  pre_options.share_input_triangulation = false;  // the S2 flow starts on pre's triangulation
+  pre_options.keep_factorization = false;
   pre_options.initial_u.clear();
   const FlowResult pre = newton_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe,
                                      uniform_targets(mesh), pre_options);

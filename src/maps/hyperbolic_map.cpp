@@ -62,6 +62,7 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& leng
   fo.delaunay_flips = false;
   fo.phase = "H2, exact, no flips";
   fo.keep_factorization = true;  // the long-double polish preconditions with it
+  fo.share_input_triangulation = true;  // no copy of the mesh beside the factor
   if (options.allow_flips) {
     fo.max_iterations = std::min(fo.max_iterations, 30);
     fo.stall_steps = 4;
@@ -102,7 +103,8 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   }
   map.hyperbolic_area = run.result.area;
   map.flow_lengths = run.result.lengths.raw();
-  const SurfaceMesh& tri = run.result.triangulation;
+  const SurfaceMesh& tri =
+      run.result.triangulation.num_faces() > 0 ? run.result.triangulation : mesh;
   // Root the loops at a central vertex: along a longest shortest path (two sweeps), at 1/2 of
   // its length, else at 13 fractions in all, keeping the root below (the matrices' sizes, and so
   // the rounding the relation amplifies, depend on where the loops are based: botijo's canonical

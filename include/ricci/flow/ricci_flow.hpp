@@ -81,12 +81,17 @@ struct FlowOptions {
   // solves with Hessians near the final metric (the long-double polish of polish_metric.hpp uses
   // it as the conjugate gradients' preconditioner instead of analysing and factorizing anew).
   bool keep_factorization = false;
+  // When no edge flips, leave FlowResult::triangulation empty instead of copying the input mesh
+  // into it (some 57 bytes per face): the caller's mesh is then the result's triangulation.
+  bool share_input_triangulation = false;
 };
 
 struct FlowResult {
   FlowStatus status = FlowStatus::max_iterations;
   std::string message;        // for a non-converged status: what stopped it, with element indices
-  SurfaceMesh triangulation;  // final (possibly flipped) connectivity
+  // Final (possibly flipped) connectivity; empty (no faces) with
+  // FlowOptions::share_input_triangulation when it is the input's.
+  SurfaceMesh triangulation;
   ConformalStructure structure;  // eta on the final triangulation
   VertexData<double> u;
   VertexData<double> relative_u;   // u minus its initial value: what initial_u takes back
