@@ -116,6 +116,27 @@ TEST(Flow, SphericalMetricIsTheRoundUnitSphere) {
   expect_gauss_bonnet(r, Geometry::spherical);
 }
 
+// share_input_triangulation through the S2 start (an E2 flow with flips, then S2 on its
+// triangulation): the result's triangulation is left empty only when it is the caller's mesh;
+// where the E2 start flipped, it is the flipped one, as without sharing. Same metric either way.
+TEST(Flow, SharedTriangulationThroughTheSphericalStart) {
+  const Loaded g0 = load(test::data_dir() / "spot_lowres.obj");
+  const CurvatureTargets t = flat_targets(g0.mesh, false);
+  const EdgeData<double> start = initial_lengths(g0.mesh, g0.lengths, Geometry::spherical, t);
+  FlowOptions shared;
+  shared.share_input_triangulation = true;
+  const FlowResult a = ricci_flow(g0.mesh, start, Geometry::spherical, Scheme::yamabe, t);
+  const FlowResult b = ricci_flow(g0.mesh, start, Geometry::spherical, Scheme::yamabe, t, shared);
+  ASSERT_EQ(a.status, FlowStatus::converged) << a.message;
+  ASSERT_EQ(b.status, FlowStatus::converged) << b.message;
+  EXPECT_EQ(a.flips, b.flips);
+  EXPECT_EQ(a.u.raw(), b.u.raw());
+  const SurfaceMesh& tri = b.triangulation.num_faces() > 0 ? b.triangulation : g0.mesh;
+  if (b.flips == 0) EXPECT_EQ(b.triangulation.num_faces(), 0);
+  ASSERT_EQ(tri.num_faces(), a.triangulation.num_faces());
+  for (Face f : tri.faces()) EXPECT_EQ(tri.face_vertices(f), a.triangulation.face_vertices(f));
+}
+
 TEST(Flow, InvariantUnderRigidMotionAndScale) {
   Loaded a = load(test::data_dir() / "spot_lowres.obj");
   TriangleMesh moved = a.raw;

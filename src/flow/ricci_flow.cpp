@@ -551,14 +551,17 @@ FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, 
   pre_options.share_input_triangulation = false;  // the S2 flow starts on pre's triangulation
   pre_options.keep_factorization = false;
   pre_options.initial_u.clear();
-  const FlowResult pre = newton_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe,
-                                     uniform_targets(mesh), pre_options);
+  FlowResult pre = newton_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe,
+                               uniform_targets(mesh), pre_options);
   if (pre.status != FlowStatus::converged)
     return newton_flow(mesh, lengths, geometry, scheme, targets, options);
   const EdgeData<double> start = initial_lengths(pre.triangulation, pre.lengths, geometry, targets);
   FlowOptions s2_options = options;
   s2_options.initial_u.clear();  // relative to a different start metric
   FlowResult r = newton_flow(pre.triangulation, start, geometry, scheme, targets, s2_options);
+  // The S2 flow's input is pre's triangulation: shared only when that is the caller's mesh.
+  if (r.triangulation.num_faces() == 0 && !(options.share_input_triangulation && pre.flips == 0))
+    r.triangulation = std::move(pre.triangulation);
   r.flips += pre.flips;
   r.flip_log.insert(r.flip_log.begin(), pre.flip_log.begin(), pre.flip_log.end());
   r.newton_iterations += pre.newton_iterations;
