@@ -132,7 +132,9 @@ TEST(Flow, SharedTriangulationThroughTheSphericalStart) {
   EXPECT_EQ(a.flips, b.flips);
   EXPECT_EQ(a.u.raw(), b.u.raw());
   const SurfaceMesh& tri = b.triangulation.num_faces() > 0 ? b.triangulation : g0.mesh;
-  if (b.flips == 0) EXPECT_EQ(b.triangulation.num_faces(), 0);
+  if (b.flips == 0) {
+    EXPECT_EQ(b.triangulation.num_faces(), 0);
+  }
   ASSERT_EQ(tri.num_faces(), a.triangulation.num_faces());
   for (Face f : tri.faces()) EXPECT_EQ(tri.face_vertices(f), a.triangulation.face_vertices(f));
 }
