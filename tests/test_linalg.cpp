@@ -105,7 +105,13 @@ TEST(SparseCholesky, AnalyzePermutedFactorizesThePermutedMatrix) {
   for (const SparseMatrix<double>& A :
        {grid_laplacian(200, 200, 1e-3), random_spd(300, 200, 0.03, rng)}) {
     SparseCholesky chol;
-    const std::vector<int> p = chol.analyze_permuted(A);
+    // The lower triangle, as the flow's assembler gives it (B's pattern is then the one the
+    // analysis predicted and factorize() takes it in place); A full gives the same p.
+    SparseMatrix<double> lower = A.triangularView<Eigen::Lower>();
+    lower.makeCompressed();
+    const std::vector<int> p = chol.analyze_permuted(lower);
+    SparseCholesky full;
+    EXPECT_EQ(full.analyze_permuted(A), p);
     ASSERT_EQ(p.size(), static_cast<std::size_t>(A.rows()));
     std::vector<char> seen(p.size(), 0);
     for (int k : p) {

@@ -215,7 +215,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       // On the first pattern, the rows are renumbered in the factorization's own order
       // (SparseCholesky::analyze_permuted): CHOLMOD then factorizes the assembled Hessian in place,
       // without a permuted copy. Later patterns (after flips) keep this numbering.
-      if (hessian_version < 0 && unknowns > 0) {
+      if (hessian_version < 0 && unknowns > 0 &&
+          !(geometry == Geometry::spherical && options.max_krylov <= 0)) {  // S2: LDL^T only
         const std::vector<int> p = cholesky.analyze_permuted(hessian->lower());
         std::vector<int> pinv(p.size());
         for (std::size_t k = 0; k < p.size(); ++k)

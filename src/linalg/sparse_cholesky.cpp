@@ -225,21 +225,25 @@ struct SparseCholesky::Impl {
     const int* perm = static_cast<const int*>(factor->Perm);
     std::vector<int> p(perm, perm + n), pinv(n);
     for (std::size_t k = 0; k < n; ++k) pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
-    // B's lower pattern: entry (i, j) of A's lower triangle is (pinv i, pinv j) of B, in the
+    // B's lower pattern: entry (i, j) of A's lower triangle (i >= j; CHOLMOD reads only that
+    // triangle, and entries above it are skipped here too) is (pinv i, pinv j) of B, in the
     // column of the smaller index.
-    std::vector<int> b_outer(n + 1, 0), b_inner(inner.size());
+    std::vector<int> b_outer(n + 1, 0);
     for (std::size_t j = 0; j < n; ++j)
       for (int k = outer[j]; k < outer[j + 1]; ++k) {
-        const int bi = pinv[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])],
-                  bj = pinv[j];
+        const int i = inner[static_cast<std::size_t>(k)];
+        if (static_cast<std::size_t>(i) < j) continue;
+        const int bi = pinv[static_cast<std::size_t>(i)], bj = pinv[j];
         ++b_outer[static_cast<std::size_t>(std::min(bi, bj)) + 1];
       }
     for (std::size_t j = 0; j < n; ++j) b_outer[j + 1] += b_outer[j];
+    std::vector<int> b_inner(static_cast<std::size_t>(b_outer[n]));
     std::vector<int> next(b_outer.begin(), b_outer.end() - 1);
     for (std::size_t j = 0; j < n; ++j)
       for (int k = outer[j]; k < outer[j + 1]; ++k) {
-        const int bi = pinv[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])],
-                  bj = pinv[j];
+        const int i = inner[static_cast<std::size_t>(k)];
+        if (static_cast<std::size_t>(i) < j) continue;
+        const int bi = pinv[static_cast<std::size_t>(i)], bj = pinv[j];
         b_inner[static_cast<std::size_t>(next[static_cast<std::size_t>(std::min(bi, bj))]++)] =
             std::max(bi, bj);
       }

@@ -74,6 +74,7 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& leng
   discarded.discarded_seconds = r.seconds;
   discarded.discarded_factorizations = r.factorizations;
   discarded.discarded_krylov = r.krylov_iterations;
+  r.factorization.reset();  // the failed flow's factor is not kept beside the next flow's
   fo.delaunay_flips = true;
   fo.phase = "H2, Delaunay flips";
   fo.max_iterations = options.max_iterations;

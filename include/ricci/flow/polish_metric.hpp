@@ -31,8 +31,9 @@ namespace ricci {
 class SparseCholesky;
 
 // A factorization to precondition the polish's solves with: FlowResult::factorization and
-// FlowResult::factorization_rows of the flow that produced u. Used only when the rows are the
-// polish's own (every referenced vertex that moves, in index order); ignored otherwise.
+// FlowResult::factorization_rows of the flow that produced u. Used only when the rows number
+// the polish's own vertices (every referenced vertex that moves), in any order; ignored
+// otherwise.
 struct PolishPreconditioner {
   const SparseCholesky* factor = nullptr;
   const std::vector<int>* rows = nullptr;

@@ -46,8 +46,9 @@ class SparseCholesky {
   // takes B = A(p, p) (its lower triangle, whose pattern the analysis predicted) and solve()
   // right-hand sides permuted alike. A caller that assembles B directly, with its rows numbered
   // in this order, saves CHOLMOD's permuted copy of the matrix (about 32 bytes per face of a mesh
-  // Hessian) and two transposes per factorization. A matrix of another pattern is analyzed anew,
-  // as by factorize(). The Eigen backend returns the identity.
+  // Hessian) and two transposes per factorization on the supernodal path (the simplicial one
+  // still makes one unpermuted transpose). A matrix of another pattern is analyzed anew, as by
+  // factorize(). The Eigen backend returns the identity.
   std::vector<int> analyze_permuted(const Eigen::SparseMatrix<double>& A);
   // Numeric factorization of A, whose pattern must be the analyzed one (analyze() is called first
   // if it was not, or if the pattern's size or nonzero count changed). Returns false if A is not
