@@ -131,7 +131,7 @@ TEST(Flow, SharedTriangulationThroughTheSphericalStart) {
   ASSERT_EQ(b.status, FlowStatus::converged) << b.message;
   EXPECT_EQ(a.flips, b.flips);
   EXPECT_EQ(a.u.raw(), b.u.raw());
-  const SurfaceMesh& tri = b.triangulation.num_faces() > 0 ? b.triangulation : g0.mesh;
+  const SurfaceMesh& tri = result_triangulation(b, g0.mesh);
   if (b.flips == 0) {
     EXPECT_EQ(b.triangulation.num_faces(), 0);
   }

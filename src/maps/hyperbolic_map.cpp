@@ -104,8 +104,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   }
   map.hyperbolic_area = run.result.area;
   map.flow_lengths = run.result.lengths.raw();
-  const SurfaceMesh& tri =
-      run.result.triangulation.num_faces() > 0 ? run.result.triangulation : mesh;
+  const SurfaceMesh& tri = result_triangulation(run.result, mesh);
   // Root the loops at a central vertex: along a longest shortest path (two sweeps), at 1/2 of
   // its length, else at 13 fractions in all, keeping the root below (the matrices' sizes, and so
   // the rounding the relation amplifies, depend on where the loops are based: botijo's canonical

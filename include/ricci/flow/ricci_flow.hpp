@@ -127,6 +127,12 @@ struct FlowResult {
   std::vector<int> factorization_rows;
 };
 
+// The result's triangulation: r.triangulation, or `input` (the mesh the flow was given) where
+// FlowOptions::share_input_triangulation left it empty.
+inline const SurfaceMesh& result_triangulation(const FlowResult& r, const SurfaceMesh& input) {
+  return r.triangulation.num_faces() > 0 ? r.triangulation : input;
+}
+
 // A start for H2 and S2 flows from a Euclidean metric in the same discrete conformal class: the
 // Euclidean lengths l scaled by s so that their total area equals the area Gauss-Bonnet gives a
 // metric with these targets (sum Kbar - 2 pi chi in H2, 2 pi chi - sum Kbar in S2), then
