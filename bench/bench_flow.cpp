@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "bench_util.hpp"
+#include "blas_threads.hpp"
 #include "huge_pages.hpp"
 #include "ricci/flow/conformal_structure.hpp"
 #include "ricci/flow/hessian_assembly.hpp"
@@ -79,6 +80,7 @@ const Case kCases[] = {
 struct Prepared {
   int faces = 0;
   double floor_s = 0, analysis_s = 0, amd_floor_s = 0;
+  int floor_threads = 0;    // the BLAS threads of the floor's best run (0: not OpenBLAS)
   bool dissection = false;  // the floor's ordering
   char error[160] = {};
 };
@@ -110,16 +112,26 @@ Prepared prepare(const Case& c, const fs::path& path) {
   HessianAssembler H(sm, row_of, n);
   H.fill(sm, state, c.geometry);
   const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
-  // One numeric factorization plus one solve, best of two, after the analysis.
-  auto floor = [&](SparseCholesky& chol) {
+  // One numeric factorization plus one solve, best of two, after the analysis; under OpenBLAS
+  // best of two with its default thread count and two with one thread (`ricci` sets one:
+  // app/blas_threads.hpp), so that the floor is the faster of the two.
+  const int default_threads = ricci::app::blas_threads();
+  auto floor = [&](SparseCholesky& chol, int& threads_used) {
     double best = 1e300;
-    for (int rep = 0; rep < 2; ++rep) {
-      const auto start = Clock::now();
-      const bool ok = chol.factorize(H.lower());
-      const Eigen::VectorXd x = chol.solve(b);
-      best = std::min(best, seconds_since(start));
-      if (!ok || !x.allFinite()) std::snprintf(p.error, sizeof p.error, "floor failed");
+    std::vector<int> counts{default_threads};  // 0: another BLAS, left as it is
+    if (default_threads > 1) counts.push_back(1);
+    for (const int threads : counts) {
+      if (threads > 0) ricci::app::set_blas_threads(threads);
+      for (int rep = 0; rep < 2; ++rep) {
+        const auto start = Clock::now();
+        const bool ok = chol.factorize(H.lower());
+        const Eigen::VectorXd x = chol.solve(b);
+        const double s = seconds_since(start);
+        if (s < best) best = s, threads_used = threads;
+        if (!ok || !x.allFinite()) std::snprintf(p.error, sizeof p.error, "floor failed");
+      }
     }
+    if (default_threads > 0) ricci::app::set_blas_threads(default_threads);
     return best;
   };
   {
@@ -128,11 +140,12 @@ Prepared prepare(const Case& c, const fs::path& path) {
     chol.analyze(H.lower());
     p.analysis_s = seconds_since(analysis_start);
     p.dissection = chol.ordering_used() == Ordering::nested_dissection;
-    p.floor_s = floor(chol);
+    p.floor_s = floor(chol, p.floor_threads);
   }
   SparseCholesky amd(Ordering::amd);
   amd.analyze(H.lower());
-  p.amd_floor_s = floor(amd);
+  int amd_threads = 0;
+  p.amd_floor_s = floor(amd, amd_threads);
   return p;
 }
 
@@ -226,6 +239,7 @@ int main(int argc, char** argv) {
          {"floor_s", p.floor_s},
          {"floor_analysis_s", p.analysis_s},
          {"floor_ordering", p.dissection ? "nested_dissection" : "amd"},
+         {"floor_blas_threads", p.floor_threads},
          {"amd_floor_s", p.amd_floor_s},
          {"ratio_to_amd_floor", p.amd_floor_s > 0 ? total / p.amd_floor_s : 0.0},
          {"ratio_to_floor", ratio},

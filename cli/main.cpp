@@ -8,6 +8,7 @@
 #include <new>
 #include <vector>
 
+#include "blas_threads.hpp"
 #include "commands.hpp"
 #include "huge_pages.hpp"
 #include "output.hpp"
@@ -15,6 +16,7 @@
 
 int main(int argc, char** argv) {
   ricci::app::reexec_with_huge_pages(argv);  // once, before anything is allocated
+  ricci::app::single_threaded_blas();
   CLI::App app{"ricci: computational conformal geometry on triangle meshes (discrete Ricci flow)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "ricci 0.1.0");

@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "blas_threads.hpp"
 #include "ricci/error.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 
@@ -94,6 +95,39 @@ TEST(SparseCholesky, SolvesGridLaplacianAndRandomSpd) {
 
   SparseCholesky other;  // factorize() analyzes by itself
   expect_solves(other, random_spd(300, 200, 0.03, rng), rng);
+}
+
+// The front ends run CHOLMOD on one OpenBLAS thread (app/blas_threads.hpp): the count is set
+// and read back, the supernodal factorization of a 200 x 200 grid solves alike on one thread and
+// on OpenBLAS's default, and a count the user set in the environment stands.
+TEST(BlasThreads, OneThreadSolvesAsTheDefault) {
+  const int default_threads = ricci::app::blas_threads();
+  if (default_threads == 0) GTEST_SKIP() << "the BLAS is not OpenBLAS: nothing to set";
+  std::mt19937 rng(3);
+  const SparseMatrix<double> A = grid_laplacian(200, 200, 1e-3);
+  const VectorXd b = random_vector(A.rows(), rng);
+  SparseCholesky chol;
+  chol.analyze(A);
+  ASSERT_TRUE(chol.factorize(A));
+  const VectorXd x_default = chol.solve(b);
+  ASSERT_TRUE(ricci::app::set_blas_threads(1));
+  EXPECT_EQ(ricci::app::blas_threads(), 1);
+  ASSERT_TRUE(chol.factorize(A));
+  const VectorXd x_one = chol.solve(b);
+  EXPECT_LT(residual(A, x_one, b), 1e-12);
+  EXPECT_LT((x_one - x_default).norm() / x_default.norm(), 1e-12);
+  ricci::app::set_blas_threads(default_threads);
+  EXPECT_EQ(ricci::app::blas_threads(), default_threads);
+
+  ::setenv("OPENBLAS_NUM_THREADS", "2", 1);
+  EXPECT_FALSE(ricci::app::single_threaded_blas());
+  EXPECT_EQ(ricci::app::blas_threads(), default_threads);
+  ::unsetenv("OPENBLAS_NUM_THREADS");
+  if (!std::getenv("GOTO_NUM_THREADS") && !std::getenv("OMP_NUM_THREADS")) {
+    EXPECT_TRUE(ricci::app::single_threaded_blas());
+    EXPECT_EQ(ricci::app::blas_threads(), 1);
+  }
+  ricci::app::set_blas_threads(default_threads);
 }
 
 // analyze_permuted: the returned p is a permutation, B = A(p, p) factorizes and solves in that
