@@ -243,7 +243,7 @@ void expect_flips_rescue(const Loaded& m, Scheme scheme, const CurvatureTargets&
   ASSERT_TRUE(at_u.valid());
   EXPECT_EQ(without.curvature.raw(), at_u.curvature.raw());
   EXPECT_EQ(without.area, at_u.area);
-  for (Edge e : without.triangulation.edges()) ASSERT_EQ(without.lengths[e], at_u.edge[e].l);
+  for (Edge e : without.triangulation.edges()) ASSERT_EQ(without.lengths[e], at_u.length[e]);
   double worst = 0;
   for (Vertex v : m.mesh.vertices())
     if (!t.fixed[v]) worst = std::max(worst, std::abs(t.curvature[v] - at_u.curvature[v]));
@@ -333,7 +333,7 @@ TEST(Flips, PtolemyFlipOfACyclicQuadIsTheEuclideanDiagonal) {
   for (Edge e : tri.edges())
     if (!tri.is_boundary(e)) diagonal = e;
   const MetricState s = evaluate_metric(tri, init.structure, u);
-  EXPECT_NEAR(s.edge[diagonal].l, std::exp(-0.1) * (quad.positions[1] - quad.positions[3]).norm(),
+  EXPECT_NEAR(s.length[diagonal], std::exp(-0.1) * (quad.positions[1] - quad.positions[3]).norm(),
               1e-14);
 }
 

@@ -122,6 +122,40 @@ INSTANTIATE_TEST_SUITE_P(
       return std::string(to_string(std::get<0>(p.param))) + "_" + to_string(std::get<1>(p.param));
     });
 
+// Under vertex scaling the state keeps no length derivatives: the Hessian takes
+// vertex_scaling_length_derivative(l), which must be edge_length()'s own value to the bit (the
+// flow's steps then do not depend on which is stored). Schemes with circles keep them.
+TEST(Hessian, VertexScalingDerivativesFollowFromTheLengths) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> eta(0.02, 0.15), u(-0.5, 0.5);  // S2: rho < 1
+  for (const Geometry g : {Geometry::euclidean, Geometry::hyperbolic, Geometry::spherical})
+    for (int trial = 0; trial < 1000; ++trial) {
+      EdgeLength el;
+      const double e = eta(rng), ui = u(rng), uj = u(rng);
+      ASSERT_TRUE(edge_length(g, 0, 0, e, ui, uj, el)) << to_string(g);
+      ASSERT_EQ(el.dl_dui, el.dl_duj) << to_string(g);
+      ASSERT_EQ(vertex_scaling_length_derivative(g, el.l), el.dl_dui)
+          << to_string(g) << " eta " << e << " u " << ui << " " << uj;
+    }
+  EXPECT_EQ(vertex_scaling_length_derivative(Geometry::euclidean, 3.0), 1.5);
+  EXPECT_NEAR(vertex_scaling_length_derivative(Geometry::hyperbolic, 1.0), std::tanh(0.5), 1e-16);
+  EXPECT_NEAR(vertex_scaling_length_derivative(Geometry::spherical, 1.0), std::tan(0.5), 1e-16);
+
+  const Patch& p = hemisphere();
+  for (const Scheme scheme : {Scheme::yamabe, Scheme::tangential, Scheme::mixed}) {
+    StructureOptions opt;
+    if (scheme == Scheme::mixed) opt.mixed_eps.assign(p.mesh.num_vertices(), 0);  // all scaling
+    const StructureInit init =
+        make_conformal_structure(p.mesh, p.lengths, Geometry::euclidean, scheme, opt);
+    const MetricState s = evaluate_metric(p.mesh, init.structure, init.u);
+    ASSERT_TRUE(s.valid());
+    EXPECT_EQ(s.length.size(), static_cast<std::size_t>(p.mesh.num_edges()));
+    EXPECT_EQ(s.length_derivative.size(),
+              scheme == Scheme::tangential ? static_cast<std::size_t>(p.mesh.num_edges()) : 0u)
+        << to_string(scheme);
+  }
+}
+
 TEST(Hessian, EuclideanYamabeIsTheCotanLaplacian) {
   const Patch& p = hemisphere();
   const StructureInit init =

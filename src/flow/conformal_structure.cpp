@@ -86,6 +86,18 @@ double eta_from_length(Geometry g, int eps_i, int eps_j, double u_i, double u_j,
          (2 * std::exp(u_i + u_j));
 }
 
+double log_rho_slope(Geometry g, double l) {
+  switch (g) {
+    case Geometry::euclidean:
+      return 2 / l;
+    case Geometry::hyperbolic:
+      return 1 / std::tanh(l / 2);
+    case Geometry::spherical:
+      return 1 / std::tan(l / 2);
+  }
+  return 2 / l;
+}
+
 bool edge_length(Geometry g, int eps_i, int eps_j, double eta, double u_i, double u_j,
                  EdgeLength& out) {
   const double xi = std::exp(2 * u_i), xj = std::exp(2 * u_j), cross = eta * std::exp(u_i + u_j);
@@ -101,23 +113,20 @@ bool edge_length(Geometry g, int eps_i, int eps_j, double eta, double u_i, doubl
   };
   const double dlr_dui = 2 * (cross + eps_i * xi) / Q - dlogP(eps_i, xi, Pi);
   const double dlr_duj = 2 * (cross + eps_j * xj) / Q - dlogP(eps_j, xj, Pj);
-  double dlr_dl = 0;
   switch (g) {
     case Geometry::euclidean:
       out.l = std::sqrt(Q);
-      dlr_dl = 2 / out.l;
       break;
     case Geometry::hyperbolic:
       out.l = 2 * std::asinh(std::sqrt(rho));
-      dlr_dl = 1 / std::tanh(out.l / 2);
       break;
     case Geometry::spherical:
       if (!(rho < 1)) return false;
       out.l = 2 * std::asin(std::sqrt(rho));
-      dlr_dl = 1 / std::tan(out.l / 2);
       break;
   }
   if (!(out.l > 0) || !std::isfinite(out.l)) return false;
+  const double dlr_dl = log_rho_slope(g, out.l);
   out.dl_dui = dlr_dui / dlr_dl;
   out.dl_duj = dlr_duj / dlr_dl;
   return true;

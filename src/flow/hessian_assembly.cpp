@@ -67,11 +67,11 @@ HessianAssembler::HessianAssembler(const SurfaceMesh& mesh, const std::vector<in
 void HessianAssembler::fill(const SurfaceMesh& mesh, const MetricState& state, Geometry geometry) {
   if (static_cast<std::size_t>(mesh.num_edges()) != edge_slot_.size() ||
       static_cast<std::size_t>(mesh.num_vertices()) != row_of_.size() ||
-      state.edge.size() != edge_slot_.size())
+      state.length.size() != edge_slot_.size())
     throw InvalidInput(fmt::format(
         "HessianAssembler::fill: a mesh of {} vertices and {} edges (state: {} edges) for a "
         "pattern of {} vertices and {} edges",
-        mesh.num_vertices(), mesh.num_edges(), state.edge.size(), row_of_.size(),
+        mesh.num_vertices(), mesh.num_edges(), state.length.size(), row_of_.size(),
         edge_slot_.size()));
   double* value = lower_.valuePtr();
   const int* outer = lower_.outerIndexPtr();

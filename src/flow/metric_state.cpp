@@ -18,12 +18,12 @@ struct FaceFrame {
   Lengths3 l;
 };
 
-FaceFrame face_frame(const SurfaceMesh& mesh, Face f, const EdgeData<EdgeMetric>& edge) {
+FaceFrame face_frame(const SurfaceMesh& mesh, Face f, const EdgeData<double>& length) {
   FaceFrame fr;
   fr.h[0] = mesh.halfedge(f);
   fr.h[1] = mesh.next(fr.h[0]);
   fr.h[2] = mesh.next(fr.h[1]);
-  for (int k = 0; k < 3; ++k) fr.l[k] = edge[SurfaceMesh::edge(fr.h[(k + 1) % 3])].l;
+  for (int k = 0; k < 3; ++k) fr.l[k] = length[SurfaceMesh::edge(fr.h[(k + 1) % 3])];
   return fr;
 }
 
@@ -38,7 +38,14 @@ MetricState evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& c
 
 void evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                      const VertexData<double>& u, MetricState& s) {
-  s.edge.raw().resize(static_cast<std::size_t>(mesh.num_edges()));
+  s.length.raw().resize(static_cast<std::size_t>(mesh.num_edges()));
+  // Vertex scaling everywhere: the derivatives follow from the lengths (see the header).
+  const bool circles =
+      std::any_of(cs.eps.raw().begin(), cs.eps.raw().end(), [](int e) { return e != 0; });
+  if (circles)
+    s.length_derivative.raw().resize(static_cast<std::size_t>(mesh.num_edges()));
+  else
+    std::vector<std::array<double, 2>>().swap(s.length_derivative.raw());
   s.angle.raw().resize(static_cast<std::size_t>(mesh.num_corners()));
   s.curvature.raw().resize(static_cast<std::size_t>(mesh.num_vertices()));
   s.area = 0;
@@ -59,7 +66,8 @@ void evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                           continue;
                         }
                         // A loop edge (i == j after flips) depends on u_i through both ends.
-                        s.edge[Edge(idx)] = {el.l, el.dl_dui, el.dl_duj};
+                        s.length[Edge(idx)] = el.l;
+                        if (circles) s.length_derivative[Edge(idx)] = {el.dl_dui, el.dl_duj};
                       }
                     });
   if (any_bad) {  // rare: listed in a second, serial pass
@@ -76,7 +84,7 @@ void evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
       tbb::blocked_range<int>(0, mesh.num_faces(), 2048), 0.0,
       [&](const tbb::blocked_range<int>& r, double sum) {
         for (int idx = r.begin(); idx != r.end(); ++idx) {
-          const FaceFrame fr = face_frame(mesh, Face(idx), s.edge);
+          const FaceFrame fr = face_frame(mesh, Face(idx), s.length);
           const TriangleMetric t = triangle_metric(cs.geometry, fr.l);
           if (!t.valid) any_bad.store(true, std::memory_order_relaxed);
           for (int k = 0; k < 3; ++k) s.angle[mesh.corner(fr.h[k])] = t.angle[k];
@@ -87,7 +95,7 @@ void evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
       std::plus<double>());
   if (any_bad)
     for (Face f : mesh.faces())
-      if (!is_valid_triangle(cs.geometry, face_frame(mesh, f, s.edge).l))
+      if (!is_valid_triangle(cs.geometry, face_frame(mesh, f, s.length).l))
         s.invalid_faces.push_back(f.idx);
 
   // K_v = 2 pi (pi on the boundary) minus the angles at v, summed around v.
@@ -118,18 +126,23 @@ double gauss_bonnet_error(const SurfaceMesh& mesh, const VertexData<double>& cur
 
 FaceHessianBlock curvature_hessian_block(const SurfaceMesh& mesh, const MetricState& state,
                                          Geometry geometry, Face f) {
-  const FaceFrame fr = face_frame(mesh, f, state.edge);
+  const FaceFrame fr = face_frame(mesh, f, state.length);
   Angles3 t;
   for (int k = 0; k < 3; ++k) t[k] = state.angle[mesh.corner(fr.h[k])];
   const Eigen::Matrix3d J = angle_length_jacobian(geometry, fr.l, t);
   // D(k, m) = d l_k / d u at corner m. Edge k runs between corners k+1 and k+2, along h[k+1].
   Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+  const bool circles = state.length_derivative.size() != 0;
   for (int k = 0; k < 3; ++k) {
     const Halfedge h = fr.h[(k + 1) % 3];
-    const EdgeMetric& em = state.edge[SurfaceMesh::edge(h)];
+    if (!circles) {  // vertex scaling: the same at both ends
+      D(k, (k + 1) % 3) = D(k, (k + 2) % 3) = vertex_scaling_length_derivative(geometry, fr.l[k]);
+      continue;
+    }
+    const std::array<double, 2>& d = state.length_derivative[SurfaceMesh::edge(h)];
     const bool forward = (h.idx & 1) == 0;  // h is halfedge 2e: its tail is the edge's tail
-    D(k, (k + 1) % 3) = forward ? em.dl_dtail : em.dl_dtip;
-    D(k, (k + 2) % 3) = forward ? em.dl_dtip : em.dl_dtail;
+    D(k, (k + 1) % 3) = forward ? d[0] : d[1];
+    D(k, (k + 2) % 3) = forward ? d[1] : d[0];
   }
   return {fr.h, -(J * D)};
 }

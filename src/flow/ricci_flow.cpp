@@ -40,8 +40,8 @@ std::vector<double> vertex_areas(const SurfaceMesh& mesh, const MetricState& sta
     const Halfedge h[3] = {mesh.halfedge(f), mesh.next(mesh.halfedge(f)),
                            mesh.next(mesh.next(mesh.halfedge(f)))};
     const double a = triangle_area(
-        geometry, {state.edge[SurfaceMesh::edge(h[1])].l, state.edge[SurfaceMesh::edge(h[2])].l,
-                   state.edge[SurfaceMesh::edge(h[0])].l});
+        geometry, {state.length[SurfaceMesh::edge(h[1])], state.length[SurfaceMesh::edge(h[2])],
+                   state.length[SurfaceMesh::edge(h[0])]});
     for (const Halfedge x : h) {
       const int row = row_of[static_cast<std::size_t>(mesh.tail(x).idx)];
       if (row >= 0) area[static_cast<std::size_t>(row)] += a / 3;
@@ -494,8 +494,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   r.curvature = state.curvature;
   r.area = state.area;
   r.gauss_bonnet_error = gauss_bonnet_error(tri(), r.curvature, r.area, geometry);
-  r.lengths = EdgeData<double>(static_cast<std::size_t>(tri().num_edges()), 0.0);
-  for (Edge e : tri().edges()) r.lengths[e] = state.edge[e].l;
+  r.lengths = state.length;
   r.max_curvature_error = 0;
   for (int v : free)
     r.max_curvature_error = std::max(

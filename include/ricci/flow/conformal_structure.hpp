@@ -79,6 +79,14 @@ struct EdgeLength {
 // flips.
 double eta_from_length(Geometry g, int eps_i, int eps_j, double u_i, double u_j, double l);
 
+// d log rho / d l at length l: 2 / l (E2), coth(l/2) (H2), cot(l/2) (S2).
+double log_rho_slope(Geometry g, double l);
+// d l / d u_i = d l / d u_j of a vertex-scaling edge (eps_i = eps_j = 0, where
+// d log rho / d u_i = 1): 1 / log_rho_slope(g, l), bit for bit what edge_length() returns.
+inline double vertex_scaling_length_derivative(Geometry g, double l) {
+  return 1 / log_rho_slope(g, l);
+}
+
 // Length of an edge with endpoint data (eps_i, u_i), (eps_j, u_j) and coefficient eta, with its
 // partial derivatives. Returns false when no real length exists (Q <= 0, P_i <= 0, or in S2
 // rho >= 1).

@@ -1,6 +1,6 @@
-// The metric of a conformal structure at conformal factors u: edge lengths with their
-// derivatives, corner angles, vertex curvatures, total area; and the Hessian H = dK/du of the
-// Ricci energy, assembled face by face by the chain rule
+// The metric of a conformal structure at conformal factors u: edge lengths (with their
+// derivatives where the scheme has circles), corner angles, vertex curvatures, total area; and the
+// Hessian H = dK/du of the Ricci energy, assembled face by face by the chain rule
 //   dK_i/du_m = - sum over faces f at i of sum_k (d theta_i^f / d l_k) (d l_k / d u_m)
 // from the derivative cosine law (triangle.hpp) and the length derivatives
 // (conformal_structure.hpp). H is symmetric (it is the Hessian of the Ricci energy; Zhang et al.
@@ -20,13 +20,14 @@
 
 namespace ricci {
 
-struct EdgeMetric {
-  double l = 0;
-  double dl_dtail = 0, dl_dtip = 0;  // with respect to u at the tail / tip of halfedge 2e
-};
-
 struct MetricState {
-  EdgeData<EdgeMetric> edge;
+  EdgeData<double> length;  // l_e
+  // d l_e / d u at the tail and the tip of halfedge 2e, stored only when some vertex has eps != 0
+  // (circle packings, virtual radii, mixed). Under vertex scaling (every eps_i = 0: Yamabe) the
+  // two are equal and a function of l alone, vertex_scaling_length_derivative(geometry, l) = l/2
+  // (E2), tanh(l/2) (H2), tan(l/2) (S2), computed where the Hessian needs them, to the bit what
+  // edge_length() gives: the vector is then empty, 16 bytes per edge less (24 MB at 1M faces).
+  EdgeData<std::array<double, 2>> length_derivative;
   CornerData<double> angle;  // angle at corner 3f + k
   VertexData<double> curvature;
   double area = 0;                 // total area in the background geometry
