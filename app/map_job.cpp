@@ -263,15 +263,49 @@ ConformalMap free_boundary(const SurfaceMesh& mesh, std::span<const Vec3> positi
   return fb;
 }
 
-}  // namespace
+// The faces of `mesh` in input order (face_vertices keeps it).
+std::vector<Triangle> faces_of(const SurfaceMesh& mesh) {
+  std::vector<Triangle> faces(static_cast<std::size_t>(mesh.num_faces()));
+  for (Face f : mesh.faces()) {
+    const auto vs = mesh.face_vertices(f);
+    faces[static_cast<std::size_t>(f.idx)] = {vs[0].idx, vs[1].idx, vs[2].idx};
+  }
+  return faces;
+}
 
-MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
-                       const std::function<void(const FlowProgress&)>& progress) {
+// compute_map_releasing_faces: puts the caller's face list back from the halfedge mesh when the
+// map throws (restore() does it on the way out otherwise, where a failure may throw).
+class FacesBack {
+ public:
+  FacesBack(TriangleMesh* owner, const SurfaceMesh& mesh) : owner_(owner), mesh_(mesh) {
+    if (owner_) std::vector<Triangle>().swap(owner_->triangles);
+  }
+  void restore() {
+    if (owner_) owner_->triangles = faces_of(mesh_);
+    owner_ = nullptr;
+  }
+  ~FacesBack() {
+    try {
+      restore();
+    } catch (...) {  // out of memory while unwinding: the face list stays empty
+    }
+  }
+  FacesBack(const FacesBack&) = delete;
+  FacesBack& operator=(const FacesBack&) = delete;
+
+ private:
+  TriangleMesh* owner_;
+  const SurfaceMesh& mesh_;
+};
+
+MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, const MapArgs& args,
+                            const std::function<void(const FlowProgress&)>& progress) {
   const MapArgs* a = &args;
   if (!(a->tol > 0)) throw InvalidInput(fmt::format("--tol must be positive, not {}", a->tol));
   const auto validation_start = std::chrono::steady_clock::now();
   require_manifold(validate_mesh(input), "ricci map");
   const SurfaceMesh mesh(input);
+  FacesBack faces_back(release, mesh);  // from here on input.triangles may be empty
   MapOutcome out;
 
   std::string to = a->to;
@@ -365,7 +399,8 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
     invariants["centering_iterations"] = sp.centering_iterations;
     invariants["layout_mismatch"] = sp.layout_mismatch;
     if (sp.status == FlowStatus::converged && a->domain) {
-      domain = input;  // vertex i of the image is input vertex i, on the unit sphere
+      domain.emplace();  // vertex i of the image is input vertex i, on the unit sphere
+      domain->triangles = faces_of(mesh);
       domain->positions = sp.vertex_sphere;
     }
     map = sp;
@@ -594,7 +629,20 @@ MapOutcome compute_map(const TriangleMesh& input, const MapArgs& args,
   out.exit_code = clean ? 0 : 1;
   out.map = map;
   out.domain = std::move(domain);
+  faces_back.restore();
   return out;
+}
+
+}  // namespace
+
+MapOutcome compute_map(const TriangleMesh& mesh, const MapArgs& args,
+                       const std::function<void(const FlowProgress&)>& progress) {
+  return compute_map_impl(mesh, nullptr, args, progress);
+}
+
+MapOutcome compute_map_releasing_faces(TriangleMesh& mesh, const MapArgs& args,
+                                       const std::function<void(const FlowProgress&)>& progress) {
+  return compute_map_impl(mesh, &mesh, args, progress);
 }
 
 }  // namespace ricci::app

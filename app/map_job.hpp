@@ -45,6 +45,13 @@ struct MapOutcome {
 // target cannot take (naming the defect), IOError for an unreadable --cones file.
 MapOutcome compute_map(const TriangleMesh& mesh, const MapArgs& args,
                        const std::function<void(const FlowProgress&)>& progress = {});
+// The same, letting go of mesh.triangles while the map runs: once the halfedge mesh holds the
+// connectivity the face list is freed (12 bytes per face less at the flow's peak) and rebuilt
+// from it, equal to the input's, before the call returns or throws (if memory runs out while it
+// throws, the list stays empty). The positions are read throughout.
+MapOutcome compute_map_releasing_faces(
+    TriangleMesh& mesh, const MapArgs& args,
+    const std::function<void(const FlowProgress&)>& progress = {});
 
 // The start metric the front ends give ricci_flow for input positions: the Euclidean lengths,
 // converted by initial_lengths() where ricci_flow does not convert them itself (it does for H2

@@ -32,13 +32,13 @@ int run_map(const MapArgs& args, nlohmann::json* report_out) {
   if (!a->domain_out.empty()) writable_format(a->domain_out);
   if (!(a->tol > 0)) throw InvalidInput(fmt::format("--tol must be positive, not {}", a->tol));
   const auto read_start = std::chrono::steady_clock::now();
-  const ReadResult file = read_mesh(a->mesh);
+  ReadResult file = read_mesh(a->mesh);
   const double read_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
   app::MapArgs job = args;
   job.domain = !args.domain_out.empty();
-  app::MapOutcome outcome =
-      app::compute_map(file.mesh, job, progress_printer("map", a->progress, a->quiet || a->silent));
+  app::MapOutcome outcome = app::compute_map_releasing_faces(
+      file.mesh, job, progress_printer("map", a->progress, a->quiet || a->silent));
   const ConformalMap& map = outcome.map;
   const nlohmann::json& invariants = outcome.report;
   const bool converged = outcome.converged, clean = outcome.clean;

@@ -181,5 +181,38 @@ TEST(Stress, NearlyCoincidentVertices) {
   }
 }
 
+// compute_map_releasing_faces (what `ricci map` calls) frees the face list while the map runs
+// and gives it back equal to the input's, after a map (a disk; a sphere, whose domain mesh takes
+// the faces from the halfedge mesh) and after a map that throws once the halfedge mesh exists;
+// the map is the one compute_map makes, to the bit.
+TEST(FrontEnd, ReleasingTheFacesMapsAlikeAndGivesThemBack) {
+  for (const char* file : {"cat_head.obj", "spot_lowres.obj"}) {
+    const TriangleMesh input = read_mesh(test::data_dir() / file).mesh;
+    app::MapArgs args;
+    args.silent = true;
+    const app::MapOutcome kept = app::compute_map(input, args);
+    TriangleMesh released = input;
+    const app::MapOutcome out = app::compute_map_releasing_faces(released, args);
+    EXPECT_EQ(released.triangles, input.triangles) << file;
+    EXPECT_EQ(released.positions, input.positions) << file;
+    ASSERT_TRUE(out.clean) << file << ": " << out.status;
+    EXPECT_EQ(out.map.corner_uv, kept.map.corner_uv) << file;
+    EXPECT_EQ(out.map.max_curvature_error, kept.map.max_curvature_error) << file;
+    ASSERT_EQ(out.domain.has_value(), kept.domain.has_value()) << file;
+    if (out.domain) {
+      EXPECT_EQ(out.domain->triangles, input.triangles) << file;
+      EXPECT_EQ(out.domain->positions, kept.domain->positions) << file;
+    }
+  }
+  // A disk has no torus map: refused after the halfedge mesh is built, faces back.
+  const TriangleMesh disk = read_mesh(test::data_dir() / "cat_head.obj").mesh;
+  TriangleMesh released = disk;
+  app::MapArgs args;
+  args.silent = true;
+  args.to = "torus";
+  EXPECT_THROW(app::compute_map_releasing_faces(released, args), Error);
+  EXPECT_EQ(released.triangles, disk.triangles);
+}
+
 }  // namespace
 }  // namespace ricci
