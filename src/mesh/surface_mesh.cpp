@@ -58,7 +58,6 @@ SurfaceMesh::SurfaceMesh(int num_vertices, std::span<const Triangle> faces) {
 
   const int nh = 2 * ne;
   next_.assign(nh, -1);
-  prev_.assign(nh, -1);
   tail_.assign(nh, -1);
   face_.assign(nh, -1);
   corner_slot_.assign(nh, 0);
@@ -81,7 +80,6 @@ SurfaceMesh::SurfaceMesh(int num_vertices, std::span<const Triangle> faces) {
     for (int k = 0; k < 3; ++k) {
       const int h = side_halfedge[3 * f + k], hn = side_halfedge[3 * f + (k + 1) % 3];
       next_[h] = hn;
-      prev_[hn] = h;
       if (vertex_halfedge_[tail_[h]] < 0) vertex_halfedge_[tail_[h]] = h;
     }
     face_halfedge_[f] = side_halfedge[3 * f];
@@ -102,7 +100,7 @@ SurfaceMesh::SurfaceMesh(int num_vertices, std::span<const Triangle> faces) {
       if (face_[h] >= 0) continue;
       const int hn = boundary_out[tail_[h ^ 1]];
       next_[h] = hn;
-      prev_[hn] = h;
+      face_[hn] = -2 - h;  // hn's predecessor (a boundary halfedge's face_ is negative)
       vertex_halfedge_[tail_[h]] = h;
     }
   }
@@ -143,7 +141,6 @@ bool SurfaceMesh::flip(Edge e) {
   tail_[t] = tail_[a2];  // k
   auto link = [this](int x, int y, int z, int face) {
     next_[x] = y, next_[y] = z, next_[z] = x;
-    prev_[y] = x, prev_[z] = y, prev_[x] = z;
     face_[x] = face_[y] = face_[z] = face;
     corner_slot_[x] = 0, corner_slot_[y] = 1, corner_slot_[z] = 2;
     face_halfedge_[face] = x;
@@ -184,7 +181,7 @@ std::vector<BoundaryLoop> SurfaceMesh::boundary_loops() const {
       const int inner = b ^ 1;
       loop.halfedges.push_back(Halfedge(inner));
       loop.vertices.push_back(Vertex(tail_[inner]));
-      b = prev_[b];
+      b = prev_index(b);
     } while (b != h);
     loops.push_back(std::move(loop));
   }

@@ -134,10 +134,11 @@ class SurfaceMesh {
   // Halfedge navigation.
   static Halfedge twin(Halfedge h) { return Halfedge(h.idx ^ 1); }
   Halfedge next(Halfedge h) const { return Halfedge(next_[h.idx]); }
-  Halfedge prev(Halfedge h) const { return Halfedge(prev_[h.idx]); }
+  // O(1): next(next(h)) inside a (triangular) face; along the boundary, stored in face_.
+  Halfedge prev(Halfedge h) const { return Halfedge(prev_index(h.idx)); }
   Vertex tail(Halfedge h) const { return Vertex(tail_[h.idx]); }
   Vertex tip(Halfedge h) const { return Vertex(tail_[h.idx ^ 1]); }
-  Face face(Halfedge h) const { return Face(face_[h.idx]); }
+  Face face(Halfedge h) const { return Face(face_[h.idx] < 0 ? -1 : face_[h.idx]); }
   static Edge edge(Halfedge h) { return Edge(h.idx >> 1); }
   bool is_boundary(Halfedge h) const { return face_[h.idx] < 0; }
   // Corner at the tail of interior halfedge h (invalid for boundary halfedges).
@@ -173,11 +174,11 @@ class SurfaceMesh {
   void for_each_outgoing(Vertex v, F&& f) const {
     int start = vertex_halfedge_[v.idx];
     if (start < 0) return;
-    if (face_[start] < 0) start = prev_[start] ^ 1;
+    if (face_[start] < 0) start = prev_index(start) ^ 1;
     int h = start;
     do {
       f(Halfedge(h));
-      h = prev_[h] ^ 1;
+      h = prev_index(h) ^ 1;
     } while (h != start);
   }
 
@@ -198,7 +199,15 @@ class SurfaceMesh {
   int euler_characteristic() const;  // V - E + F over referenced vertices
 
  private:
-  std::vector<int> next_, prev_, tail_, face_;
+  // The halfedge before h: in a face, whose three halfedges form a cycle, next(next(h)); a
+  // boundary halfedge stores its predecessor along the boundary as face_[h] = -2 - prev (no prev
+  // array: 12 bytes per face less).
+  int prev_index(int h) const {
+    const int f = face_[h];
+    return f >= 0 ? next_[next_[h]] : -2 - f;
+  }
+
+  std::vector<int> next_, tail_, face_;   // face_: the face, or -2 - prev for boundary halfedges
   std::vector<std::int8_t> corner_slot_;  // k in corner 3f + k, per interior halfedge
   std::vector<int> vertex_halfedge_, face_halfedge_;
 };
