@@ -19,6 +19,10 @@ void expect_consistent(const SurfaceMesh& m, const std::vector<Triangle>& faces)
     ASSERT_EQ(m.tip(h), m.tail(m.next(h)));
     ASSERT_NE(m.tail(h), m.tip(h));
     ASSERT_FALSE(m.is_boundary(h) && m.is_boundary(SurfaceMesh::twin(h)));
+    ASSERT_EQ(m.next(m.prev(h)), h);
+    // A boundary halfedge keeps its predecessor where its face would be: face() stays invalid.
+    ASSERT_EQ(m.face(h).valid(), !m.is_boundary(h));
+    ASSERT_EQ(m.corner(h).valid(), !m.is_boundary(h));
     if (!m.is_boundary(h)) {
       ASSERT_EQ(m.next(m.next(m.next(h))), h);
       ASSERT_EQ(m.face(m.next(h)), m.face(h));
