@@ -264,8 +264,13 @@ struct SparseCholesky::Impl {
   bool factorize(const SparseMatrix<double>& A) {
     cholmod_sparse V = view(A);
     cholmod_factorize(&V, factor, &common);
-    if (common.status < CHOLMOD_OK) fail("factorize");
-    return common.status != CHOLMOD_NOT_POSDEF && factor->minor == factor->n;
+    // The workspace (about 24 bytes per row) is not kept through the solves that follow: the
+    // next analysis or factorization allocates it again.
+    const int status = common.status;
+    cholmod_free_work(&common);
+    common.status = status;
+    if (status < CHOLMOD_OK) fail("factorize");
+    return status != CHOLMOD_NOT_POSDEF && factor->minor == factor->n;
   }
 
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const {
