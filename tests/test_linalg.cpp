@@ -185,6 +185,31 @@ TEST(SparseCholesky, AnalyzePermutedFactorizesThePermutedMatrix) {
   }
 }
 
+// A matrix of the analyzed size and number of stored entries but another pattern (the analysis
+// keeps only a hash of its pattern) is analyzed anew: one off-diagonal pair of a grid Laplacian
+// moved elsewhere, kept diagonally dominant.
+TEST(SparseCholesky, SameSizeAndCountOtherPatternIsAnalyzedAnew) {
+  std::mt19937 rng(5);
+  const SparseMatrix<double> A = grid_laplacian(30, 20, 1e-3);
+  Triplets t;
+  for (int j = 0; j < A.outerSize(); ++j)
+    for (SparseMatrix<double>::InnerIterator it(A, j); it; ++it)
+      if (!((it.row() == 0 && it.col() == 1) || (it.row() == 1 && it.col() == 0)))
+        t.emplace_back(it.row(), it.col(), it.value());
+  t.emplace_back(0, 40, -0.5);
+  t.emplace_back(40, 0, -0.5);
+  t.emplace_back(0, 0, 1.0);
+  t.emplace_back(40, 40, 1.0);
+  SparseMatrix<double> B(A.rows(), A.cols());
+  B.setFromTriplets(t.begin(), t.end());
+  B.makeCompressed();
+  ASSERT_EQ(B.nonZeros(), A.nonZeros());
+  SparseCholesky chol;
+  expect_solves(chol, A, rng);
+  expect_solves(chol, B, rng);
+  expect_solves(chol, A, rng);
+}
+
 TEST(SparseCholesky, SolveIsRepeatable) {
   std::mt19937 rng(2);
   const SparseMatrix<double> A = grid_laplacian(12, 9, 0.1);

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -47,13 +49,16 @@ const char* status_text(int status) {
 
 struct SparseCholesky::Impl {
   // CHOLMOD's int interface reads the caller's matrix in place (Eigen's default index is int):
-  // no copy of it is kept, only its pattern, to check that a later matrix has the analyzed one.
+  // no copy of it is kept, nor of its pattern: a later matrix has the analyzed pattern when it
+  // has its size, its number of stored entries and its 128-bit hash (pattern_hash; a copy was 10
+  // MB for a 1M-face mesh's Hessian).
   // With stype -1 CHOLMOD reads the lower triangle and ignores entries above the diagonal.
   mutable cholmod_common common;  // cholmod_solve records its status here (see solve())
   cholmod_common side;  // for AMD's analysis, run beside the nested dissection's
   cholmod_factor* factor = nullptr;
-  std::vector<int> outer, inner;  // the analyzed pattern
-  bool sorted = true;             // its columns' row indices increase
+  std::size_t n = 0, nnz = 0;           // the analyzed pattern's rows and stored entries
+  std::array<std::uint64_t, 2> hash{};  // and its hash
+  bool sorted = true;                   // its columns' row indices increase
   bool factorized = false;
   Ordering used = Ordering::amd;
   double lnz = 0, fl = 0;  // CHOLMOD's counts for the analysis kept
@@ -112,15 +117,31 @@ struct SparseCholesky::Impl {
     return V;
   }
 
-  std::size_t rows() const { return outer.empty() ? 0 : outer.size() - 1; }
+  std::size_t rows() const { return n; }
+
+  // Two independent 64-bit multiply-xorshift hashes of the column pointers and row indices.
+  static std::array<std::uint64_t, 2> pattern_hash(const int* outer, std::size_t cols,
+                                                   const int* inner, std::size_t entries) {
+    std::uint64_t a = 0x243f6a8885a308d3ULL, b = 0x13198a2e03707344ULL;
+    auto mix = [&](std::uint32_t w) {
+      a = (a ^ w) * 0x9e3779b97f4a7c15ULL;
+      a ^= a >> 29;
+      b = (b + w) * 0xc2b2ae3d27d4eb4fULL;
+      b ^= b >> 31;
+    };
+    for (std::size_t j = 0; j <= cols; ++j) mix(static_cast<std::uint32_t>(outer[j]));
+    for (std::size_t k = 0; k < entries; ++k) mix(static_cast<std::uint32_t>(inner[k]));
+    return {a, b};
+  }
+  static std::array<std::uint64_t, 2> pattern_hash(const SparseMatrix<double>& A) {
+    return pattern_hash(A.outerIndexPtr(), static_cast<std::size_t>(A.outerSize()),
+                        A.innerIndexPtr(), static_cast<std::size_t>(A.nonZeros()));
+  }
 
   // True when compressed A has the analyzed pattern (factorize() then reads it in place).
   bool takes(const SparseMatrix<double>& A) const {
-    const auto n = static_cast<std::size_t>(A.outerSize());
-    if (outer.size() != n + 1 || A.rows() != A.cols()) return false;
-    const auto nnz = static_cast<std::size_t>(A.nonZeros());
-    return inner.size() == nnz && std::equal(outer.begin(), outer.end(), A.outerIndexPtr()) &&
-           std::equal(inner.begin(), inner.end(), A.innerIndexPtr());
+    return A.rows() == A.cols() && static_cast<std::size_t>(A.outerSize()) == n &&
+           static_cast<std::size_t>(A.nonZeros()) == nnz && pattern_hash(A) == hash;
   }
 
   [[noreturn]] void fail(const char* what) const {
@@ -138,12 +159,15 @@ struct SparseCholesky::Impl {
   // Precondition: A is compressed and square.
   void analyze(const SparseMatrix<double>& A, Ordering ordering) {
     cholmod_free_factor(&factor, &common);
-    outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
-    inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+    n = static_cast<std::size_t>(A.outerSize());
+    nnz = static_cast<std::size_t>(A.nonZeros());
+    hash = pattern_hash(A);
+    const int* outer = A.outerIndexPtr();
+    const int* inner = A.innerIndexPtr();
     sorted = true;
-    for (std::size_t j = 0; j + 1 < outer.size() && sorted; ++j)
+    for (std::size_t j = 0; j < n && sorted; ++j)
       for (int k = outer[j] + 1; k < outer[j + 1]; ++k)
-        if (inner[static_cast<std::size_t>(k)] <= inner[static_cast<std::size_t>(k) - 1]) {
+        if (inner[k] <= inner[k - 1]) {
           sorted = false;
           break;
         }
@@ -221,7 +245,8 @@ struct SparseCholesky::Impl {
   // and solves without permuting. The symbolic factor is already in the permuted numbering.
   std::vector<int> analyze_permuted(const SparseMatrix<double>& A, Ordering ordering) {
     analyze(A, ordering);
-    const std::size_t n = rows();
+    const int* outer = A.outerIndexPtr();
+    const int* inner = A.innerIndexPtr();
     const int* perm = static_cast<const int*>(factor->Perm);
     std::vector<int> p(perm, perm + n), pinv(n);
     for (std::size_t k = 0; k < n; ++k) pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
@@ -249,8 +274,8 @@ struct SparseCholesky::Impl {
       }
     for (std::size_t j = 0; j < n; ++j)
       std::sort(b_inner.begin() + b_outer[j], b_inner.begin() + b_outer[j + 1]);
-    outer = std::move(b_outer);
-    inner = std::move(b_inner);
+    nnz = b_inner.size();
+    hash = pattern_hash(b_outer.data(), n, b_inner.data(), nnz);
     sorted = true;
     int* fp = static_cast<int*>(factor->Perm);
     for (std::size_t k = 0; k < n; ++k) fp[k] = static_cast<int>(k);
