@@ -12,7 +12,9 @@
 //
 // The count is set through OpenBLAS's own entry point, looked up at run time, so that another
 // BLAS (the reference one, BLIS, MKL) is left as it is. Skipped when OPENBLAS_NUM_THREADS,
-// GOTO_NUM_THREADS or OMP_NUM_THREADS is set: the user's choice stands.
+// GOTO_NUM_THREADS or OMP_NUM_THREADS is set: the user's choice stands. With an OpenMP build of
+// OpenBLAS (Debian's default is the pthreads one) the count is per calling thread, so that
+// `ricci batch` workers would run on OpenBLAS's default: slower, never wrong.
 #pragma once
 
 #include <dlfcn.h>

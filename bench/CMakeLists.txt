@@ -7,7 +7,8 @@ target_compile_definitions(bench_io PRIVATE
   RICCI_SHARED_MESHES_DIR="${RICCI_BENCH_SHARED_MESHES_DIR}")
 
 add_executable(bench_flow bench_flow.cpp)
-target_link_libraries(bench_flow PRIVATE ricci fmt::fmt nlohmann_json::nlohmann_json ricci_warnings)
+target_link_libraries(bench_flow PRIVATE ricci fmt::fmt nlohmann_json::nlohmann_json ricci_warnings
+                      ${CMAKE_DL_LIBS})
 target_include_directories(bench_flow PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_compile_definitions(bench_flow PRIVATE RICCI_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   RICCI_SHARED_MESHES_DIR="${RICCI_BENCH_SHARED_MESHES_DIR}" RICCI_CLI_PATH="$<TARGET_FILE:ricci_cli>")

@@ -30,6 +30,7 @@ ricci_add_test(test_linalg)
 ricci_add_test(test_nested_dissection)
 target_compile_definitions(test_linalg PRIVATE RICCI_EXPECT_CHOLMOD=$<BOOL:${RICCI_WITH_CHOLMOD}>)
 target_include_directories(test_linalg PRIVATE ${PROJECT_SOURCE_DIR}/app)  # blas_threads.hpp
+target_link_libraries(test_linalg PRIVATE ${CMAKE_DL_LIBS})
 ricci_add_test(test_geometry)
 ricci_add_test(test_flow_hessian)
 ricci_add_test(test_inexact_newton)

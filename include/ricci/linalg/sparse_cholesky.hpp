@@ -7,8 +7,11 @@
 // factor entry on; simplicial below) when built with
 // RICCI_WITH_CHOLMOD, else Eigen's SimplicialLLT; the choice is made in the .cpp (PIMPL) and the
 // interface is the same. After BFF's and geometry-central's wrappers. CHOLMOD (its int
-// interface) reads the caller's compressed matrix in place and keeps only its pattern, so that
-// nothing but the factor is stored beside the caller's matrix.
+// interface) reads the caller's compressed matrix in place and keeps, of its pattern, only the
+// size, the number of stored entries and a 128-bit hash (a copy of the pattern was 10 MB for a
+// 1M-face mesh's Hessian), so that nothing but the factor is stored beside the caller's matrix.
+// A later matrix with all three equal is taken to have the analyzed pattern: two patterns of one
+// size and count that collide in 128 bits are the (about 2^-128) case this trades for memory.
 //
 // The fill-reducing ordering (CHOLMOD backend): `automatic` analyzes matrices of at least
 // kNestedDissectionMinRows rows twice, with AMD and with nested dissection on breadth-first level
@@ -51,7 +54,7 @@ class SparseCholesky {
   // factorize(). The Eigen backend returns the identity.
   std::vector<int> analyze_permuted(const Eigen::SparseMatrix<double>& A);
   // Numeric factorization of A, whose pattern must be the analyzed one (analyze() is called first
-  // if it was not, or if the pattern's size or nonzero count changed). Returns false if A is not
+  // if it was not, or if A's pattern differs from the analyzed one). Returns false if A is not
   // positive definite (numerically); the factorization is then unusable until the next success.
   bool factorize(const Eigen::SparseMatrix<double>& A);
   // x = A^-1 b with the last successful factorization. Throws SolverError without one, and
