@@ -263,16 +263,6 @@ ConformalMap free_boundary(const SurfaceMesh& mesh, std::span<const Vec3> positi
   return fb;
 }
 
-// The faces of `mesh` in input order (face_vertices keeps it).
-std::vector<Triangle> faces_of(const SurfaceMesh& mesh) {
-  std::vector<Triangle> faces(static_cast<std::size_t>(mesh.num_faces()));
-  for (Face f : mesh.faces()) {
-    const auto vs = mesh.face_vertices(f);
-    faces[static_cast<std::size_t>(f.idx)] = {vs[0].idx, vs[1].idx, vs[2].idx};
-  }
-  return faces;
-}
-
 // compute_map_releasing_faces: puts the caller's face list back from the halfedge mesh when the
 // map throws (restore() does it on the way out otherwise, where a failure may throw).
 class FacesBack {
@@ -281,7 +271,7 @@ class FacesBack {
     if (owner_) std::vector<Triangle>().swap(owner_->triangles);
   }
   void restore() {
-    if (owner_) owner_->triangles = faces_of(mesh_);
+    if (owner_) owner_->triangles = mesh_.triangles();
     owner_ = nullptr;
   }
   ~FacesBack() {
@@ -400,7 +390,7 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
     invariants["layout_mismatch"] = sp.layout_mismatch;
     if (sp.status == FlowStatus::converged && a->domain) {
       domain.emplace();  // vertex i of the image is input vertex i, on the unit sphere
-      domain->triangles = faces_of(mesh);
+      domain->triangles = mesh.triangles();
       domain->positions = sp.vertex_sphere;
     }
     map = sp;

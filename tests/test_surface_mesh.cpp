@@ -29,6 +29,7 @@ void expect_consistent(const SurfaceMesh& m, const std::vector<Triangle>& faces)
       ASSERT_EQ(m.halfedge(m.corner(h)), h);
     }
   }
+  EXPECT_EQ(m.triangles(), faces);
   for (Face f : m.faces()) {
     const auto vs = m.face_vertices(f);
     for (int k = 0; k < 3; ++k) {

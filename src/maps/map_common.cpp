@@ -163,11 +163,7 @@ Distortion input_distortion(const SurfaceMesh& mesh, std::span<const Vec3> posit
                             std::span<const Vec2> corner_uv) {
   TriangleMesh input;
   input.positions.assign(positions.begin(), positions.begin() + mesh.num_vertices());
-  input.triangles.reserve(static_cast<std::size_t>(mesh.num_faces()));
-  for (Face f : mesh.faces()) {
-    const auto vs = mesh.face_vertices(f);
-    input.triangles.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
-  }
+  input.triangles = mesh.triangles();
   return measure_distortion(input, corner_uv);
 }
 

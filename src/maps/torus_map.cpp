@@ -117,10 +117,7 @@ TorusMap map_to_torus(const SurfaceMesh& mesh, std::span<const Vec3> positions,
   } else {
     TriangleMesh capped;
     capped.positions.assign(positions.begin(), positions.begin() + mesh.num_vertices());
-    for (Face f : mesh.faces()) {
-      const auto vs = mesh.face_vertices(f);
-      capped.triangles.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
-    }
+    capped.triangles = mesh.triangles();
     for (const BoundaryLoop& loop : loops) {
       const int c = capped.num_vertices();
       capped.positions.push_back(positions[static_cast<std::size_t>(loop.vertices[0].idx)]);

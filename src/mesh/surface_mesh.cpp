@@ -161,6 +161,15 @@ std::array<Vertex, 3> SurfaceMesh::face_vertices(Face f) const {
   return {Vertex(tail_[h0]), Vertex(tail_[h1]), Vertex(tail_[h2])};
 }
 
+std::vector<Triangle> SurfaceMesh::triangles() const {
+  std::vector<Triangle> out(face_halfedge_.size());
+  for (std::size_t f = 0; f < out.size(); ++f) {
+    const int h0 = face_halfedge_[f], h1 = next_[h0], h2 = next_[h1];
+    out[f] = {tail_[h0], tail_[h1], tail_[h2]};
+  }
+  return out;
+}
+
 Halfedge SurfaceMesh::halfedge(Corner c) const {
   int h = face_halfedge_[c.idx / 3];
   for (int k = c.idx % 3; k > 0; --k) h = next_[h];

@@ -163,6 +163,8 @@ class SurfaceMesh {
   // The interior halfedge from corner 0 of f to corner 1, and the face's vertices in input order.
   Halfedge halfedge(Face f) const { return Halfedge(face_halfedge_[f.idx]); }
   std::array<Vertex, 3> face_vertices(Face f) const;
+  // Every face's vertices, face by face: the construction's face list (before any flip). O(F).
+  std::vector<Triangle> triangles() const;
   Halfedge halfedge(Corner c) const;
   Vertex vertex(Corner c) const { return tail(halfedge(c)); }
   static Face face(Corner c) { return Face(c.idx / 3); }
