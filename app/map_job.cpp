@@ -293,8 +293,7 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
   const MapArgs* a = &args;
   if (!(a->tol > 0)) throw InvalidInput(fmt::format("--tol must be positive, not {}", a->tol));
   const auto validation_start = std::chrono::steady_clock::now();
-  require_manifold(validate_mesh(input), "ricci map");
-  const SurfaceMesh mesh(input);
+  const SurfaceMesh mesh = manifold_mesh(input, "ricci map");
   FacesBack faces_back(release, mesh);  // from here on input.triangles may be empty
   MapOutcome out;
 

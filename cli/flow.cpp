@@ -57,8 +57,7 @@ Action add_flow(CLI::App& app) {
     if (!(a->tol > 0)) throw InvalidInput(fmt::format("--tol must be positive, not {}", a->tol));
     if (a->max_iter < 0) throw InvalidInput("--max-iter must not be negative");
     const ReadResult file = read_mesh(a->mesh);
-    require_manifold(validate_mesh(file.mesh), "ricci flow");
-    const SurfaceMesh mesh(file.mesh);
+    const SurfaceMesh mesh = manifold_mesh(file.mesh, "ricci flow");
 
     CurvatureTargets targets;
     if (a->target == "uniform")

@@ -236,8 +236,7 @@ class FlowSolver {
  public:
   FlowSolver(const py::array& V, const py::array& F, const std::string& scheme, const std::string& geometry)
       : input_(to_mesh(V, F)) {
-    require_manifold(validate_mesh(input_), "ricci.FlowSolver");
-    mesh_ = SurfaceMesh(input_);
+    mesh_ = manifold_mesh(input_, "ricci.FlowSolver");
     lengths_ = edge_lengths(mesh_, input_.positions);
     scheme_ = scheme_from_string(scheme);
     geometry_ = geometry_from_string(geometry);

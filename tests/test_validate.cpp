@@ -60,6 +60,71 @@ TEST(Validate, SliversAreNotDegenerate) {
   EXPECT_EQ(validate_mesh(m).degenerate_faces.size(), 1u);
 }
 
+// manifold_mesh skips the full validation for valid input: on random defects (faces dropped,
+// reversed, repeated, added, collapsed to zero area, indices out of range) it must accept exactly
+// what require_manifold(validate_mesh()) accepts, with the same message where it refuses.
+TEST(Validate, ManifoldMeshAgreesWithTheFullValidation) {
+  unsigned state = 77;
+  auto random = [&state](unsigned n) {
+    state = state * 1103515245u + 12345u;
+    return static_cast<int>((state >> 8) % n);
+  };
+  int accepted = 0, refused = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    TriangleMesh m = trial % 2 ? test::torus(6, 5) : test::grid(5, 4);
+    const int defects = random(4);
+    for (int d = 0; d < defects; ++d) {
+      const int nf = m.num_faces(), nv = m.num_vertices();
+      Triangle& t = m.triangles[static_cast<std::size_t>(random(static_cast<unsigned>(nf)))];
+      switch (random(7)) {
+        case 0:
+          m.triangles.erase(m.triangles.begin() + random(static_cast<unsigned>(nf)));
+          break;
+        case 1:
+          std::swap(t[0], t[1]);
+          break;
+        case 2:
+          m.triangles.push_back(t);
+          break;
+        case 3:
+          m.triangles.push_back({t[0], t[2], t[1]});
+          break;
+        case 4:
+          m.triangles.push_back({random(static_cast<unsigned>(nv)),
+                                 random(static_cast<unsigned>(nv)),
+                                 random(static_cast<unsigned>(nv))});
+          break;
+        case 5:
+          m.positions[t[2]] = (m.positions[t[0]] + m.positions[t[1]]) / 2;
+          break;
+        default:
+          t[random(3)] = trial % 3 ? nv : -1;
+          break;
+      }
+    }
+    std::string full, fast;
+    bool full_ok = true, fast_ok = true;
+    try {
+      require_manifold(validate_mesh(m), "test");
+    } catch (const TopologyError& e) {
+      full_ok = false;
+      full = e.what();
+    }
+    try {
+      const SurfaceMesh s = manifold_mesh(m, "test");
+      EXPECT_EQ(s.triangles(), m.triangles);
+    } catch (const TopologyError& e) {
+      fast_ok = false;
+      fast = e.what();
+    }
+    ASSERT_EQ(full_ok, fast_ok) << "trial " << trial << ": " << full << fast;
+    EXPECT_EQ(full, fast) << "trial " << trial;
+    (full_ok ? accepted : refused)++;
+  }
+  EXPECT_GT(accepted, 100);
+  EXPECT_GT(refused, 200);
+}
+
 TEST(Validate, MoebiusStripIsNotOrientable) {
   // A strip of 5 quads closed with a half twist.
   TriangleMesh m;
@@ -156,6 +221,24 @@ TEST(ValidateShared, DefectCountsMatchIndexNotes) {
   EXPECT_EQ(moebius.misoriented_edges.size(), 4u);
   for (const char* clean : {"torus.obj", "face.obj", "double-torus.obj", "beetle.obj"})
     EXPECT_TRUE(validate_mesh(read_shared(dir, clean)).is_oriented_manifold()) << clean;
+  // The front ends' manifold_mesh: the full validation's verdict and message on each of them.
+  for (const char* file : {"hourglass_ico.obj", "cow.obj", "triple_vierbein.obj",
+                           "inverted_triangles.obj", "all_degen.off", "bunny_broken.ply",
+                           "moebius.obj", "torus.obj", "face.obj", "beetle.obj"}) {
+    const TriangleMesh m = read_shared(dir, file);
+    std::string full = "accepted", fast = "accepted";
+    try {
+      require_manifold(validate_mesh(m), "ricci map");
+    } catch (const TopologyError& e) {
+      full = e.what();
+    }
+    try {
+      manifold_mesh(m, "ricci map");
+    } catch (const TopologyError& e) {
+      fast = e.what();
+    }
+    EXPECT_EQ(fast, full) << file;
+  }
 }
 
 TEST(RepairShared, FixableMeshesBecomeOrientedManifolds) {

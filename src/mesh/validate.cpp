@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <Eigen/Geometry>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_sort.h>
 
@@ -52,12 +54,11 @@ ValidationReport validate_mesh(const TriangleMesh& mesh) {
       for (int v : t) referenced[v] = 1;
       if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
         r.repeated_vertex_faces.push_back(f);
-      } else if (zero_area(P[t[0]], P[t[1]], P[t[2]])) {
-        r.degenerate_faces.push_back(f);
       }
     }
     for (int v = 0; v < nv; ++v)
       if (!referenced[v]) r.unreferenced_vertices.push_back(v);
+    r.degenerate_faces = degenerate_faces(mesh);
     detail::UnionFind uf(nv);
     for (const Triangle& t : F)
       if (std::all_of(t.begin(), t.end(), [nv](int v) { return v >= 0 && v < nv; })) {
@@ -182,6 +183,33 @@ void require_manifold(const ValidationReport& report, std::string_view algorithm
                        (!report.misoriented_edges.empty() && report.orientable);
   if (fixable) msg += "\n  `ricci repair IN OUT` fixes what has an unambiguous fix";
   throw TopologyError(msg);
+}
+
+std::vector<int> degenerate_faces(const TriangleMesh& mesh) {
+  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
+  std::vector<char> zero(static_cast<std::size_t>(nf), 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 8192), [&](const tbb::blocked_range<int>& r) {
+    for (int f = r.begin(); f != r.end(); ++f) {
+      const Triangle& t = mesh.triangles[f];
+      if (detail::face_is_proper(t, nv))
+        zero[f] = zero_area(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
+    }
+  });
+  std::vector<int> out;
+  for (int f = 0; f < nf; ++f)
+    if (zero[f]) out.push_back(f);
+  return out;
+}
+
+SurfaceMesh manifold_mesh(const TriangleMesh& mesh, std::string_view algorithm) {
+  if (degenerate_faces(mesh).empty()) {
+    try {
+      return SurfaceMesh(mesh);
+    } catch (const TopologyError&) {  // the validation below names every defect
+    }
+  }
+  require_manifold(validate_mesh(mesh), algorithm);
+  return SurfaceMesh(mesh);  // the validation found nothing: the construction's refusal stands
 }
 
 }  // namespace ricci

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "ricci/mesh/surface_mesh.hpp"
 #include "ricci/mesh/triangle_mesh.hpp"
 
 namespace ricci {
@@ -49,5 +50,17 @@ ValidationReport validate_mesh(const TriangleMesh& mesh);
 // indices each, and pointing to `ricci repair` for the fixable ones. Does nothing when
 // report.is_oriented_manifold().
 void require_manifold(const ValidationReport& report, std::string_view algorithm);
+
+// The faces that validate_mesh reports as degenerate (ascending; faces with an index out of
+// range or a repeated vertex are skipped). In parallel.
+std::vector<int> degenerate_faces(const TriangleMesh& mesh);
+
+// The halfedge mesh of `mesh` if it is an oriented manifold with non-degenerate faces; otherwise
+// throws require_manifold's TopologyError (prefixed by `algorithm`, naming every defect). The
+// same outcome as require_manifold(validate_mesh(mesh), algorithm) followed by SurfaceMesh(mesh),
+// at less cost for valid input: the SurfaceMesh constructor checks the manifold and orientation
+// conditions itself, so the full validation (its own edge table, fans, orientation search and
+// duplicate sorts) runs only to name the defects once the construction or the area test refuses.
+SurfaceMesh manifold_mesh(const TriangleMesh& mesh, std::string_view algorithm);
 
 }  // namespace ricci
