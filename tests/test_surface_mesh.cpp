@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <set>
 
 #include "fixtures.hpp"
@@ -242,6 +243,76 @@ TEST(SurfaceMesh, ManyRandomFlipsOnATorusKeepEulerCharacteristic) {
     ASSERT_EQ(m.tip(x), m.tail(m.next(x)));
   }
   EXPECT_EQ(m.euler_characteristic(), 0);
+}
+
+// Handle for handle: every navigation query of a against b.
+void expect_same_handles(const SurfaceMesh& a, const SurfaceMesh& b) {
+  ASSERT_EQ(a.num_vertices(), b.num_vertices());
+  ASSERT_EQ(a.num_halfedges(), b.num_halfedges());
+  ASSERT_EQ(a.num_faces(), b.num_faces());
+  for (Halfedge h : a.halfedges()) {
+    ASSERT_EQ(a.next(h), b.next(h)) << h.idx;
+    ASSERT_EQ(a.prev(h), b.prev(h)) << h.idx;
+    ASSERT_EQ(a.tail(h), b.tail(h)) << h.idx;
+    ASSERT_EQ(a.face(h), b.face(h)) << h.idx;
+    ASSERT_EQ(a.corner(h), b.corner(h)) << h.idx;
+  }
+  for (Vertex v : a.vertices()) ASSERT_EQ(a.halfedge(v), b.halfedge(v)) << v.idx;
+  for (Face f : a.faces()) ASSERT_EQ(a.halfedge(f), b.halfedge(f)) << f.idx;
+}
+
+// without_faces against the construction from the kept faces: a star (the punctured disk and
+// sphere maps), random subsets (whichever of the two refuses, both must), nothing and everything.
+TEST(SurfaceMesh, WithoutFacesIsTheConstructionFromTheKeptFaces) {
+  std::vector<TriangleMesh> meshes = {test::grid(6, 5), test::torus(7, 6), test::tetrahedron(),
+                                      test::square_with_two_holes()};
+  unsigned state = 2024;
+  auto random = [&state] {
+    state = state * 1103515245u + 12345u;
+    return state >> 8;
+  };
+  int compared = 0, refused = 0;
+  for (const TriangleMesh& input : meshes) {
+    const SurfaceMesh m(input);
+    auto check = [&](const std::vector<char>& removed) {
+      std::vector<Triangle> kept;
+      for (Face f : m.faces())
+        if (!removed[f.idx]) kept.push_back(input.triangles[f.idx]);
+      std::optional<SurfaceMesh> built;
+      try {
+        built.emplace(m.num_vertices(), kept);
+      } catch (const TopologyError&) {
+      }
+      if (!built) {
+        EXPECT_THROW(m.without_faces(removed), TopologyError);
+        ++refused;
+        return;
+      }
+      const SurfaceMesh cut = m.without_faces(removed);
+      expect_same_handles(cut, *built);
+      expect_consistent(cut, kept);
+      EXPECT_EQ(cut.num_boundary_loops(), built->num_boundary_loops());
+      ++compared;
+    };
+    for (Vertex v : m.vertices()) {
+      std::vector<char> star(static_cast<std::size_t>(m.num_faces()), 0);
+      m.for_each_outgoing(v, [&](Halfedge h) {
+        if (!m.is_boundary(h)) star[m.face(h).idx] = 1;
+      });
+      check(star);
+    }
+    for (int trial = 0; trial < 200; ++trial) {
+      std::vector<char> removed(static_cast<std::size_t>(m.num_faces()), 0);
+      const unsigned share = 1 + random() % 4;  // 1/2 .. 1/5 of the faces
+      for (char& r : removed) r = random() % (share + 1) == 0;
+      check(removed);
+    }
+    check(std::vector<char>(static_cast<std::size_t>(m.num_faces()), 0));
+    check(std::vector<char>(static_cast<std::size_t>(m.num_faces()), 1));
+    EXPECT_THROW(m.without_faces(std::vector<char>(3, 0)), InvalidInput);
+  }
+  EXPECT_GT(compared, 300);
+  EXPECT_GT(refused, 50);  // pinches happen and are refused
 }
 
 }  // namespace

@@ -78,23 +78,15 @@ void explain_crowding(ConformalMap& map, const SurfaceMesh& mesh, const EdgeData
 bool punctured_disk_map(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                         const BoundaryLoop& loop, int center, int anchor,
                         const DiskMapOptions& options, ConformalMap& map) {
-  // The faces list lives only while the punctured mesh is built (12 bytes per face less at the
-  // flow's peak).
   bool touches = false;
-  const SurfaceMesh punctured = [&] {
-    std::vector<Triangle> faces;
-    faces.reserve(static_cast<std::size_t>(mesh.num_faces()));
-    for (Face f : mesh.faces()) {
-      const auto vs = mesh.face_vertices(f);
-      if (vs[0].idx == center || vs[1].idx == center || vs[2].idx == center) {
-        for (Vertex v : vs) touches = touches || mesh.is_boundary(v);
-        continue;
-      }
-      faces.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
-    }
-    return touches ? SurfaceMesh() : SurfaceMesh(mesh.num_vertices(), faces);
-  }();
+  std::vector<char> star(static_cast<std::size_t>(mesh.num_faces()), 0);
+  mesh.for_each_outgoing(Vertex(center), [&](Halfedge h) {
+    star[mesh.face(h).idx] = 1;
+    touches = touches || mesh.is_boundary(mesh.tip(h));
+  });
   if (touches) return false;
+  const SurfaceMesh punctured = mesh.without_faces(star);
+  std::vector<char>().swap(star);
   AnnulusMapOptions ao;
   static_cast<MapOptions&>(ao) = options;
   ao.outer = loop.vertices[0].idx;

@@ -126,14 +126,9 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
         fmt::format("map_to_sphere: the pole must be a vertex with faces; vertex {} is not", pole));
   map.pole = pole;
   const SurfaceMesh disk = [&] {
-    std::vector<Triangle> faces;
-    faces.reserve(static_cast<std::size_t>(mesh.num_faces()));
-    for (Face f : mesh.faces()) {
-      const auto vs = mesh.face_vertices(f);
-      if (vs[0].idx != pole && vs[1].idx != pole && vs[2].idx != pole)
-        faces.push_back({vs[0].idx, vs[1].idx, vs[2].idx});
-    }
-    return SurfaceMesh(mesh.num_vertices(), faces);
+    std::vector<char> star(static_cast<std::size_t>(mesh.num_faces()), 0);
+    mesh.for_each_outgoing(Vertex(pole), [&](Halfedge h) { star[mesh.face(h).idx] = 1; });
+    return mesh.without_faces(star);
   }();
   // Fixed u = -2 log l_pa on the link (relative to the mean, which only scales the plane).
   CurvatureTargets targets = flat_targets(disk, true);

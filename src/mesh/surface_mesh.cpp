@@ -2,6 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <functional>
 #include <string>
 
 #include "edge_table.hpp"
@@ -32,15 +38,26 @@ SurfaceMesh::SurfaceMesh(int num_vertices, std::span<const Triangle> faces) {
 
   const detail::EdgeTable table = detail::build_edge_table(num_vertices, faces);
   const int ne = table.num_edges();
-  std::vector<std::array<int, 2>> nonmanifold_edges, misoriented_edges;
-  for (int e = 0; e < ne; ++e) {
+  // The loops over edges, faces and vertices below run in parallel (their scattered accesses
+  // dominate the construction); each writes only its own elements' entries, and the lists of
+  // offending elements are gathered in index order afterwards, so the mesh and the messages do
+  // not depend on the number of threads.
+  auto bad_edge = [&](int e) {
     const auto sides = table.sides_of(e);
-    if (sides.size() > 2) {
-      nonmanifold_edges.push_back(table.edges[e]);
-    } else if (sides.size() == 2 &&
-               detail::side_tail(faces, sides[0]) == detail::side_tail(faces, sides[1])) {
-      misoriented_edges.push_back(table.edges[e]);
-    }
+    return sides.size() > 2 || (sides.size() == 2 && detail::side_tail(faces, sides[0]) ==
+                                                         detail::side_tail(faces, sides[1]));
+  };
+  const bool any_bad_edge = tbb::parallel_reduce(
+      tbb::blocked_range<int>(0, ne, 8192), false,
+      [&](const tbb::blocked_range<int>& r, bool found) {
+        for (int e = r.begin(); e != r.end() && !found; ++e) found = bad_edge(e);
+        return found;
+      },
+      std::logical_or<>());
+  std::vector<std::array<int, 2>> nonmanifold_edges, misoriented_edges;
+  for (int e = 0; any_bad_edge && e < ne; ++e) {
+    if (!bad_edge(e)) continue;
+    (table.num_sides(e) > 2 ? nonmanifold_edges : misoriented_edges).push_back(table.edges[e]);
   }
   if (!nonmanifold_edges.empty() || !misoriented_edges.empty()) {
     std::string msg = "SurfaceMesh: not an oriented manifold:";
@@ -65,24 +82,30 @@ SurfaceMesh::SurfaceMesh(int num_vertices, std::span<const Triangle> faces) {
   vertex_halfedge_.assign(num_vertices, -1);
 
   std::vector<int> side_halfedge(3 * static_cast<std::size_t>(nf));
-  for (int e = 0; e < ne; ++e) {
-    const auto sides = table.sides_of(e);
-    for (std::size_t i = 0; i < sides.size(); ++i) {
-      const int h = 2 * e + static_cast<int>(i), s = sides[i];
-      side_halfedge[s] = h;
-      tail_[h] = detail::side_tail(faces, s);
-      face_[h] = s / 3;
-      corner_slot_[h] = static_cast<std::int8_t>(s % 3);
+  tbb::parallel_for(tbb::blocked_range<int>(0, ne, 8192), [&](const tbb::blocked_range<int>& r) {
+    for (int e = r.begin(); e != r.end(); ++e) {
+      const auto sides = table.sides_of(e);
+      for (std::size_t i = 0; i < sides.size(); ++i) {
+        const int h = 2 * e + static_cast<int>(i), s = sides[i];
+        side_halfedge[s] = h;
+        tail_[h] = detail::side_tail(faces, s);
+        face_[h] = s / 3;
+        corner_slot_[h] = static_cast<std::int8_t>(s % 3);
+      }
+      if (sides.size() == 1) tail_[2 * e + 1] = faces[sides[0] / 3][(sides[0] % 3 + 1) % 3];
     }
-    if (sides.size() == 1) tail_[2 * e + 1] = faces[sides[0] / 3][(sides[0] % 3 + 1) % 3];
-  }
-  for (int f = 0; f < nf; ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const int h = side_halfedge[3 * f + k], hn = side_halfedge[3 * f + (k + 1) % 3];
-      next_[h] = hn;
-      if (vertex_halfedge_[tail_[h]] < 0) vertex_halfedge_[tail_[h]] = h;
+  });
+  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 8192), [&](const tbb::blocked_range<int>& r) {
+    for (int f = r.begin(); f != r.end(); ++f) {
+      for (int k = 0; k < 3; ++k)
+        next_[side_halfedge[3 * f + k]] = side_halfedge[3 * f + (k + 1) % 3];
+      face_halfedge_[f] = side_halfedge[3 * f];
     }
-    face_halfedge_[f] = side_halfedge[3 * f];
+  });
+  // Each vertex's first outgoing halfedge in face order (boundary vertices get theirs below).
+  for (int s = 0; s < 3 * nf; ++s) {
+    const int h = side_halfedge[s];
+    if (vertex_halfedge_[tail_[h]] < 0) vertex_halfedge_[tail_[h]] = h;
   }
 
   // Boundary halfedges: each boundary vertex must have exactly one outgoing boundary halfedge,
@@ -111,11 +134,17 @@ SurfaceMesh::SurfaceMesh(int num_vertices, std::span<const Triangle> faces) {
     std::vector<int> corners_at(num_vertices, 0);
     for (const Triangle& t : faces)
       for (int v : t) ++corners_at[v];
-    for (int v = 0; v < num_vertices; ++v) {
-      int seen = 0;
-      for_each_outgoing(Vertex(v), [&](Halfedge h) { seen += face_[h.idx] >= 0; });
-      if (seen != corners_at[v]) fans_missed.push_back(v);
-    }
+    std::vector<char> missed(static_cast<std::size_t>(num_vertices), 0);
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, num_vertices, 8192), [&](const tbb::blocked_range<int>& r) {
+          for (int v = r.begin(); v != r.end(); ++v) {
+            int seen = 0;
+            for_each_outgoing(Vertex(v), [&](Halfedge h) { seen += face_[h.idx] >= 0; });
+            missed[v] = seen != corners_at[v];
+          }
+        });
+    for (int v = 0; v < num_vertices; ++v)
+      if (missed[v]) fans_missed.push_back(v);
   }
   if (!pinched.empty() || !fans_missed.empty()) {
     std::sort(pinched.begin(), pinched.end());
@@ -148,6 +177,81 @@ bool SurfaceMesh::flip(Edge e) {
   link(h, a2, b1, f);  // (l, k, i)
   link(t, b2, a1, g);  // (k, l, j)
   return true;
+}
+
+SurfaceMesh SurfaceMesh::without_faces(std::span<const char> removed) const {
+  const int nf = num_faces(), nh = num_halfedges(), nv = num_vertices();
+  if (removed.size() != static_cast<std::size_t>(nf))
+    throw InvalidInput(
+        fmt::format("SurfaceMesh::without_faces: {} flags for {} faces", removed.size(), nf));
+  // New face and edge numbers: ranks among the kept ones.
+  std::vector<int> face_map(static_cast<std::size_t>(nf), -1);
+  int nf2 = 0;
+  for (int f = 0; f < nf; ++f)
+    if (!removed[f]) face_map[f] = nf2++;
+  auto kept = [&](int h) { return face_[h] >= 0 && !removed[face_[h]]; };
+  // New halfedges: the kept interior ones of edge e (in index order, as the construction orders
+  // an edge's sides by face) become 2e' and 2e' + 1; an edge with one kept side gets a boundary
+  // halfedge 2e' + 1 (its face_ set below).
+  std::vector<int> half_map(static_cast<std::size_t>(nh), -1);
+  int ne2 = 0;
+  for (int e = 0; e < nh / 2; ++e) {
+    const bool k0 = kept(2 * e), k1 = kept(2 * e + 1);
+    if (!k0 && !k1) continue;
+    if (k0) half_map[2 * e] = 2 * ne2;
+    if (k1) half_map[2 * e + 1] = 2 * ne2 + (k0 ? 1 : 0);
+    ++ne2;
+  }
+  SurfaceMesh out;
+  const int nh2 = 2 * ne2;
+  out.next_.assign(static_cast<std::size_t>(nh2), -1);
+  out.tail_.assign(static_cast<std::size_t>(nh2), -1);
+  out.face_.assign(static_cast<std::size_t>(nh2), -1);
+  out.corner_slot_.assign(static_cast<std::size_t>(nh2), 0);
+  out.face_halfedge_.assign(static_cast<std::size_t>(nf2), -1);
+  out.vertex_halfedge_.assign(static_cast<std::size_t>(nv), -1);
+  for (int h = 0; h < nh; ++h) {
+    const int g = half_map[h];
+    if (g < 0) continue;
+    out.tail_[g] = tail_[h];
+    out.face_[g] = face_map[face_[h]];
+    out.corner_slot_[g] = corner_slot_[h];
+    out.next_[g] = half_map[next_[h]];
+    if (!kept(h ^ 1)) out.tail_[g ^ 1] = tail_[h ^ 1];  // the new boundary halfedge
+  }
+  for (int f = 0; f < nf; ++f)
+    if (face_map[f] >= 0) out.face_halfedge_[face_map[f]] = half_map[face_halfedge_[f]];
+  // A vertex whose outgoing halfedge went (or was on the boundary) is on the boundary now, or
+  // isolated: the boundary pass below sets it. The others keep theirs (as constructed: the first
+  // in face order, which the removal does not change).
+  for (int v = 0; v < nv; ++v) {
+    const int h = vertex_halfedge_[v];
+    if (h >= 0 && kept(h)) out.vertex_halfedge_[v] = half_map[h];
+  }
+  // Boundary halfedges, as the constructor links them; a vertex with two is pinched.
+  std::vector<int> boundary_out(static_cast<std::size_t>(nv), -1), pinched;
+  for (int h = 0; h < nh2; ++h) {
+    if (out.face_[h] >= 0) continue;
+    int& slot = boundary_out[static_cast<std::size_t>(out.tail_[h])];
+    if (slot >= 0) pinched.push_back(out.tail_[h]);
+    slot = h;
+  }
+  if (!pinched.empty()) {
+    std::sort(pinched.begin(), pinched.end());
+    pinched.erase(std::unique(pinched.begin(), pinched.end()), pinched.end());
+    throw TopologyError(fmt::format(
+        "SurfaceMesh::without_faces: the removal pinches {} vertices (their remaining faces form "
+        "more than one fan): vertices {}",
+        pinched.size(), format_indices(pinched)));
+  }
+  for (int h = 0; h < nh2; ++h) {
+    if (out.face_[h] >= 0) continue;
+    const int hn = boundary_out[static_cast<std::size_t>(out.tail_[h ^ 1])];
+    out.next_[h] = hn;
+    out.face_[hn] = -2 - h;
+    out.vertex_halfedge_[out.tail_[h]] = h;
+  }
+  return out;
 }
 
 int SurfaceMesh::degree(Vertex v) const {

@@ -192,6 +192,15 @@ class SurfaceMesh {
   // k-th halfedge from halfedge(f). O(1).
   bool flip(Edge e);
 
+  // The mesh without the faces f where removed[f] != 0 (removed.size() == num_faces()), over the
+  // same vertices: the kept faces keep their order, edges left without a face go, and vertices
+  // left without a face become isolated. On a mesh as constructed (no flips since) the result is
+  // the one SurfaceMesh(num_vertices(), kept faces) builds, handle for handle, in O(V + F) time
+  // without its edge table (a disk map's punctured mesh at 1M faces: 0.3 s -> a few hundredths).
+  // Throws TopologyError, naming the vertices, where the removal pinches a vertex (its remaining
+  // faces form more than one fan), and InvalidInput for a wrong-sized `removed`.
+  SurfaceMesh without_faces(std::span<const char> removed) const;
+
   // Whole-mesh queries; each is O(V + F) and computed on call.
   std::vector<BoundaryLoop> boundary_loops() const;  // ordered by their smallest halfedge index
   int num_boundary_loops() const;
