@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 
 #include "ricci/error.hpp"
 
@@ -15,53 +16,77 @@ HessianAssembler::HessianAssembler(const SurfaceMesh& mesh, const std::vector<in
                                    int unknowns)
     : row_of_(row_of), edge_slot_(static_cast<std::size_t>(mesh.num_edges()), -1) {
   // Column c holds its diagonal, then the rows r > c of its neighbours, sorted and distinct.
+  // Built in parallel: the rows land in their columns in any order, and each column is then
+  // sorted, so the pattern does not depend on the threads.
   const auto n = static_cast<std::size_t>(unknowns);
-  std::vector<int> count(n + 1, 0);
-  auto ends = [&](Edge e, int& lo, int& hi) {
-    const Halfedge h = SurfaceMesh::halfedge(e);
+  const int ne = mesh.num_edges();
+  auto ends = [&](int e, int& lo, int& hi) {
+    const Halfedge h = SurfaceMesh::halfedge(Edge(e));
     const int a = row_of_[static_cast<std::size_t>(mesh.tail(h).idx)];
     const int b = row_of_[static_cast<std::size_t>(mesh.tip(h).idx)];
     lo = std::min(a, b);
     hi = std::max(a, b);
     return lo >= 0 && lo != hi;
   };
-  for (Edge e : mesh.edges()) {
+  auto over_edges = [ne](auto&& body) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, ne, 8192), [&](const tbb::blocked_range<int>& r) {
+      for (int e = r.begin(); e != r.end(); ++e) body(e);
+    });
+  };
+  auto over_columns = [n](auto&& body) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t c = r.begin(); c != r.end(); ++c) body(c);
+                      });
+  };
+  std::vector<int> start(n + 1, 0);  // first the count of each column's off-diagonal rows
+  over_edges([&](int e) {
     int lo = 0, hi = 0;
-    if (ends(e, lo, hi)) ++count[static_cast<std::size_t>(lo)];
-  }
-  std::vector<int> start(n + 1, 0);
-  for (std::size_t c = 0; c < n; ++c) start[c + 1] = start[c] + count[c] + 1;
+    if (ends(e, lo, hi))
+      std::atomic_ref<int>(start[static_cast<std::size_t>(lo) + 1])
+          .fetch_add(1, std::memory_order_relaxed);
+  });
+  for (std::size_t c = 0; c < n; ++c) start[c + 1] += start[c] + 1;
   std::vector<int> rows(static_cast<std::size_t>(start[n]));
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (std::size_t c = 0; c < n; ++c)
-    rows[static_cast<std::size_t>(fill[c]++)] = static_cast<int>(c);
-  for (Edge e : mesh.edges()) {
+  std::vector<int> fill(n);
+  over_columns([&](std::size_t c) {
+    rows[static_cast<std::size_t>(start[c])] = static_cast<int>(c);
+    fill[c] = start[c] + 1;
+  });
+  over_edges([&](int e) {
     int lo = 0, hi = 0;
-    if (ends(e, lo, hi)) rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(lo)]++)] = hi;
-  }
-  // Sort and deduplicate each column in place, compacting the columns to the front.
+    if (!ends(e, lo, hi)) return;
+    const int at = std::atomic_ref<int>(fill[static_cast<std::size_t>(lo)])
+                       .fetch_add(1, std::memory_order_relaxed);
+    rows[static_cast<std::size_t>(at)] = hi;
+  });
+  std::vector<int>().swap(fill);
+  // Sort and deduplicate each column in place, then compact the columns into the matrix.
   std::vector<int> outer(n + 1, 0);
-  std::size_t out = 0;
-  for (std::size_t c = 0; c < n; ++c) {
+  over_columns([&](std::size_t c) {
     const auto b = rows.begin() + start[c], e = rows.begin() + start[c + 1];
     std::sort(b + 1, e);
-    const auto last = std::unique(b, e);
-    for (auto it = b; it != last; ++it) rows[out++] = *it;
-    outer[c + 1] = static_cast<int>(out);
-  }
+    outer[c + 1] = static_cast<int>(std::unique(b, e) - b);
+  });
+  for (std::size_t c = 0; c < n; ++c) outer[c + 1] += outer[c];
+  const auto nnz = static_cast<std::size_t>(outer[n]);
   lower_ = Eigen::SparseMatrix<double>(unknowns, unknowns);
-  lower_.resizeNonZeros(static_cast<Eigen::Index>(out));
+  lower_.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+  int* inner = lower_.innerIndexPtr();
   std::copy(outer.begin(), outer.end(), lower_.outerIndexPtr());
-  std::copy(rows.begin(), rows.begin() + static_cast<std::ptrdiff_t>(out), lower_.innerIndexPtr());
-  std::fill(lower_.valuePtr(), lower_.valuePtr() + out, 0.0);
-  for (Edge e : mesh.edges()) {
+  over_columns([&](std::size_t c) {
+    std::copy(rows.begin() + start[c], rows.begin() + start[c] + (outer[c + 1] - outer[c]),
+              inner + outer[c]);
+    std::fill(lower_.valuePtr() + outer[c], lower_.valuePtr() + outer[c + 1], 0.0);
+  });
+  over_edges([&](int e) {
     int lo = 0, hi = 0;
-    if (!ends(e, lo, hi)) continue;
-    const int* first = lower_.innerIndexPtr() + outer[static_cast<std::size_t>(lo)];
-    const int* last = lower_.innerIndexPtr() + outer[static_cast<std::size_t>(lo) + 1];
-    edge_slot_[static_cast<std::size_t>(e.idx)] =
-        static_cast<int>(std::lower_bound(first, last, hi) - lower_.innerIndexPtr());
-  }
+    if (!ends(e, lo, hi)) return;
+    const int* first = inner + outer[static_cast<std::size_t>(lo)];
+    const int* last = inner + outer[static_cast<std::size_t>(lo) + 1];
+    edge_slot_[static_cast<std::size_t>(e)] =
+        static_cast<int>(std::lower_bound(first, last, hi) - inner);
+  });
 }
 
 void HessianAssembler::fill(const SurfaceMesh& mesh, const MetricState& state, Geometry geometry) {
