@@ -80,6 +80,29 @@ INSTANTIATE_TEST_SUITE_P(
       return name;
     });
 
+// Camelhead's metric is blocked on its input triangulation (slivers at the triangle inequality):
+// the attempt without flips crawls at step lengths 1/16, 1/32, ... and must be given up after
+// two such steps (flat_flow: two consecutive steps below 1/8), the flip flow then converging.
+TEST(SharedMapStall, BlockedDiskFlowIsAbandonedAfterTwoCrawlingSteps) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  const TriangleMesh t = read_mesh(dir / "camelhead.off").mesh;
+  const SurfaceMesh m(t);
+  DiskMapOptions options;
+  std::vector<FlowProgress> steps;
+  options.progress = [&steps](const FlowProgress& p) { steps.push_back(p); };
+  const ConformalMap map = map_to_disk(m, t.positions, options);
+  ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+  EXPECT_TRUE(map.used_flips);
+  int exact = 0;
+  for (const FlowProgress& p : steps)
+    if (p.phase == "exact, no flips") {
+      ++exact;
+      EXPECT_LT(p.step, 1.0 / 8) << "step " << p.iteration;
+    }
+  EXPECT_EQ(exact, 2);
+  EXPECT_EQ(static_cast<int>(steps.size()), map.newton_iterations);
+}
+
 TEST(SharedMapCrowding, MazeDiskMapSaysItCrowds) {
   RICCI_REQUIRE_SHARED_MESHES(dir);
   const TriangleMesh t = read_mesh(dir / "maze.obj").mesh;

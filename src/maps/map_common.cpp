@@ -99,7 +99,7 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     fo.phase = "exact, no flips";
     if (options.allow_flips) {
       fo.max_iterations = std::min(fo.max_iterations, 30);
-      fo.stall_steps = 4;
+      fo.stall_steps = 2;
       fo.stall_step_length = stall_step_length;
     }
     run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);

@@ -21,10 +21,13 @@ struct FlowRun {
 // Vertex scaling in E2 to `targets`, on the input triangulation first (at most 30 steps when a
 // fallback exists), then with Ptolemy flips if that fails and flips are allowed (or at once when
 // use_flips).
-// stall_step_length: the first attempt's crawl threshold (FlowOptions::stall_step_length).
+// The first attempt gives up after two consecutive steps accepted below stall_step_length
+// (FlowOptions::stall_steps): over the shared meshes, every flow that ends with flips crawled
+// from its first steps, and every one that converges without them took full steps after at most
+// one short one. (Four steps below 1/64 before: camelhead's map 0.36 -> 0.27 s, the same result.)
 FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
-                  const std::vector<double>& initial_u, double stall_step_length = 1.0 / 64);
+                  const std::vector<double>& initial_u, double stall_step_length = 1.0 / 8);
 
 // Throws TopologyError, prefixed by `who`, unless the mesh is one component of the given genus
 // with between min_boundaries and max_boundaries boundary loops; `what` names the shape wanted.
