@@ -209,6 +209,35 @@ TEST(DiskMap, TheTwoMethodsAgree) {
   EXPECT_LT(b.newton_iterations, a.newton_iterations);  // one flow instead of several
 }
 
+// With the centre chosen (the vertex farthest from the boundary), the punctured disk map cuts its
+// annulus along the centre's shortest path to the boundary; with that centre given, it searches a
+// shortest path in the flat metric instead. The cut only decides where the layout starts: the
+// two maps agree to rounding.
+TEST(DiskMap, TheCutFromTheCentresPathGivesTheSameMap) {
+  for (const char* file : {"hemisphere.obj", "cat_head.obj"}) {
+    SCOPED_TRACE(file);
+    const TriangleMesh h = read_mesh(test::data_dir() / file).mesh;
+    const SurfaceMesh m(h);
+    const ConformalMap chosen = map_to_disk(m, h.positions);
+    ASSERT_EQ(chosen.status, FlowStatus::converged) << chosen.message;
+    int center = -1;
+    for (Vertex v : m.vertices())
+      if (chosen.vertex_uv[v.idx] == Vec2::Zero()) center = v.idx;
+    ASSERT_GE(center, 0);
+    DiskMapOptions given;
+    given.center = center;
+    const ConformalMap searched = map_to_disk(m, h.positions, given);
+    ASSERT_EQ(searched.status, FlowStatus::converged) << searched.message;
+    double worst = 0, gap = 0;
+    for (Vertex v : m.vertices()) {
+      worst = std::max(worst, (chosen.vertex_uv[v.idx] - searched.vertex_uv[v.idx]).norm());
+      gap = std::max(gap, std::abs(chosen.vertex_uv[v.idx].x() - searched.vertex_uv[v.idx].x()));
+    }
+    EXPECT_LT(worst, 1e-11);
+    EXPECT_GT(gap, 0.0) << "the same bits: the two cuts were the same path";
+  }
+}
+
 TEST(DiskMap, BoundaryOnTheUnitCircleAndNormalization) {
   const TriangleMesh h = read_mesh(test::data_dir() / "cat_head.obj").mesh;
   const SurfaceMesh m(h);

@@ -30,11 +30,41 @@ std::vector<Edge> shortest_path(const SurfaceMesh& mesh, const EdgeData<double>&
   return path;
 }
 
+// The edges along the vertex path `cut`, from its last vertex back (the order shortest_path
+// gives); empty unless it runs from `from` to `to` along edges of `mesh`, touching the two loops
+// only at its ends, without repeating a vertex.
+std::vector<Edge> path_edges(const SurfaceMesh& mesh, const std::vector<int>& cut,
+                             const BoundaryLoop& from, const BoundaryLoop& to) {
+  if (cut.size() < 2) return {};
+  std::vector<char> on(static_cast<std::size_t>(mesh.num_vertices()), 0);  // 1 from, 2 to
+  for (Vertex v : from.vertices) on[v.idx] = 1;
+  for (Vertex v : to.vertices) on[v.idx] = 2;
+  std::vector<char> seen(on.size(), 0);
+  for (std::size_t k = 0; k < cut.size(); ++k) {
+    const int v = cut[k];
+    if (v < 0 || v >= mesh.num_vertices() || seen[v]) return {};
+    seen[v] = 1;
+    const char want = k == 0 ? 1 : k + 1 == cut.size() ? 2 : 0;
+    if (on[v] != want) return {};
+  }
+  std::vector<Edge> path;
+  for (std::size_t k = cut.size() - 1; k > 0; --k) {
+    Edge found;
+    mesh.for_each_outgoing(Vertex(cut[k]), [&](Halfedge h) {
+      if (mesh.tip(h).idx == cut[k - 1]) found = SurfaceMesh::edge(h);
+    });
+    if (!found.valid()) return {};
+    path.push_back(found);
+  }
+  return path;
+}
+
 }  // namespace
 
 AnnulusMap maps_detail::annulus_vertex_images(const SurfaceMesh& mesh,
                                               std::span<const Vec3> positions,
-                                              const AnnulusMapOptions& options) {
+                                              const AnnulusMapOptions& options,
+                                              const std::vector<int>& cut) {
   const auto start = std::chrono::steady_clock::now();
   maps_detail::require_topology(mesh, 0, 2, 2, "a topological annulus (genus 0, two boundary loops)",
                               "map_to_annulus");
@@ -53,10 +83,12 @@ AnnulusMap maps_detail::annulus_vertex_images(const SurfaceMesh& mesh,
   map.outer_iterations = 1;
   if (map.status == FlowStatus::converged) {
     const SurfaceMesh& tri = run.result.triangulation;
-    const std::vector<Edge> path = shortest_path(tri, run.result.lengths, inner, outer);
-    EdgeData<char> cut(static_cast<std::size_t>(tri.num_edges()), 0);
-    for (Edge e : path) cut[e] = 1;
-    const FlatLayout lay = layout_flat(tri, run.result.lengths, cut);
+    std::vector<Edge> path;
+    if (run.result.flips == 0) path = path_edges(tri, cut, inner, outer);
+    if (path.empty()) path = shortest_path(tri, run.result.lengths, inner, outer);
+    EdgeData<char> on_cut(static_cast<std::size_t>(tri.num_edges()), 0);
+    for (Edge e : path) on_cut[e] = 1;
+    const FlatLayout lay = layout_flat(tri, run.result.lengths, on_cut);
     // The translation between the two sides of the cut, from its first edge.
     const Halfedge h = SurfaceMesh::halfedge(path.front()), t = SurfaceMesh::twin(h);
     const Vec2 across = lay.corner[tri.corner(tri.next(t))] - lay.corner[tri.corner(h)];

@@ -36,8 +36,10 @@ std::vector<Vec2> layout_vertices(const FlowResult& r) {
 }
 
 // Multi-source Dijkstra from the boundary over the input edge lengths: the interior vertex
-// farthest from the boundary.
-int farthest_from_boundary(const SurfaceMesh& mesh, const EdgeData<double>& lengths) {
+// farthest from the boundary, and (in `path`) the vertices of its shortest path there, without
+// itself: from its star's link to the boundary, a cut for the punctured disk's annulus.
+int farthest_from_boundary(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                           std::vector<int>& path) {
   std::vector<Vertex> boundary;
   for (Vertex v : mesh.vertices())
     if (mesh.is_boundary(v)) boundary.push_back(v);
@@ -47,6 +49,11 @@ int farthest_from_boundary(const SurfaceMesh& mesh, const EdgeData<double>& leng
     if (!mesh.is_isolated(v) && !mesh.is_boundary(v) &&
         (best < 0 || sp.dist[v.idx] > sp.dist[best]))
       best = v.idx;
+  path.clear();
+  for (int v = best; v >= 0 && sp.via[v] >= 0;) {
+    v = mesh.tail(Halfedge(sp.via[v])).idx;
+    path.push_back(v);
+  }
   return best;
 }
 
@@ -75,9 +82,11 @@ void explain_crowding(ConformalMap& map, const SurfaceMesh& mesh, const EdgeData
 // The star of `center` removed, the rest is an annulus; its map onto {r <= |z| <= 1} (the
 // outer loop on the unit circle) with `center` put at 0 is a disk map. Returns false, leaving
 // `map` untouched, when the star touches the boundary (the punctured mesh is then no annulus).
+// cut: a path from the star's link to the boundary, or empty (annulus_vertex_images).
 bool punctured_disk_map(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                         const BoundaryLoop& loop, int center, int anchor,
-                        const DiskMapOptions& options, ConformalMap& map) {
+                        const DiskMapOptions& options, const std::vector<int>& cut,
+                        ConformalMap& map) {
   bool touches = false;
   std::vector<char> star(static_cast<std::size_t>(mesh.num_faces()), 0);
   mesh.for_each_outgoing(Vertex(center), [&](Halfedge h) {
@@ -90,7 +99,7 @@ bool punctured_disk_map(const SurfaceMesh& mesh, std::span<const Vec3> positions
   AnnulusMapOptions ao;
   static_cast<MapOptions&>(ao) = options;
   ao.outer = loop.vertices[0].idx;
-  const AnnulusMap an = maps_detail::annulus_vertex_images(punctured, positions, ao);
+  const AnnulusMap an = maps_detail::annulus_vertex_images(punctured, positions, ao, cut);
   static_cast<ConformalMap&>(map) = an;
   map.target = "disk";
   map.modulus.reset();
@@ -125,7 +134,9 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
   if (options.center < -1)
     throw InvalidInput(fmt::format(
         "map_to_disk: the centre must be a vertex (or -1: chosen), not {}", options.center));
-  const int center = options.center >= 0 ? options.center : farthest_from_boundary(mesh, lengths);
+  std::vector<int> cut;
+  const int center =
+      options.center >= 0 ? options.center : farthest_from_boundary(mesh, lengths, cut);
   if (options.center >= 0 && (center >= mesh.num_vertices() || mesh.is_boundary(Vertex(center)) ||
                               mesh.is_isolated(Vertex(center))))
     throw InvalidInput(fmt::format(
@@ -141,8 +152,8 @@ ConformalMap map_to_disk(const SurfaceMesh& mesh, std::span<const Vec3> position
   // peak): they are measured again if the exact method runs.
   const bool try_fast = options.method == DiskMethod::punctured_annulus && center >= 0;
   if (try_fast) lengths = EdgeData<double>();
-  const bool fast =
-      try_fast && punctured_disk_map(mesh, positions, loop, center, anchor, options, punctured);
+  const bool fast = try_fast && punctured_disk_map(mesh, positions, loop, center, anchor, options,
+                                                   cut, punctured);
   // The punctured map stands unless its straight drawing kept inverted faces; then the exact
   // method gets its chance and the better drawing is kept.
   if (fast && (punctured.status != FlowStatus::converged ||

@@ -23,8 +23,8 @@ struct FlowRun {
 // use_flips).
 // The first attempt gives up after two consecutive steps accepted below stall_step_length
 // (FlowOptions::stall_steps): over the shared meshes, every flow that ends with flips crawled
-// from its first steps, and every one that converges without them took full steps after at most
-// one short one. (Four steps below 1/64 before: camelhead's map 0.36 -> 0.27 s, the same result.)
+// from its first steps, and none of those converging without them took two such steps in a row.
+// (Four steps below 1/64 before: camelhead's map 0.36 -> 0.27 s, the same result.)
 FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
                   const std::vector<double>& initial_u, double stall_step_length = 1.0 / 8);
@@ -49,8 +49,13 @@ std::vector<double> harmonic_measure(const SurfaceMesh& mesh, const EdgeData<dou
 
 // map_to_annulus without its last step (finish): the vertex images only, for the punctured disk
 // map, which draws and measures the faces of the whole disk itself.
+// cut: optionally, the vertices of a path from the inner loop to the outer one (touching each
+// loop only at its end) along edges of `mesh`, to cut the flat cylinder open along instead of
+// searching a shortest path (the disk map has one from its choice of centre). Used when the
+// flow flipped no edge; otherwise, or when it is no such path, the search runs.
 AnnulusMap annulus_vertex_images(const SurfaceMesh& mesh, std::span<const Vec3> positions,
-                                 const AnnulusMapOptions& options);
+                                 const AnnulusMapOptions& options,
+                                 const std::vector<int>& cut = {});
 
 // Copies status, errors, steps and flips of a flow into the map.
 void take_flow(ConformalMap& map, const FlowRun& run);
