@@ -16,6 +16,12 @@
 // sphere 1316 -> 1247-1258 MB, time unchanged within the noise; 1 MB saves 10 MB more but costs
 // a second, as blocks returned to the kernel are faulted in again.
 //
+// It also keeps the top of the heap up to 256 MB (glibc.malloc.trim_threshold; glibc's default
+// of 128 KB, raised as blocks are freed, gives memory back that the next step faults in again):
+// 8 alternating runs each, median whole process, camelhead 0.255 -> 0.24 s, face 0.215 -> 0.185 s;
+// 1M-face disk and 1.69M-face sphere the same within the noise, peak RSS within 0.5%. The large
+// factorizations, where a flow peaks, trim the heap themselves (SparseCholesky).
+//
 // Skipped when RICCI_NO_HUGE_PAGES is set (set it when debugging under gdb), when the kernel's
 // mode is "always" (nothing to gain) or "never", when GLIBC_TUNABLES already names the tunable,
 // after the one re-execution, in sanitizer builds, under valgrind and when the program was
@@ -32,6 +38,17 @@
 #include <string>
 
 namespace ricci::app {
+
+// GLIBC_TUNABLES for the re-execution: `old` (the current value, "" if unset) with the three
+// tunables above added, each unless `old` sets it already.
+inline std::string huge_page_tunables(const std::string& old) {
+  std::string ours = "glibc.malloc.hugetlb=1";
+  if (old.find("glibc.malloc.mmap_threshold") == std::string::npos)
+    ours += ":glibc.malloc.mmap_threshold=4194304";
+  if (old.find("glibc.malloc.trim_threshold") == std::string::npos)
+    ours += ":glibc.malloc.trim_threshold=268435456";
+  return old.empty() ? ours : old + ":" + ours;
+}
 
 inline void reexec_with_huge_pages(char** argv) {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
@@ -59,10 +76,7 @@ inline void reexec_with_huge_pages(char** argv) {
     std::getline(mode_file, mode);
   }
   if (mode.find("[madvise]") == std::string::npos) return;
-  const std::string ours = old.find("glibc.malloc.mmap_threshold") == std::string::npos
-                               ? "glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=4194304"
-                               : "glibc.malloc.hugetlb=1";
-  const std::string value = old.empty() ? ours : old + ":" + ours;
+  const std::string value = huge_page_tunables(old);
   if (::setenv("RICCI_HUGE_PAGES_SET", "1", 1) != 0) return;
   if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) {
     ::unsetenv("RICCI_HUGE_PAGES_SET");

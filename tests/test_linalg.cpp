@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "blas_threads.hpp"
+#include "huge_pages.hpp"
 #include "ricci/error.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 
@@ -100,6 +101,20 @@ TEST(SparseCholesky, SolvesGridLaplacianAndRandomSpd) {
 // The front ends run CHOLMOD on one OpenBLAS thread (app/blas_threads.hpp): the count is set
 // and read back, the supernodal factorization of a 200 x 200 grid solves alike on one thread and
 // on OpenBLAS's default, and a count the user set in the environment stands.
+// The front ends' re-execution adds huge pages, a fixed mmap threshold and a high trim threshold
+// to GLIBC_TUNABLES, keeping what the user set.
+TEST(HugePages, TunablesAddOursAndKeepTheUsers) {
+  EXPECT_EQ(ricci::app::huge_page_tunables(""),
+            "glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=4194304:"
+            "glibc.malloc.trim_threshold=268435456");
+  EXPECT_EQ(ricci::app::huge_page_tunables("glibc.malloc.trim_threshold=0"),
+            "glibc.malloc.trim_threshold=0:glibc.malloc.hugetlb=1:"
+            "glibc.malloc.mmap_threshold=4194304");
+  EXPECT_EQ(
+      ricci::app::huge_page_tunables("glibc.malloc.mmap_threshold=1:glibc.malloc.trim_threshold=2"),
+      "glibc.malloc.mmap_threshold=1:glibc.malloc.trim_threshold=2:glibc.malloc.hugetlb=1");
+}
+
 TEST(BlasThreads, OneThreadSolvesAsTheDefault) {
   const int default_threads = ricci::app::blas_threads();
   if (default_threads == 0) GTEST_SKIP() << "the BLAS is not OpenBLAS: nothing to set";
