@@ -16,8 +16,9 @@
 // sphere 1316 -> 1247-1258 MB, time unchanged within the noise; 1 MB saves 10 MB more but costs
 // a second, as blocks returned to the kernel are faulted in again.
 //
-// It also keeps the top of the heap up to 256 MB (glibc.malloc.trim_threshold; glibc's default
-// of 128 KB, raised as blocks are freed, gives memory back that the next step faults in again):
+// It also keeps the top of the heap up to 256 MB (glibc.malloc.trim_threshold; with the mmap
+// threshold fixed, glibc's dynamic thresholds are off and the trim threshold would stay at its
+// default 128 KB, giving back memory that the next step faults in again):
 // 8 alternating runs each, median whole process, camelhead 0.255 -> 0.24 s, face 0.215 -> 0.185 s;
 // 1M-face disk and 1.69M-face sphere the same within the noise, peak RSS within 0.5%. The large
 // factorizations, where a flow peaks, trim the heap themselves (SparseCholesky).

@@ -98,9 +98,6 @@ TEST(SparseCholesky, SolvesGridLaplacianAndRandomSpd) {
   expect_solves(other, random_spd(300, 200, 0.03, rng), rng);
 }
 
-// The front ends run CHOLMOD on one OpenBLAS thread (app/blas_threads.hpp): the count is set
-// and read back, the supernodal factorization of a 200 x 200 grid solves alike on one thread and
-// on OpenBLAS's default, and a count the user set in the environment stands.
 // The front ends' re-execution adds huge pages, a fixed mmap threshold and a high trim threshold
 // to GLIBC_TUNABLES, keeping what the user set.
 TEST(HugePages, TunablesAddOursAndKeepTheUsers) {
@@ -115,6 +112,9 @@ TEST(HugePages, TunablesAddOursAndKeepTheUsers) {
       "glibc.malloc.mmap_threshold=1:glibc.malloc.trim_threshold=2:glibc.malloc.hugetlb=1");
 }
 
+// The front ends run CHOLMOD on one OpenBLAS thread (app/blas_threads.hpp): the count is set
+// and read back, the supernodal factorization of a 200 x 200 grid solves alike on one thread and
+// on OpenBLAS's default, and a count the user set in the environment stands.
 TEST(BlasThreads, OneThreadSolvesAsTheDefault) {
   const int default_threads = ricci::app::blas_threads();
   if (default_threads == 0) GTEST_SKIP() << "the BLAS is not OpenBLAS: nothing to set";

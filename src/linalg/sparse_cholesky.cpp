@@ -64,6 +64,7 @@ struct SparseCholesky::Impl {
   std::array<std::uint64_t, 2> hash{};  // and its hash
   bool sorted = true;                   // its columns' row indices increase
   bool factorized = false;
+  bool trimmed = false;  // the heap was trimmed since the analysis (factorize())
   Ordering used = Ordering::amd;
   double lnz = 0, fl = 0;  // CHOLMOD's counts for the analysis kept
 
@@ -163,6 +164,7 @@ struct SparseCholesky::Impl {
   // Precondition: A is compressed and square.
   void analyze(const SparseMatrix<double>& A, Ordering ordering) {
     cholmod_free_factor(&factor, &common);
+    trimmed = false;
     n = static_cast<std::size_t>(A.outerSize());
     nnz = static_cast<std::size_t>(A.nonZeros());
     hash = pattern_hash(A);
@@ -295,11 +297,13 @@ struct SparseCholesky::Impl {
   bool factorize(const SparseMatrix<double>& A) {
     cholmod_sparse V = view(A);
 #if defined(__GLIBC__)
-    // A large factorization is where a flow peaks: what the heap holds freed but resident from
-    // the work before (the mesh's construction, the analysis) goes back to the system first.
-    // On the 1M-face disk map (glibc, transparent huge pages) peak RSS 612 -> 592 MB; a few
-    // milliseconds. Small factorizations skip it (a flow in a loop would fault the pages in again).
-    if (n >= kTrimRows) malloc_trim(0);
+    // The first factorization after a large analysis, which allocates the factor's values, is
+    // where a flow peaks: what the heap holds freed but resident from the work before (the
+    // mesh's construction, the analysis) goes back to the system first. On the 1M-face disk map
+    // (glibc, transparent huge pages) peak RSS 612 -> 590 MB; a few milliseconds. Small
+    // factorizations and refactorizations skip it (the pages would be faulted in again).
+    if (n >= kTrimRows && !trimmed) malloc_trim(0);
+    trimmed = true;
 #endif
     cholmod_factorize(&V, factor, &common);
     // The workspace (about 24 bytes per row) is not kept through the solves that follow: the

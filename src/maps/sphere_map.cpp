@@ -143,9 +143,10 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   for (std::size_t k = 0; k < link.size(); ++k)
     targets.fixed_u[Vertex(link[k])] = -2 * (log_length[k] - mean_log);
   lengths = EdgeData<double>();
-  // On the input triangulation, a flow whose steps stay below 1/4 four times running is taken
-  // as blocked (on the shared scans that need flips it crawls at 1/8 to 1/512 from its tenth
-  // step or so; where the exact solution exists, steps are 1/2 or 1): flips at once.
+  // On the input triangulation, a flow whose steps stay below 1/4 twice running is taken as
+  // blocked (on the shared scans that need flips it crawls at 1/8 to 1/512; where the exact
+  // solution exists, steps are 1/2 or 1): flips at once. Four steps running before: ricci batch
+  // over the shared meshes made the same choice of flips on every sphere, 2 steps fewer.
   const FlowRun run = maps_detail::flat_flow(disk, edge_lengths(disk, positions), targets, options,
                                              use_flips, {}, 0.25);
   take_flow(map, run);

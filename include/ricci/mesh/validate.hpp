@@ -1,6 +1,7 @@
 // Validation of a face-vertex mesh: every defect that stops or misleads the algorithms, with the
 // offending elements, so that messages can name them and `ricci repair` can fix what has an
-// unambiguous fix. Works on any input, however broken (it builds no halfedge structure).
+// unambiguous fix. validate_mesh works on any input, however broken (it builds no halfedge
+// structure); manifold_mesh, for the front ends, builds the halfedge mesh of valid input.
 #pragma once
 
 #include <array>
