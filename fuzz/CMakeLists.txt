@@ -1,6 +1,7 @@
 # libFuzzer targets for the mesh readers (RICCI_BUILD_FUZZ=ON, CXX=clang++). The readers and what
-# they need are compiled again here with the sanitizers, instead of linking the normal `ricci`
-# target, so the fuzz build instruments exactly the code under test and nothing else.
+# they need (with the validation and the halfedge construction, whose verdicts each read mesh
+# must agree on) are compiled again here with the sanitizers, instead of linking the normal
+# `ricci` target, so the fuzz build instruments exactly the code under test and nothing else.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "RICCI_BUILD_FUZZ needs clang (configure with CXX=clang++)")
 endif()
@@ -14,9 +15,12 @@ add_library(ricci_io_fuzz STATIC
   ${PROJECT_SOURCE_DIR}/src/mesh/io_off.cpp
   ${PROJECT_SOURCE_DIR}/src/mesh/io_ply.cpp
   ${PROJECT_SOURCE_DIR}/src/mesh/io_stl.cpp
+  ${PROJECT_SOURCE_DIR}/src/mesh/edge_table.cpp
+  ${PROJECT_SOURCE_DIR}/src/mesh/surface_mesh.cpp
+  ${PROJECT_SOURCE_DIR}/src/mesh/validate.cpp
 )
 target_include_directories(ricci_io_fuzz PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(ricci_io_fuzz PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ricci_warnings)
+target_link_libraries(ricci_io_fuzz PUBLIC Eigen3::Eigen TBB::tbb PRIVATE fmt::fmt ricci_warnings)
 # Undefined behaviour aborts (no recovery), so the fuzzer reports it as a crash.
 target_compile_options(ricci_io_fuzz PUBLIC
   -fsanitize=fuzzer-no-link,${RICCI_FUZZ_SANITIZERS} -fno-sanitize-recover=all
