@@ -48,6 +48,28 @@ void expect_consistent(const SurfaceMesh& m, const std::vector<Triangle>& faces)
   }
 }
 
+// halfedge(a, b): every halfedge is found from its two ends, in either direction its twin, and
+// vertices without an edge between them give an invalid handle.
+TEST(SurfaceMesh, HalfedgeBetweenTwoVertices) {
+  for (const TriangleMesh& input : {test::grid(4, 3), test::torus(6, 5)}) {
+    const SurfaceMesh m(input);
+    for (Halfedge h : m.halfedges()) {
+      ASSERT_EQ(m.halfedge(m.tail(h), m.tip(h)), h);
+      ASSERT_EQ(m.halfedge(m.tip(h), m.tail(h)), SurfaceMesh::twin(h));
+    }
+    int absent = 0;
+    for (Vertex a : m.vertices())
+      for (Vertex b : m.vertices()) {
+        bool adjacent = false;
+        m.for_each_outgoing(a, [&](Halfedge h) { adjacent = adjacent || m.tip(h) == b; });
+        if (adjacent) continue;
+        EXPECT_FALSE(m.halfedge(a, b).valid()) << a.idx << " " << b.idx;
+        ++absent;
+      }
+    EXPECT_GT(absent, 0);
+  }
+}
+
 TEST(SurfaceMesh, TetrahedronIsAClosedSphere) {
   const TriangleMesh t = test::tetrahedron();
   const SurfaceMesh m(t);

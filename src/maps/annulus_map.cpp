@@ -49,12 +49,9 @@ std::vector<Edge> path_edges(const SurfaceMesh& mesh, const std::vector<int>& cu
   }
   std::vector<Edge> path;
   for (std::size_t k = cut.size() - 1; k > 0; --k) {
-    Edge found;
-    mesh.for_each_outgoing(Vertex(cut[k]), [&](Halfedge h) {
-      if (mesh.tip(h).idx == cut[k - 1]) found = SurfaceMesh::edge(h);
-    });
-    if (!found.valid()) return {};
-    path.push_back(found);
+    const Halfedge h = mesh.halfedge(Vertex(cut[k]), Vertex(cut[k - 1]));
+    if (!h.valid()) return {};
+    path.push_back(SurfaceMesh::edge(h));
   }
   return path;
 }

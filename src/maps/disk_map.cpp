@@ -50,10 +50,9 @@ int farthest_from_boundary(const SurfaceMesh& mesh, const EdgeData<double>& leng
         (best < 0 || sp.dist[v.idx] > sp.dist[best]))
       best = v.idx;
   path.clear();
-  for (int v = best; v >= 0 && sp.via[v] >= 0;) {
-    v = mesh.tail(Halfedge(sp.via[v])).idx;
-    path.push_back(v);
-  }
+  if (best < 0) return best;
+  const std::vector<Halfedge> to_best = path_to(mesh, sp, Vertex(best));  // boundary -> best
+  for (auto h = to_best.rbegin(); h != to_best.rend(); ++h) path.push_back(mesh.tail(*h).idx);
   return best;
 }
 

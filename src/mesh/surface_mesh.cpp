@@ -108,25 +108,7 @@ SurfaceMesh::SurfaceMesh(int num_vertices, std::span<const Triangle> faces) {
     if (vertex_halfedge_[tail_[h]] < 0) vertex_halfedge_[tail_[h]] = h;
   }
 
-  // Boundary halfedges: each boundary vertex must have exactly one outgoing boundary halfedge,
-  // else two boundary fans meet there (a pinched, non-manifold vertex).
-  std::vector<int> pinched;
-  std::vector<int> boundary_out(num_vertices, -1);
-  for (int h = 0; h < nh; ++h) {
-    if (face_[h] >= 0) continue;
-    int& slot = boundary_out[tail_[h]];
-    if (slot >= 0) pinched.push_back(tail_[h]);
-    slot = h;
-  }
-  if (pinched.empty()) {
-    for (int h = 0; h < nh; ++h) {
-      if (face_[h] >= 0) continue;
-      const int hn = boundary_out[tail_[h ^ 1]];
-      next_[h] = hn;
-      face_[hn] = -2 - h;  // hn's predecessor (a boundary halfedge's face_ is negative)
-      vertex_halfedge_[tail_[h]] = h;
-    }
-  }
+  const std::vector<int> pinched = link_boundary();
 
   // Every face around a vertex must be reached by its orbit, else the faces form several fans.
   std::vector<int> fans_missed;
@@ -147,8 +129,6 @@ SurfaceMesh::SurfaceMesh(int num_vertices, std::span<const Triangle> faces) {
       if (missed[v]) fans_missed.push_back(v);
   }
   if (!pinched.empty() || !fans_missed.empty()) {
-    std::sort(pinched.begin(), pinched.end());
-    pinched.erase(std::unique(pinched.begin(), pinched.end()), pinched.end());
     const std::vector<int>& bad = pinched.empty() ? fans_missed : pinched;
     throw TopologyError(fmt::format(
         "SurfaceMesh: {} non-manifold vertices (the faces around them form more than one fan): "
@@ -228,30 +208,46 @@ SurfaceMesh SurfaceMesh::without_faces(std::span<const char> removed) const {
     const int h = vertex_halfedge_[v];
     if (h >= 0 && kept(h)) out.vertex_halfedge_[v] = half_map[h];
   }
-  // Boundary halfedges, as the constructor links them; a vertex with two is pinched.
-  std::vector<int> boundary_out(static_cast<std::size_t>(nv), -1), pinched;
-  for (int h = 0; h < nh2; ++h) {
-    if (out.face_[h] >= 0) continue;
-    int& slot = boundary_out[static_cast<std::size_t>(out.tail_[h])];
-    if (slot >= 0) pinched.push_back(out.tail_[h]);
+  // Boundary halfedges, as the constructor links them.
+  const std::vector<int> pinched = out.link_boundary();
+  if (!pinched.empty())
+    throw TopologyError(fmt::format(
+        "SurfaceMesh::without_faces: the removal pinches {} vertices (their remaining faces form "
+        "more than one fan): vertices {}",
+        pinched.size(), format_indices(pinched)));
+  return out;
+}
+
+std::vector<int> SurfaceMesh::link_boundary() {
+  const int nh = num_halfedges();
+  std::vector<int> boundary_out(static_cast<std::size_t>(num_vertices()), -1), pinched;
+  for (int h = 0; h < nh; ++h) {
+    if (face_[h] >= 0) continue;
+    int& slot = boundary_out[static_cast<std::size_t>(tail_[h])];
+    if (slot >= 0) pinched.push_back(tail_[h]);
     slot = h;
   }
   if (!pinched.empty()) {
     std::sort(pinched.begin(), pinched.end());
     pinched.erase(std::unique(pinched.begin(), pinched.end()), pinched.end());
-    throw TopologyError(fmt::format(
-        "SurfaceMesh::without_faces: the removal pinches {} vertices (their remaining faces form "
-        "more than one fan): vertices {}",
-        pinched.size(), format_indices(pinched)));
+    return pinched;
   }
-  for (int h = 0; h < nh2; ++h) {
-    if (out.face_[h] >= 0) continue;
-    const int hn = boundary_out[static_cast<std::size_t>(out.tail_[h ^ 1])];
-    out.next_[h] = hn;
-    out.face_[hn] = -2 - h;
-    out.vertex_halfedge_[out.tail_[h]] = h;
+  for (int h = 0; h < nh; ++h) {
+    if (face_[h] >= 0) continue;
+    const int hn = boundary_out[static_cast<std::size_t>(tail_[h ^ 1])];
+    next_[h] = hn;
+    face_[hn] = -2 - h;  // hn's predecessor (a boundary halfedge's face_ is negative)
+    vertex_halfedge_[tail_[h]] = h;
   }
-  return out;
+  return {};
+}
+
+Halfedge SurfaceMesh::halfedge(Vertex a, Vertex b) const {
+  Halfedge found;
+  for_each_outgoing(a, [&](Halfedge h) {
+    if (tip(h) == b) found = h;
+  });
+  return found;
 }
 
 int SurfaceMesh::degree(Vertex v) const {

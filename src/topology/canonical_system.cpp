@@ -220,22 +220,14 @@ std::vector<Path> meridians(const SurfaceMesh& m, const EdgeData<double>& length
   return out;
 }
 
-Halfedge halfedge_between(const SurfaceMesh& m, int a, int b) {
-  Halfedge r;
-  m.for_each_outgoing(Vertex(a), [&](Halfedge h) {
-    if (m.tip(h).idx == b) r = h;
-  });
-  return r;
-}
-
 // A path of `coarse` on subdivide_intrinsic(coarse): each halfedge ab becomes a m, m b.
 Path refine_path(const SurfaceMesh& coarse, const SurfaceMesh& fine, const Path& p) {
   Path out;
   const int nv = coarse.num_vertices();
   for (Halfedge h : p) {
     const int a = coarse.tail(h).idx, b = coarse.tip(h).idx, mid = nv + SurfaceMesh::edge(h).idx;
-    out.push_back(halfedge_between(fine, a, mid));
-    out.push_back(halfedge_between(fine, mid, b));
+    out.push_back(fine.halfedge(Vertex(a), Vertex(mid)));
+    out.push_back(fine.halfedge(Vertex(mid), Vertex(b)));
   }
   return out;
 }

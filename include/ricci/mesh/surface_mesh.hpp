@@ -159,6 +159,9 @@ class SurfaceMesh {
   }
   bool is_isolated(Vertex v) const { return vertex_halfedge_[v.idx] < 0; }
   int degree(Vertex v) const;  // number of incident edges; O(degree)
+  // The halfedge from a to b, or an invalid one when no edge joins them (after flips, with
+  // several, the last in a's orbit). O(degree of a).
+  Halfedge halfedge(Vertex a, Vertex b) const;
 
   // The interior halfedge from corner 0 of f to corner 1, and the face's vertices in input order.
   Halfedge halfedge(Face f) const { return Halfedge(face_halfedge_[f.idx]); }
@@ -210,6 +213,12 @@ class SurfaceMesh {
   int euler_characteristic() const;  // V - E + F over referenced vertices
 
  private:
+  // Links the boundary halfedges (face_ < 0, tails set) into their loops: next_, the predecessor
+  // in face_, and each boundary vertex's outgoing halfedge. Each boundary vertex must have exactly
+  // one outgoing boundary halfedge, else two boundary fans meet there: returns those pinched
+  // vertices (ascending, distinct), linking nothing, or an empty list.
+  std::vector<int> link_boundary();
+
   // The halfedge before h: in a face, whose three halfedges form a cycle, next(next(h)); a
   // boundary halfedge stores its predecessor along the boundary as face_[h] = -2 - prev (no prev
   // array: 12 bytes per face less).
