@@ -56,6 +56,9 @@ class SparseCholesky {
   // Numeric factorization of A, whose pattern must be the analyzed one (analyze() is called first
   // if it was not, or if A's pattern differs from the analyzed one). Returns false if A is not
   // positive definite (numerically); the factorization is then unusable until the next success.
+  // With glibc, the first factorization after an analysis of at least 65536 rows first returns
+  // the heap's free pages to the system (malloc_trim): the factor's allocation is where a flow
+  // peaks. That touches only the process's allocator, never a result.
   bool factorize(const Eigen::SparseMatrix<double>& A);
   // x = A^-1 b with the last successful factorization. Throws SolverError without one, and
   // InvalidInput if b has the wrong size.
