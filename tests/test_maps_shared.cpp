@@ -10,6 +10,7 @@
 #include "ricci/maps/circle_domain_map.hpp"
 #include "ricci/maps/disk_map.hpp"
 #include "ricci/maps/free_boundary_map.hpp"
+#include "ricci/maps/sphere_map.hpp"
 #include "ricci/mesh/io.hpp"
 #include "test_paths.hpp"
 
@@ -101,6 +102,25 @@ TEST(SharedMapStall, BlockedDiskFlowIsAbandonedAfterTwoCrawlingSteps) {
     }
   EXPECT_EQ(exact, 2);
   EXPECT_EQ(static_cast<int>(steps.size()), map.newton_iterations);
+}
+
+// The converse: where the input triangulation carries the exact map, the shorter stall rule must
+// not send the flow to flips (the disk maps of face and hemisphere, the sphere map of spot, whose
+// first step is damped to 1/2), and the map reaches its targets.
+TEST(SharedMapStall, ExactFlowsAreNotAbandoned) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  for (const char* file : {"face.obj", "hemisphere.obj"}) {
+    const TriangleMesh t = read_mesh(dir / file).mesh;
+    const ConformalMap map = map_to_disk(SurfaceMesh(t), t.positions);
+    ASSERT_EQ(map.status, FlowStatus::converged) << file << ": " << map.message;
+    EXPECT_FALSE(map.used_flips) << file;
+    EXPECT_LE(map.max_curvature_error, 1e-10) << file;
+  }
+  const TriangleMesh spot = read_mesh(dir / "spot_lowres.obj").mesh;
+  const SphereMap sphere = map_to_sphere(SurfaceMesh(spot), spot.positions);
+  ASSERT_EQ(sphere.status, FlowStatus::converged) << sphere.message;
+  EXPECT_FALSE(sphere.used_flips);
+  EXPECT_LE(sphere.max_curvature_error, 1e-10);
 }
 
 TEST(SharedMapCrowding, MazeDiskMapSaysItCrowds) {
