@@ -116,6 +116,48 @@ TEST(Flow, SphericalMetricIsTheRoundUnitSphere) {
   expect_gauss_bonnet(r, Geometry::spherical);
 }
 
+// ricci_flow consuming its lengths (the rvalue overload, which frees them once the start's
+// structure is made, so that they are not beside the factorization): the same flow to the bit
+// in E2, in H2 (whose start is made from them and freed too) and through the S2 start, and the
+// lengths are gone afterwards. Also with a solver failure's path not taken: the Newton steps'
+// state, freed across each solve, is evaluated again before anything reads it.
+TEST(Flow, ConsumedLengthsGiveTheSameFlow) {
+  struct Case {
+    const char* file;
+    Geometry geometry;
+    bool fixed_boundary;
+  };
+  for (const Case c : {Case{"hemisphere.obj", Geometry::euclidean, false},
+                       Case{"cat_head.obj", Geometry::euclidean, true},
+                       Case{"double-torus.obj", Geometry::hyperbolic, false},
+                       Case{"spot_lowres.obj", Geometry::spherical, false}}) {
+    SCOPED_TRACE(c.file);
+    const Loaded m = load(test::data_dir() / c.file);
+    const CurvatureTargets t = c.geometry == Geometry::euclidean
+                                   ? flat_targets(m.mesh, c.fixed_boundary)
+                                   : flat_targets(m.mesh, false);
+    const EdgeData<double> start = c.geometry == Geometry::spherical
+                                       ? initial_lengths(m.mesh, m.lengths, c.geometry, t)
+                                       : m.lengths;
+    FlowOptions fo;
+    fo.max_krylov = 8;  // chord steps by conjugate gradients as well as factorizations
+    const FlowResult kept = ricci_flow(m.mesh, start, c.geometry, Scheme::yamabe, t, fo);
+    EdgeData<double> consumed = start;
+    const FlowResult r = ricci_flow(m.mesh, std::move(consumed), c.geometry, Scheme::yamabe, t, fo);
+    ASSERT_EQ(kept.status, FlowStatus::converged) << kept.message;
+    EXPECT_EQ(consumed.size(), 0u);
+    EXPECT_EQ(r.status, kept.status);
+    EXPECT_EQ(r.newton_iterations, kept.newton_iterations);
+    EXPECT_EQ(r.krylov_iterations, kept.krylov_iterations);
+    EXPECT_EQ(r.flips, kept.flips);
+    EXPECT_EQ(r.u.raw(), kept.u.raw());
+    EXPECT_EQ(r.lengths.raw(), kept.lengths.raw());
+    EXPECT_EQ(r.curvature.raw(), kept.curvature.raw());
+    EXPECT_EQ(r.area, kept.area);
+    EXPECT_LT(r.max_curvature_error, 1e-10);
+  }
+}
+
 // share_input_triangulation through the S2 start (an E2 flow with flips, then S2 on its
 // triangulation): the result's triangulation is left empty only when it is the caller's mesh;
 // where the E2 start flipped, it is the flipped one, as without sharing. Same metric either way.

@@ -239,6 +239,24 @@ TEST(PolishMetric, HyperbolicResidualFallsBelowDoublePrecision) {
   for (Vertex v : tri.vertices()) worst = std::max(worst, std::abs(2 * std::numbers::pi_v<long double> - sum[static_cast<std::size_t>(v.idx)]));
   EXPECT_LT(worst, 1e-14L);  // the cosine law is less accurate than the half-angle law
   for (Edge e : tri.edges()) EXPECT_NEAR(static_cast<double>(p.lengths[e]), r.lengths[e], 1e-10);
+  // The lengths returned are those of the returned u, to the bit (the polish frees them across
+  // its solves and makes them again after a rejected trial), by the same formula in long double.
+  ASSERT_EQ(p.u.size(), static_cast<std::size_t>(tri.num_vertices()));
+  int mismatched = 0;
+  for (Edge e : tri.edges()) {
+    const Halfedge h = SurfaceMesh::halfedge(e);
+    const long double lambda = std::sqrt(2.0L * static_cast<long double>(r.structure.eta[e]) *
+                                         std::exp(p.u[static_cast<std::size_t>(tri.tail(h).idx)] +
+                                                  p.u[static_cast<std::size_t>(tri.tip(h).idx)]));
+    mismatched += p.lengths[e] != 2.0L * std::asinh(lambda);
+  }
+  EXPECT_EQ(mismatched, 0);
+  // One step allowed: the default's (up to 8) took no other that lowered the residual, and the
+  // u and lengths are the same to the bit.
+  const PolishedMetric one = polish_hyperbolic_metric(r.triangulation, r.structure, r.u, zero, 1);
+  EXPECT_EQ(one.steps, 1);
+  EXPECT_EQ(one.u, p.u);
+  EXPECT_EQ(one.lengths.raw(), p.lengths.raw());
 }
 
 // The polish preconditioned by the flow's last factorization (FlowOptions::keep_factorization)

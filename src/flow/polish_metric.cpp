@@ -141,26 +141,11 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
     p.u = *start;
   else
     p.u.assign(u.raw().begin(), u.raw().end());
-  p.lengths = EdgeData<T>(static_cast<std::size_t>(mesh.num_edges()), T(0));
-  std::vector<T> r(nv), scratch;
-  int bad_face = -1;
-  p.initial_error = p.max_error =
-      residual(mesh, cs, p.u, target, p.lengths, r, scratch, &bad_face, counted);
-  if (!std::isfinite(static_cast<double>(p.max_error)))
-    throw InvalidInput(fmt::format(
-        "{}: u is no valid metric in {}: face {} breaks the triangle inequality",
-        geometry == Geometry::hyperbolic ? "polish_hyperbolic_metric" : "polish_euclidean_metric",
-        std::is_same_v<T, quad::Q>    ? "binary128"
-        : std::is_same_v<T, mp::Real> ? mp::kPrecisionName
-                                      : "long double",
-        bad_face));
-  // The double state only assembles the Hessian: it is freed right after (some 60 bytes per face
-  // at the polish's peak, where the flow's factor may still be alive).
-  std::optional<MetricState> state = evaluate_metric(mesh, cs, u);
-  if (!state->valid())
-    throw InvalidInput(fmt::format("{}: u is no valid metric", geometry == Geometry::hyperbolic
-                                                                   ? "polish_hyperbolic_metric"
-                                                                   : "polish_euclidean_metric"));
+  const char* precision_name = std::is_same_v<T, quad::Q>    ? "binary128"
+                               : std::is_same_v<T, mp::Real> ? mp::kPrecisionName
+                                                             : "long double";
+  const char* who =
+      geometry == Geometry::hyperbolic ? "polish_hyperbolic_metric" : "polish_euclidean_metric";
   // Rows of the referenced vertices.
   std::vector<int> row(nv, -1);
   int n = 0;
@@ -191,13 +176,47 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   bool krylov = preconditioner.factor && preconditioner.rows &&
                 preconditioner.factor->factorized() && same_vertices(*preconditioner.rows);
   if (krylov) row = *preconditioner.rows;
-  HessianAssembler hessian(mesh, row, n);
-  hessian.fill(mesh, *state, geometry);
-  state.reset();
+  // The Hessian first, from the double state, which is freed right after (some 60 bytes per face
+  // at the polish's peak, where the flow's factor may still be alive). The Hessian itself is
+  // freed after each solve, before the trial's extended lengths are made, and assembled again,
+  // the same, where a further step solves by conjugate gradients (rare: one step mostly reaches
+  // the floor below).
+  std::optional<HessianAssembler> hessian;
+  auto assemble = [&] {
+    hessian.emplace(mesh, row, n);
+    const MetricState state = evaluate_metric(mesh, cs, u);
+    if (!state.valid()) throw InvalidInput(fmt::format("{}: u is no valid metric", who));
+    hessian->fill(mesh, state, geometry);
+  };
+  assemble();
+  // One array each of lengths and residuals: a trial overwrites them, and a rejected trial (rare)
+  // evaluates the accepted u again. They are freed across the solves, where the factorization,
+  // the Hessian and the Krylov vectors peak (about 70 bytes per face in long double).
+  EdgeData<T> lengths(static_cast<std::size_t>(mesh.num_edges()), T(0));
+  std::vector<T> r(nv), scratch;
+  int bad_face = -1;
+  p.initial_error = p.max_error =
+      residual(mesh, cs, p.u, target, lengths, r, scratch, &bad_face, counted);
+  if (!std::isfinite(static_cast<double>(p.max_error)))
+    throw InvalidInput(
+        fmt::format("{}: u is no valid metric in {}: face {} breaks the triangle inequality", who,
+                    precision_name, bad_face));
+  bool current = true;  // lengths and r are those of p.u
+  auto release = [&] {
+    std::vector<T>().swap(lengths.raw());
+    std::vector<T>().swap(r);
+    std::vector<T>().swap(scratch);
+    current = false;
+  };
+  auto evaluate = [&](const std::vector<T>& at) {
+    lengths.raw().assign(static_cast<std::size_t>(mesh.num_edges()), T(0));
+    r.assign(nv, T(0));
+    return residual(mesh, cs, at, target, lengths, r, scratch, nullptr, counted);
+  };
   auto solve = [&](const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
     if (krylov) {
       const CgResult cg = preconditioned_cg(
-          [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) { hessian.multiply(x, y); },
+          [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) { hessian->multiply(x, y); },
           [&](const Eigen::VectorXd& b) { return preconditioner.factor->solve(b); }, rhs,
           std::max(1e-7 * rhs.lpNorm<Eigen::Infinity>(), 0.25 * static_cast<double>(floor)), 40,
           du);
@@ -205,30 +224,38 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
       if (cg.converged && du.allFinite()) return true;
       krylov = false;
     }
-    if (!cholesky.factorized() && !cholesky.factorize(hessian.lower())) return false;
+    if (!cholesky.factorized() && !cholesky.factorize(hessian->lower())) return false;
     du = cholesky.solve(rhs);
     return true;
   };
-  if (!krylov && !cholesky.factorize(hessian.lower())) return p;
-  EdgeData<T> trial_lengths = p.lengths;
-  std::vector<T> trial_u = p.u, trial_r(nv);
+  if (!krylov && !cholesky.factorize(hessian->lower())) {
+    p.lengths = std::move(lengths);
+    return p;
+  }
   for (int step = 0; step < max_steps && p.max_error > floor; ++step) {
-    Eigen::VectorXd rhs(n);
-    for (std::size_t v = 0; v < nv; ++v)
-      if (row[v] >= 0) rhs[row[v]] = static_cast<double>(-r[v]);
     Eigen::VectorXd du;
-    if (!solve(rhs, du)) break;
+    {
+      Eigen::VectorXd rhs(n);
+      for (std::size_t v = 0; v < nv; ++v)
+        if (row[v] >= 0) rhs[row[v]] = static_cast<double>(-r[v]);
+      release();
+      if (!hessian && (krylov || !cholesky.factorized())) assemble();
+      if (!solve(rhs, du)) break;
+    }
+    hessian.reset();
+    std::vector<T> trial_u = p.u;
     for (std::size_t v = 0; v < nv; ++v)
-      if (row[v] >= 0) trial_u[v] = p.u[v] + T(du[row[v]]);
-    const T worst =
-        residual(mesh, cs, trial_u, target, trial_lengths, trial_r, scratch, nullptr, counted);
-    if (!(worst < p.max_error)) break;
+      if (row[v] >= 0) trial_u[v] += T(du[row[v]]);
+    du.resize(0);
+    const T worst = evaluate(trial_u);
+    if (!(worst < p.max_error)) break;  // lengths and r are the trial's: made again below
     p.max_error = worst;
-    p.u = trial_u;
-    p.lengths = trial_lengths;
-    r = trial_r;
+    p.u = std::move(trial_u);
+    current = true;
     ++p.steps;
   }
+  if (!current) evaluate(p.u);
+  p.lengths = std::move(lengths);
   return p;
 }
 

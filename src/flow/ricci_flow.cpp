@@ -105,11 +105,19 @@ const char* to_string(FlowStatus s) {
 
 namespace {
 
-FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Geometry geometry,
-                       Scheme scheme, const CurvatureTargets& targets, const FlowOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  StructureInit init = make_conformal_structure(mesh, lengths, geometry, scheme, options.structure);
+// Frees the arrays of `state`; evaluate_metric makes them again.
+void release(MetricState& state) {
+  std::vector<double>().swap(state.length.raw());
+  std::vector<std::array<double, 2>>().swap(state.length_derivative.raw());
+  std::vector<double>().swap(state.angle.raw());
+  std::vector<double>().swap(state.curvature.raw());
+}
 
+// `init`: the structure of the start metric (make_conformal_structure), made by the caller so
+// that the start lengths need not live through the flow.
+FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geometry,
+                       Scheme scheme, const CurvatureTargets& targets, const FlowOptions& options,
+                       std::chrono::steady_clock::time_point start) {
   FlowResult r;
   r.structure = std::move(init.structure);
   r.u = init.u;
@@ -324,6 +332,11 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       }
       r.seconds_solve += lap();
     } else {
+      // Nothing reads the state again before the line search evaluates the trial into it, and
+      // the solves are where the flow peaks (the factorization, the Krylov vectors): its arrays
+      // are freed meanwhile (about 40 bytes per face; on the 1.57M-face genus-2 surface, peak
+      // RSS 901 -> 874 MB).
+      release(state);
       // Inexact Newton: conjugate gradients on this step's Hessian, preconditioned by the last
       // factorization, to the forcing tolerance min(0.1, err) err (superlinear convergence), but
       // at least 1e-3 of the flow's tolerance, so that the last step lands well below it as an
@@ -347,6 +360,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
         ++r.factorizations;
         r.seconds_factorization += lap();
         if (!factorized) {
+          evaluate_metric(tri(), r.structure, r.u, state);  // read after the loop
           r.status = FlowStatus::solver_failed;
           r.message = "the Hessian is not positive definite (numerically)";
           break;
@@ -519,10 +533,12 @@ bool is_closed(const SurfaceMesh& mesh) {
   return true;
 }
 
-}  // namespace
-
-FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Geometry geometry,
-                      Scheme scheme, const CurvatureTargets& targets, const FlowOptions& options) {
+// The flow of `lengths`; `owned`, when given, is `lengths` itself, the caller's to consume: it is
+// freed as soon as the start's structure is made (8 bytes per edge less at the flow's peak).
+FlowResult flow_lengths(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                        EdgeData<double>* owned, Geometry geometry, Scheme scheme,
+                        const CurvatureTargets& targets, const FlowOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
   // Targets, gauge and Gauss-Bonnet are per surface: several components would each need their
   // own (and the held vertex would leave the others' scale free).
   int components = 0;
@@ -534,31 +550,51 @@ FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, 
   check_targets(mesh, targets, geometry);
   const bool any_fixed = std::any_of(targets.fixed.raw().begin(), targets.fixed.raw().end(),
                                      [](char f) { return f != 0; });
+  auto structure = [&](const SurfaceMesh& m, const EdgeData<double>& l, Geometry g, Scheme sc) {
+    return make_conformal_structure(m, l, g, sc, options.structure);
+  };
+  auto release = [owned] {
+    if (owned) std::vector<double>().swap(owned->raw());
+  };
   if (geometry == Geometry::hyperbolic && !any_fixed) {
     // The Euclidean input lengths, scaled to the target area, are the hyperbolic start: the
     // discrete conformal class then does not depend on the input's scale.
-    return newton_flow(mesh, initial_lengths(mesh, lengths, geometry, targets), geometry, scheme,
-                       targets, options);
+    StructureInit init =
+        structure(mesh, initial_lengths(mesh, lengths, geometry, targets), geometry, scheme);
+    release();
+    return newton_flow(mesh, std::move(init), geometry, scheme, targets, options, start);
   }
-  if (geometry != Geometry::spherical || !options.spherical_start || any_fixed || !is_closed(mesh))
-    return newton_flow(mesh, lengths, geometry, scheme, targets, options);
+  if (geometry != Geometry::spherical || !options.spherical_start || any_fixed ||
+      !is_closed(mesh)) {
+    StructureInit init = structure(mesh, lengths, geometry, scheme);
+    release();
+    return newton_flow(mesh, std::move(init), geometry, scheme, targets, options, start);
+  }
 
   // S2 start: the E2 uniformization (vertex scaling with flips, Kbar = 2 pi chi / |V|) scaled to
   // the target area is a spherical metric whose curvatures are already close to uniform, on a
-  // Delaunay triangulation; the spherical Newton steps then only polish it.
+  // Delaunay triangulation; the spherical Newton steps then only polish it. (The input lengths
+  // stay: the S2 flow falls back to them when the E2 start does not converge.)
   FlowOptions pre_options = options;
   pre_options.progress = {};
   pre_options.share_input_triangulation = false;  // the S2 flow starts on pre's triangulation
   pre_options.keep_factorization = false;
   pre_options.initial_u.clear();
-  FlowResult pre = newton_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe,
-                               uniform_targets(mesh), pre_options);
+  FlowResult pre =
+      newton_flow(mesh, structure(mesh, lengths, Geometry::euclidean, Scheme::yamabe),
+                  Geometry::euclidean, Scheme::yamabe, uniform_targets(mesh), pre_options, start);
   if (pre.status != FlowStatus::converged)
-    return newton_flow(mesh, lengths, geometry, scheme, targets, options);
-  const EdgeData<double> start = initial_lengths(pre.triangulation, pre.lengths, geometry, targets);
+    return newton_flow(mesh, structure(mesh, lengths, geometry, scheme), geometry, scheme, targets,
+                       options, start);
+  release();
+  const auto s2_start = std::chrono::steady_clock::now();
+  StructureInit s2_init = structure(
+      pre.triangulation, initial_lengths(pre.triangulation, pre.lengths, geometry, targets),
+      geometry, scheme);
   FlowOptions s2_options = options;
   s2_options.initial_u.clear();  // relative to a different start metric
-  FlowResult r = newton_flow(pre.triangulation, start, geometry, scheme, targets, s2_options);
+  FlowResult r = newton_flow(pre.triangulation, std::move(s2_init), geometry, scheme, targets,
+                             s2_options, s2_start);
   // The S2 flow's input is pre's triangulation: shared only when that is the caller's mesh.
   if (r.triangulation.num_faces() == 0 && !(options.share_input_triangulation && pre.flips == 0))
     r.triangulation = std::move(pre.triangulation);
@@ -569,6 +605,18 @@ FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, 
   r.krylov_iterations += pre.krylov_iterations;
   r.seconds += pre.seconds;
   return r;
+}
+
+}  // namespace
+
+FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Geometry geometry,
+                      Scheme scheme, const CurvatureTargets& targets, const FlowOptions& options) {
+  return flow_lengths(mesh, lengths, nullptr, geometry, scheme, targets, options);
+}
+
+FlowResult ricci_flow(const SurfaceMesh& mesh, EdgeData<double>&& lengths, Geometry geometry,
+                      Scheme scheme, const CurvatureTargets& targets, const FlowOptions& options) {
+  return flow_lengths(mesh, lengths, &lengths, geometry, scheme, targets, options);
 }
 
 }  // namespace ricci

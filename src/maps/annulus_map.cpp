@@ -65,7 +65,7 @@ AnnulusMap maps_detail::annulus_vertex_images(const SurfaceMesh& mesh,
   const auto start = std::chrono::steady_clock::now();
   maps_detail::require_topology(mesh, 0, 2, 2, "a topological annulus (genus 0, two boundary loops)",
                               "map_to_annulus");
-  const EdgeData<double> lengths = edge_lengths(mesh, positions);
+  EdgeData<double> lengths = edge_lengths(mesh, positions);
   const std::vector<BoundaryLoop> loops = mesh.boundary_loops();
   AnnulusMap map;
   map.target = "annulus";
@@ -74,8 +74,8 @@ AnnulusMap maps_detail::annulus_vertex_images(const SurfaceMesh& mesh,
   const BoundaryLoop& inner = loops[1 - map.outer_loop];
 
   const CurvatureTargets targets = flat_targets(mesh, false);  // chi = 0: every target is 0
-  const maps_detail::FlowRun run =
-      maps_detail::flat_flow(mesh, lengths, targets, options, false, {});
+  const maps_detail::FlowRun run = maps_detail::flat_flow(
+      mesh, maps_detail::lengths_once(lengths, mesh, positions), targets, options, false, {});
   maps_detail::take_flow(map, run);
   map.outer_iterations = 1;
   if (map.status == FlowStatus::converged) {

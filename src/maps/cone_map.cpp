@@ -114,11 +114,11 @@ ConeMap map_with_cones(const SurfaceMesh& mesh, std::span<const Vec3> positions,
     for (Vertex v : loops[0].vertices) targets.curvature[v] = each;
   }
   for (const Cone& c : cones) targets.curvature[Vertex(c.vertex)] = two_pi - c.angle;
-  const EdgeData<double> lengths = edge_lengths(mesh, positions);
   ConeMap map;
   map.target = "cones";
   map.outer_iterations = 1;
-  const maps_detail::FlowRun run = maps_detail::flat_flow(mesh, lengths, targets, options, false, {});
+  const maps_detail::FlowRun run = maps_detail::flat_flow(
+      mesh, [&] { return edge_lengths(mesh, positions); }, targets, options, false, {});
   maps_detail::take_flow(map, run);
   if (map.status != FlowStatus::converged) {
     map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -130,14 +130,13 @@ FreeBoundaryMap map_free_boundary(const SurfaceMesh& mesh, std::span<const Vec3>
   const auto start = std::chrono::steady_clock::now();
   maps_detail::require_topology(mesh, 0, 1, 1, "a topological disk (genus 0, one boundary loop)",
                                 "map_free_boundary");
-  const EdgeData<double> lengths = edge_lengths(mesh, positions);
   const CurvatureTargets targets =
       flat_targets(mesh, true);  // Kbar = 0 inside, u = 0 on the boundary
   FreeBoundaryMap map;
   map.target = "free_boundary";
   map.outer_iterations = 1;
-  const maps_detail::FlowRun run =
-      maps_detail::flat_flow(mesh, lengths, targets, options, false, {});
+  const maps_detail::FlowRun run = maps_detail::flat_flow(
+      mesh, [&] { return edge_lengths(mesh, positions); }, targets, options, false, {});
   maps_detail::take_flow(map, run);
   if (map.status == FlowStatus::converged) {
     const FlatLayout layout = layout_flat(run.result.triangulation, run.result.lengths);

@@ -49,8 +49,9 @@ double distance_to_identity(const MobiusL& m) {
 
 Mobius to_double(const MobiusL& m) { return m.cast<std::complex<double>>(); }
 
-FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                           const MapOptions& options, bool& used_flips,
+// `lengths`: the input's, consumed (made again for the attempt with flips).
+FlowResult hyperbolic_flow(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                           EdgeData<double> lengths, const MapOptions& options, bool& used_flips,
                            maps_detail::FlowRun& discarded) {
   const CurvatureTargets targets = flat_targets(mesh, false);  // Kbar = 0 at every vertex
   FlowOptions fo;
@@ -68,7 +69,8 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& leng
     fo.stall_steps = 4;
   }
   used_flips = false;
-  FlowResult r = ricci_flow(mesh, lengths, Geometry::hyperbolic, Scheme::yamabe, targets, fo);
+  FlowResult r =
+      ricci_flow(mesh, std::move(lengths), Geometry::hyperbolic, Scheme::yamabe, targets, fo);
   if (r.status == FlowStatus::converged || !options.allow_flips) return r;
   discarded.discarded_iterations = r.newton_iterations;
   discarded.discarded_seconds = r.seconds;
@@ -80,7 +82,8 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, const EdgeData<double>& leng
   fo.max_iterations = options.max_iterations;
   fo.stall_steps = 0;
   used_flips = true;
-  return ricci_flow(mesh, lengths, Geometry::hyperbolic, Scheme::yamabe, targets, fo);
+  return ricci_flow(mesh, edge_lengths(mesh, positions), Geometry::hyperbolic, Scheme::yamabe,
+                    targets, fo);
 }
 
 }  // namespace
@@ -90,13 +93,13 @@ namespace {
 HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                                 const MapOptions& options, int genus) {
   const auto start = std::chrono::steady_clock::now();
-  const EdgeData<double> lengths = edge_lengths(mesh, positions);
   HyperbolicMap map;
   map.target = "hyperbolic";
   map.genus = genus;
   map.outer_iterations = 1;
   maps_detail::FlowRun run;
-  run.result = hyperbolic_flow(mesh, lengths, options, run.used_flips, run);
+  run.result =
+      hyperbolic_flow(mesh, positions, edge_lengths(mesh, positions), options, run.used_flips, run);
   maps_detail::take_flow(map, run);
   if (map.status != FlowStatus::converged) {
     map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include "ricci/error.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
@@ -83,7 +84,24 @@ class Anderson {
 
 }  // namespace
 
+std::function<EdgeData<double>()> lengths_once(EdgeData<double>& first, const SurfaceMesh& mesh,
+                                               std::span<const Vec3> positions) {
+  return [&first, &mesh, positions, used = false]() mutable {
+    if (used) return edge_lengths(mesh, positions);
+    used = true;
+    return std::exchange(first, EdgeData<double>());
+  };
+}
+
 FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                  const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
+                  const std::vector<double>& initial_u, double stall_step_length) {
+  return flat_flow(
+      mesh, [&lengths] { return lengths; }, targets, options, use_flips, initial_u,
+      stall_step_length);
+}
+
+FlowRun flat_flow(const SurfaceMesh& mesh, const std::function<EdgeData<double>()>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
                   const std::vector<double>& initial_u, double stall_step_length) {
   FlowOptions fo;
@@ -102,7 +120,7 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
       fo.stall_steps = 2;
       fo.stall_step_length = stall_step_length;
     }
-    run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
+    run.result = ricci_flow(mesh, lengths(), Geometry::euclidean, Scheme::yamabe, targets, fo);
     if (run.result.status == FlowStatus::converged || !options.allow_flips) return run;
     run.discarded_iterations = run.result.newton_iterations;
     run.discarded_seconds = run.result.seconds;
@@ -115,7 +133,7 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
   fo.max_iterations = options.max_iterations;
   fo.stall_steps = 0;  // with flips there is no fallback left: let it crawl
   run.used_flips = true;
-  run.result = ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
+  run.result = ricci_flow(mesh, lengths(), Geometry::euclidean, Scheme::yamabe, targets, fo);
   return run;
 }
 

@@ -147,8 +147,8 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   // blocked (on the shared scans that need flips it crawls at 1/8 to 1/512; where the exact
   // solution exists, steps are 1/2 or 1): flips at once. Four steps running before: ricci batch
   // over the shared meshes made the same choice of flips on every sphere, 2 steps fewer.
-  const FlowRun run = maps_detail::flat_flow(disk, edge_lengths(disk, positions), targets, options,
-                                             use_flips, {}, 0.25);
+  const FlowRun run = maps_detail::flat_flow(
+      disk, [&] { return edge_lengths(disk, positions); }, targets, options, use_flips, {}, 0.25);
   take_flow(map, run);
   if (map.status != FlowStatus::converged) return {};
   const FlatLayout layout = layout_flat(run.result.triangulation, run.result.lengths);
