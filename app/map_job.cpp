@@ -293,7 +293,8 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
   const MapArgs* a = &args;
   if (!(a->tol > 0)) throw InvalidInput(fmt::format("--tol must be positive, not {}", a->tol));
   const auto validation_start = std::chrono::steady_clock::now();
-  const SurfaceMesh mesh = manifold_mesh(input, "ricci map");
+  // Not const: the sphere map borrows it (map_to_sphere_lent).
+  SurfaceMesh mesh = manifold_mesh(input, "ricci map");
   FacesBack faces_back(release, mesh);  // from here on input.triangles may be empty
   MapOutcome out;
 
@@ -381,7 +382,7 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
     static_cast<MapOptions&>(sm) = mo;
     sm.method = a->sphere_method == "spherical" ? SphereMethod::spherical_flow
                                                 : SphereMethod::punctured_plane;
-    const SphereMap sp = map_to_sphere(mesh, input.positions, sm);
+    const SphereMap sp = map_to_sphere_lent(mesh, input.positions, sm);
     invariants["centroid"] = {sp.centroid.x(), sp.centroid.y(), sp.centroid.z()};
     invariants["sphere_method"] = to_string(sp.method);
     if (sp.pole >= 0) invariants["pole"] = sp.pole;

@@ -26,6 +26,7 @@
 #include "ricci/maps/sphere_map.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/mesh/subdivide.hpp"
+#include "same_handles.hpp"
 #include "test_paths.hpp"
 
 namespace ricci {
@@ -255,6 +256,54 @@ TEST(SphereMap, SphericalFlowAndPuncturedPlaneAgree) {
   EXPECT_LT(cross_ratio_mismatch(m, t.positions, b.vertex_sphere), 1e-8);
   EXPECT_LT(rotation_mismatch(a.vertex_sphere, b.vertex_sphere), 1e-8);
   EXPECT_NEAR(a.distortion.qc_mean, b.distortion.qc_mean, 1e-8);
+}
+
+// map_to_sphere_lent: the punctured flow runs with the mesh taken apart, which comes back handle
+// for handle; the map is map_to_sphere's to the bit. Also where the flow does not converge (one
+// Newton step allowed), where it flips (bunny_slivers' start), and for a mesh not as constructed
+// (flipped first), which is not taken apart.
+TEST(SphereMap, LentMeshComesBackHandleForHandle) {
+  struct Case {
+    TriangleMesh t;
+    int max_iterations;
+    bool flip_first;
+  };
+  const TriangleMesh spot = read_mesh(test::data_dir() / "spot_lowres.obj").mesh;
+  std::vector<Case> cases = {{spot, 200, false}, {spot, 1, false}, {spot, 200, true}};
+  const std::filesystem::path slivers = test::shared_meshes_dir() / "bunny_slivers.off";
+  if (std::filesystem::exists(slivers))
+    cases.push_back({read_mesh(slivers).mesh, 200, false});
+  else
+    std::printf("[ SKIPPED  ] bunny_slivers.off: ../shared/meshes not found\n");
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.max_iterations);
+    SurfaceMesh original(c.t);
+    if (c.flip_first)
+      for (Edge e : original.edges())
+        if (original.flip(e)) break;
+    SurfaceMesh lent = original;
+    SphereMapOptions o;
+    o.method = SphereMethod::punctured_plane;
+    o.max_iterations = c.max_iterations;
+    const SphereMap a = map_to_sphere(original, c.t.positions, o);
+    const SphereMap b = map_to_sphere_lent(lent, c.t.positions, o);
+    test::expect_same_handles(lent, original);
+    EXPECT_EQ(lent.as_constructed(), !c.flip_first);
+    EXPECT_EQ(a.status, b.status);
+    EXPECT_EQ(a.newton_iterations, b.newton_iterations);
+    EXPECT_EQ(a.used_flips, b.used_flips);
+    EXPECT_EQ(a.pole, b.pole);
+    ASSERT_EQ(a.vertex_sphere.size(), b.vertex_sphere.size());
+    for (std::size_t v = 0; v < a.vertex_sphere.size(); ++v)
+      ASSERT_EQ(a.vertex_sphere[v], b.vertex_sphere[v]) << v;
+    ASSERT_EQ(a.corner_uv.size(), b.corner_uv.size());
+    for (std::size_t k = 0; k < a.corner_uv.size(); ++k) ASSERT_EQ(a.corner_uv[k], b.corner_uv[k]);
+    if (c.max_iterations == 1) {
+      EXPECT_NE(b.status, FlowStatus::converged);
+    } else {
+      EXPECT_EQ(b.status, FlowStatus::converged) << b.message;
+    }
+  }
 }
 
 TEST(SphereMap, InvariantUnderRigidMotionAndScale) {

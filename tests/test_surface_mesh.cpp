@@ -8,6 +8,7 @@
 
 #include "fixtures.hpp"
 #include "ricci/error.hpp"
+#include "same_handles.hpp"
 
 namespace ricci {
 namespace {
@@ -268,19 +269,35 @@ TEST(SurfaceMesh, ManyRandomFlipsOnATorusKeepEulerCharacteristic) {
 }
 
 // Handle for handle: every navigation query of a against b.
-void expect_same_handles(const SurfaceMesh& a, const SurfaceMesh& b) {
-  ASSERT_EQ(a.num_vertices(), b.num_vertices());
-  ASSERT_EQ(a.num_halfedges(), b.num_halfedges());
-  ASSERT_EQ(a.num_faces(), b.num_faces());
-  for (Halfedge h : a.halfedges()) {
-    ASSERT_EQ(a.next(h), b.next(h)) << h.idx;
-    ASSERT_EQ(a.prev(h), b.prev(h)) << h.idx;
-    ASSERT_EQ(a.tail(h), b.tail(h)) << h.idx;
-    ASSERT_EQ(a.face(h), b.face(h)) << h.idx;
-    ASSERT_EQ(a.corner(h), b.corner(h)) << h.idx;
-  }
-  for (Vertex v : a.vertices()) ASSERT_EQ(a.halfedge(v), b.halfedge(v)) << v.idx;
-  for (Face f : a.faces()) ASSERT_EQ(a.halfedge(f), b.halfedge(f)) << f.idx;
+using test::expect_same_handles;
+
+// as_constructed: true as constructed, copied, or cut by without_faces from such a mesh; false
+// after a flip, and for a cut of a flipped mesh. Where true, the construction from triangles()
+// gives the mesh back handle for handle.
+TEST(SurfaceMesh, AsConstructedUntilAFlip) {
+  const TriangleMesh t = test::torus(7, 6);
+  SurfaceMesh m(t);
+  EXPECT_TRUE(m.as_constructed());
+  EXPECT_TRUE(SurfaceMesh().as_constructed());
+  std::vector<char> removed(static_cast<std::size_t>(m.num_faces()), 0);
+  m.for_each_outgoing(Vertex(5), [&](Halfedge h) { removed[m.face(h).idx] = 1; });
+  const SurfaceMesh cut = m.without_faces(removed);
+  EXPECT_TRUE(cut.as_constructed());
+  expect_same_handles(SurfaceMesh(cut.num_vertices(), cut.triangles()), cut);
+  const SurfaceMesh copy = m;
+  EXPECT_TRUE(copy.as_constructed());
+  expect_same_handles(SurfaceMesh(m.num_vertices(), m.triangles()), m);
+  SurfaceMesh flipped = m;
+  bool any = false;
+  for (Edge e : flipped.edges())
+    if (flipped.flip(e)) {
+      any = true;
+      break;
+    }
+  ASSERT_TRUE(any);
+  EXPECT_FALSE(flipped.as_constructed());
+  EXPECT_FALSE(flipped.without_faces(removed).as_constructed());
+  EXPECT_TRUE(m.as_constructed());  // the copy flipped, not m
 }
 
 // without_faces against the construction from the kept faces: a star (the punctured disk and

@@ -99,13 +99,62 @@ std::vector<Vec3> spherical_flow_images(const SurfaceMesh& mesh, const EdgeData<
   return layout.vertex.raw();
 }
 
+// A mesh lent for the punctured flow: taken apart while the flow runs, and built again from its
+// face list, which the punctured mesh (without_faces, kept faces in order) and the pole's star
+// hold. Only a mesh as constructed is lent (SurfaceMesh::as_constructed): it comes back handle
+// for handle. restore() rebuilds it; the destructor does when an exception leaves early.
+class MeshLoan {
+ public:
+  MeshLoan(SurfaceMesh& lent, const SurfaceMesh& punctured, std::span<const char> removed)
+      : lent_(lent), punctured_(punctured), num_vertices_(lent.num_vertices()) {
+    for (Face f : lent.faces())
+      if (removed[static_cast<std::size_t>(f.idx)]) {
+        const auto vs = lent.face_vertices(f);
+        removed_.push_back({f.idx, Triangle{vs[0].idx, vs[1].idx, vs[2].idx}});
+      }
+    lent_ = SurfaceMesh();
+  }
+  MeshLoan(const MeshLoan&) = delete;
+  MeshLoan& operator=(const MeshLoan&) = delete;
+  ~MeshLoan() {
+    try {
+      restore();
+    } catch (...) {  // out of memory while unwinding: the mesh stays empty
+    }
+  }
+  void restore() {
+    if (restored_) return;
+    const std::vector<Triangle> kept = punctured_.triangles();
+    std::vector<Triangle> faces;
+    faces.reserve(kept.size() + removed_.size());
+    std::size_t next_kept = 0, next_removed = 0;
+    while (next_kept < kept.size() || next_removed < removed_.size()) {
+      if (next_removed < removed_.size() &&
+          removed_[next_removed].first == static_cast<int>(faces.size()))
+        faces.push_back(removed_[next_removed++].second);
+      else
+        faces.push_back(kept[next_kept++]);
+    }
+    lent_ = SurfaceMesh(num_vertices_, faces);
+    restored_ = true;
+  }
+
+ private:
+  SurfaceMesh& lent_;
+  const SurfaceMesh& punctured_;
+  int num_vertices_;
+  std::vector<std::pair<int, Triangle>> removed_;  // face index, its vertices
+  bool restored_ = false;
+};
+
 // The punctured-plane method: the vertex images, or empty if its flow did not converge. With
 // use_flips the flow goes to Ptolemy flips at once (maps_detail::flat_flow).
 // `lengths` (the input's) are freed before the flow, as is the disk's face list: 24 bytes per
-// face less at the flow's peak.
+// face less at the flow's peak. `lent`: `mesh` itself, or null; when given, the mesh is taken
+// apart during the flow (MeshLoan: 45 bytes per face less at its peak).
 std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                                          EdgeData<double> lengths, const SphereMapOptions& options,
-                                         bool use_flips, SphereMap& map) {
+                                         bool use_flips, SphereMap& map, SurfaceMesh* lent) {
   int pole = options.pole;
   if (pole < -1)
     throw InvalidInput(
@@ -125,11 +174,9 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
     throw InvalidInput(
         fmt::format("map_to_sphere: the pole must be a vertex with faces; vertex {} is not", pole));
   map.pole = pole;
-  const SurfaceMesh disk = [&] {
-    std::vector<char> star(static_cast<std::size_t>(mesh.num_faces()), 0);
-    mesh.for_each_outgoing(Vertex(pole), [&](Halfedge h) { star[mesh.face(h).idx] = 1; });
-    return mesh.without_faces(star);
-  }();
+  std::vector<char> star(static_cast<std::size_t>(mesh.num_faces()), 0);
+  mesh.for_each_outgoing(Vertex(pole), [&](Halfedge h) { star[mesh.face(h).idx] = 1; });
+  const SurfaceMesh disk = mesh.without_faces(star);
   // Fixed u = -2 log l_pa on the link (relative to the mean, which only scales the plane).
   CurvatureTargets targets = flat_targets(disk, true);
   std::vector<int> link;
@@ -143,12 +190,16 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   for (std::size_t k = 0; k < link.size(); ++k)
     targets.fixed_u[Vertex(link[k])] = -2 * (log_length[k] - mean_log);
   lengths = EdgeData<double>();
+  std::optional<MeshLoan> loan;
+  if (lent && lent->as_constructed()) loan.emplace(*lent, disk, star);
+  std::vector<char>().swap(star);
   // On the input triangulation, a flow whose steps stay below 1/4 twice running is taken as
   // blocked (on the shared scans that need flips it crawls at 1/8 to 1/512; where the exact
   // solution exists, steps are 1/2 or 1): flips at once. Four steps running before: ricci batch
   // over the shared meshes made the same choice of flips on every sphere, 2 steps fewer.
   const FlowRun run = maps_detail::flat_flow(
       disk, [&] { return edge_lengths(disk, positions); }, targets, options, use_flips, {}, 0.25);
+  if (loan) loan->restore();  // `mesh` is whole again
   take_flow(map, run);
   if (map.status != FlowStatus::converged) return {};
   const FlatLayout layout = layout_flat(run.result.triangulation, run.result.lengths);
@@ -369,8 +420,11 @@ MobiusCentering center_mobius(std::span<Vec3> points, std::span<const double> we
   }
 }
 
-SphereMap map_to_sphere(const SurfaceMesh& mesh, std::span<const Vec3> positions,
-                        const SphereMapOptions& options) {
+namespace {
+
+// map_to_sphere; `lent`: `mesh` itself, lent to the punctured flow, or null.
+SphereMap sphere_map(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                     const SphereMapOptions& options, SurfaceMesh* lent) {
   const auto start = std::chrono::steady_clock::now();
   maps_detail::require_topology(mesh, 0, 0, 0, "a closed surface of genus 0 (a topological sphere)",
                                 "map_to_sphere");
@@ -388,7 +442,7 @@ SphereMap map_to_sphere(const SurfaceMesh& mesh, std::span<const Vec3> positions
     // is the punctured plane's exact solution (the two agree wherever both exist): as a fallback
     // it goes straight to flips.
     x = punctured_plane_images(mesh, positions, std::move(lengths), options,
-                               fallback && options.allow_flips, map);
+                               fallback && options.allow_flips, map, lent);
     if (x.empty() && !first.empty())
       map.message =
           fmt::format("{} (before that, the spherical flow on the input triangulation: {})",
@@ -443,6 +497,18 @@ SphereMap map_to_sphere(const SurfaceMesh& mesh, std::span<const Vec3> positions
   }
   map.distortion = chordal_distortion(mesh, positions, x);
   return done();
+}
+
+}  // namespace
+
+SphereMap map_to_sphere(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                        const SphereMapOptions& options) {
+  return sphere_map(mesh, positions, options, nullptr);
+}
+
+SphereMap map_to_sphere_lent(SurfaceMesh& mesh, std::span<const Vec3> positions,
+                             const SphereMapOptions& options) {
+  return sphere_map(mesh, positions, options, &mesh);
 }
 
 }  // namespace ricci

@@ -156,6 +156,7 @@ bool SurfaceMesh::flip(Edge e) {
   };
   link(h, a2, b1, f);  // (l, k, i)
   link(t, b2, a1, g);  // (k, l, j)
+  as_constructed_ = false;
   return true;
 }
 
@@ -183,6 +184,7 @@ SurfaceMesh SurfaceMesh::without_faces(std::span<const char> removed) const {
     ++ne2;
   }
   SurfaceMesh out;
+  out.as_constructed_ = as_constructed_;  // the construction's result only from one as constructed
   const int nh2 = 2 * ne2;
   out.next_.assign(static_cast<std::size_t>(nh2), -1);
   out.tail_.assign(static_cast<std::size_t>(nh2), -1);

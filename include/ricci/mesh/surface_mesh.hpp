@@ -195,6 +195,11 @@ class SurfaceMesh {
   // k-th halfedge from halfedge(f). O(1).
   bool flip(Edge e);
 
+  // True when the mesh is, handle for handle, what SurfaceMesh(num_vertices(), triangles())
+  // builds: as constructed, copied, or made by without_faces from such a mesh, and no edge
+  // flipped since. Rebuilding it from its face list then gives it back exactly.
+  bool as_constructed() const { return as_constructed_; }
+
   // The mesh without the faces f where removed[f] != 0 (removed.size() == num_faces()), over the
   // same vertices: the kept faces keep their order, edges left without a face go, and vertices
   // left without a face become isolated. On a mesh as constructed (no flips since) the result is
@@ -230,6 +235,7 @@ class SurfaceMesh {
   std::vector<int> next_, tail_, face_;   // face_: the face, or -2 - prev for boundary halfedges
   std::vector<std::int8_t> corner_slot_;  // k in corner 3f + k, per interior halfedge
   std::vector<int> vertex_halfedge_, face_halfedge_;
+  bool as_constructed_ = true;
 };
 
 }  // namespace ricci
