@@ -41,10 +41,18 @@ inline int blas_threads() {
 }
 
 // One thread unless the user set a count; returns whether the count was changed.
-inline bool single_threaded_blas() {
+// (The front ends' re-execution sets OPENBLAS_NUM_THREADS=1 before OpenBLAS starts, which saves
+// its start-up thread: app/huge_pages.hpp. This is for where it did not happen.)
+// Whether the user chose a BLAS thread count (OPENBLAS_NUM_THREADS, GOTO_NUM_THREADS or
+// OMP_NUM_THREADS set): then it stands.
+inline bool blas_count_chosen() {
   for (const char* name : {"OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"})
-    if (std::getenv(name)) return false;
-  return set_blas_threads(1);
+    if (std::getenv(name)) return true;
+  return false;
+}
+
+inline bool single_threaded_blas() {
+  return !blas_count_chosen() && set_blas_threads(1);
 }
 
 }  // namespace ricci::app

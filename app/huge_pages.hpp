@@ -23,6 +23,13 @@
 // 1M-face disk and 1.69M-face sphere the same within the noise, peak RSS within 0.5%. The large
 // factorizations, where a flow peaks, trim the heap themselves (SparseCholesky).
 //
+// For a front end that runs its BLAS on one thread (app/blas_threads.hpp), the re-execution also
+// sets OPENBLAS_NUM_THREADS=1, unless the user chose a count: OpenBLAS then starts no worker
+// thread at all. Set at run time instead, the count comes after OpenBLAS's start-up, whose
+// worker spins on sched_yield for about 2^28 cycles beside the map's own threads. 30 runs each,
+// alternating: face 0.218 -> 0.196 s, camelhead 0.274 -> 0.248 s whole process (where nothing
+// else calls for the re-execution, it happens for this alone).
+//
 // Skipped when RICCI_NO_HUGE_PAGES is set (set it when debugging under gdb), when the kernel's
 // mode is "always" (nothing to gain) or "never", when GLIBC_TUNABLES already names the tunable,
 // after the one re-execution, in sanitizer builds, under valgrind and when the program was
@@ -38,6 +45,8 @@
 #include <fstream>
 #include <string>
 
+#include "blas_threads.hpp"
+
 namespace ricci::app {
 
 // GLIBC_TUNABLES for the re-execution: `old` (the current value, "" if unset) with the three
@@ -51,7 +60,24 @@ inline std::string huge_page_tunables(const std::string& old) {
   return old.empty() ? ours : old + ":" + ours;
 }
 
-inline void reexec_with_huge_pages(char** argv) {
+// What the re-execution adds: the tunables (THP in "madvise" mode, GLIBC_TUNABLES not naming
+// glibc.malloc.hugetlb, not re-executed for them yet) and one BLAS thread (wanted by the front
+// end, no count chosen by the user). Neither: no re-execution.
+struct ReexecPlan {
+  bool tunables = false;
+  bool one_blas_thread = false;
+};
+inline ReexecPlan reexec_plan(const std::string& thp_mode, const std::string& tunables,
+                              bool already_set, bool blas_chosen, bool want_one_blas_thread) {
+  ReexecPlan p;
+  p.tunables = !already_set && thp_mode.find("[madvise]") != std::string::npos &&
+               tunables.find("glibc.malloc.hugetlb") == std::string::npos;
+  p.one_blas_thread = want_one_blas_thread && !blas_chosen;
+  return p;
+}
+
+// `one_blas_thread`: the front end runs its BLAS on one thread (see above).
+inline void reexec_with_huge_pages(char** argv, bool one_blas_thread = false) {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   return;  // the sanitizers bring their own allocator: the tunable would do nothing
 #endif
@@ -61,7 +87,7 @@ inline void reexec_with_huge_pages(char** argv) {
   return;
 #endif
 #endif
-  if (std::getenv("RICCI_NO_HUGE_PAGES") || std::getenv("RICCI_HUGE_PAGES_SET")) return;
+  if (std::getenv("RICCI_NO_HUGE_PAGES")) return;
   // Under valgrind (whose preload shows in LD_PRELOAD) the re-executed process would run outside
   // the tool; started through the dynamic loader (ld.so ricci ...), /proc/self/exe is the loader.
   if (const char* preload = std::getenv("LD_PRELOAD");
@@ -70,26 +96,35 @@ inline void reexec_with_huge_pages(char** argv) {
   if (::getauxval(AT_BASE) == 0) return;  // no interpreter: static, or run as the loader itself
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   const std::string old = tunables ? tunables : "";
-  if (old.find("glibc.malloc.hugetlb") != std::string::npos) return;
   std::string mode;
   {
     std::ifstream mode_file("/sys/kernel/mm/transparent_hugepage/enabled");  // closed before exec
     std::getline(mode_file, mode);
   }
-  if (mode.find("[madvise]") == std::string::npos) return;
-  const std::string value = huge_page_tunables(old);
-  if (::setenv("RICCI_HUGE_PAGES_SET", "1", 1) != 0) return;
-  if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) {
-    ::unsetenv("RICCI_HUGE_PAGES_SET");
+  const ReexecPlan plan = reexec_plan(mode, old, std::getenv("RICCI_HUGE_PAGES_SET") != nullptr,
+                                      blas_count_chosen(), one_blas_thread);
+  if (!plan.tunables && !plan.one_blas_thread) return;
+  auto undo = [&] {
+    if (plan.tunables) {
+      if (tunables)
+        ::setenv("GLIBC_TUNABLES", old.c_str(), 1);
+      else
+        ::unsetenv("GLIBC_TUNABLES");
+      ::unsetenv("RICCI_HUGE_PAGES_SET");
+    }
+    if (plan.one_blas_thread) ::unsetenv("OPENBLAS_NUM_THREADS");
+  };
+  if (plan.tunables && (::setenv("RICCI_HUGE_PAGES_SET", "1", 1) != 0 ||
+                        ::setenv("GLIBC_TUNABLES", huge_page_tunables(old).c_str(), 1) != 0)) {
+    undo();
+    return;
+  }
+  if (plan.one_blas_thread && ::setenv("OPENBLAS_NUM_THREADS", "1", 1) != 0) {
+    undo();
     return;
   }
   ::execv("/proc/self/exe", argv);
-  // exec failed: carry on unchanged.
-  if (tunables)
-    ::setenv("GLIBC_TUNABLES", old.c_str(), 1);
-  else
-    ::unsetenv("GLIBC_TUNABLES");
-  ::unsetenv("RICCI_HUGE_PAGES_SET");
+  undo();  // exec failed: carry on unchanged
 }
 
 }  // namespace ricci::app

@@ -15,7 +15,7 @@
 #include "ricci/error.hpp"
 
 int main(int argc, char** argv) {
-  ricci::app::reexec_with_huge_pages(argv);  // once, before anything is allocated
+  ricci::app::reexec_with_huge_pages(argv, true);  // once, before anything is allocated
   ricci::app::single_threaded_blas();
   CLI::App app{"ricci: computational conformal geometry on triangle meshes (discrete Ricci flow)"};
   app.require_subcommand(1);

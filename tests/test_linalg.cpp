@@ -112,6 +112,27 @@ TEST(HugePages, TunablesAddOursAndKeepTheUsers) {
       "glibc.malloc.mmap_threshold=1:glibc.malloc.trim_threshold=2:glibc.malloc.hugetlb=1");
 }
 
+// What the front ends' re-execution adds: the tunables only in THP "madvise" mode, without the
+// user's hugetlb tunable and before the first re-execution; one BLAS thread only where the front
+// end wants it and the user chose no count; nothing (no re-execution) when neither applies.
+TEST(HugePages, ReexecPlanAddsOnlyWhatIsMissing) {
+  using ricci::app::reexec_plan;
+  const std::string madvise = "always [madvise] never", always = "[always] madvise never";
+  auto plan = [&](const std::string& mode, const std::string& tunables, bool set, bool chosen,
+                  bool want) {
+    const ricci::app::ReexecPlan p = reexec_plan(mode, tunables, set, chosen, want);
+    return std::pair<bool, bool>(p.tunables, p.one_blas_thread);
+  };
+  EXPECT_EQ(plan(madvise, "", false, false, true), std::pair(true, true));
+  EXPECT_EQ(plan(madvise, "", false, false, false), std::pair(true, false));  // the benchmarks
+  EXPECT_EQ(plan(always, "", false, false, true), std::pair(false, true));
+  EXPECT_EQ(plan(madvise, "glibc.malloc.hugetlb=0", false, false, true), std::pair(false, true));
+  EXPECT_EQ(plan(madvise, "", true, false, true), std::pair(false, true));  // a bench's child
+  EXPECT_EQ(plan(madvise, "", false, true, true), std::pair(true, false));  // the user's count
+  EXPECT_EQ(plan(always, "", true, true, true), std::pair(false, false));
+  EXPECT_EQ(plan("", "", false, false, false), std::pair(false, false));
+}
+
 // The front ends run CHOLMOD on one OpenBLAS thread (app/blas_threads.hpp): the count is set
 // and read back, the supernodal factorization of a 200 x 200 grid solves alike on one thread and
 // on OpenBLAS's default, and a count the user set in the environment stands.
