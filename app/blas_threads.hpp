@@ -40,9 +40,6 @@ inline int blas_threads() {
   return f ? reinterpret_cast<GetThreads>(f)() : 0;
 }
 
-// One thread unless the user set a count; returns whether the count was changed.
-// (The front ends' re-execution sets OPENBLAS_NUM_THREADS=1 before OpenBLAS starts, which saves
-// its start-up thread: app/huge_pages.hpp. This is for where it did not happen.)
 // Whether the user chose a BLAS thread count (OPENBLAS_NUM_THREADS, GOTO_NUM_THREADS or
 // OMP_NUM_THREADS set): then it stands.
 inline bool blas_count_chosen() {
@@ -51,6 +48,9 @@ inline bool blas_count_chosen() {
   return false;
 }
 
+// One thread unless the user set a count; returns whether the count was changed.
+// (The front ends' re-execution sets OPENBLAS_NUM_THREADS=1 before OpenBLAS starts, which saves
+// its start-up thread: app/huge_pages.hpp. This is for where it did not happen.)
 inline bool single_threaded_blas() {
   return !blas_count_chosen() && set_blas_threads(1);
 }

@@ -26,14 +26,16 @@
 // For a front end that runs its BLAS on one thread (app/blas_threads.hpp), the re-execution also
 // sets OPENBLAS_NUM_THREADS=1, unless the user chose a count: OpenBLAS then starts no worker
 // thread at all. Set at run time instead, the count comes after OpenBLAS's start-up, whose
-// worker spins on sched_yield for about 2^28 cycles beside the map's own threads. 30 runs each,
-// alternating: face 0.218 -> 0.196 s, camelhead 0.274 -> 0.248 s whole process (where nothing
-// else calls for the re-execution, it happens for this alone).
+// worker spins on sched_yield for about 2^28 cycles beside the map's own threads. Whole process,
+// 10 runs each, alternating with the binary before: face 0.199 -> 0.169 s; with the variable set
+// by hand, 3 x 10 runs: face 0.218 -> 0.196 s, camelhead 0.274 -> 0.248 s. Where nothing else
+// calls for the re-execution, it happens for this alone.
 //
-// Skipped when RICCI_NO_HUGE_PAGES is set (set it when debugging under gdb), when the kernel's
-// mode is "always" (nothing to gain) or "never", when GLIBC_TUNABLES already names the tunable,
-// after the one re-execution, in sanitizer builds, under valgrind and when the program was
-// started through the dynamic loader. If
+// The tunables are skipped when the kernel's mode is "always" (nothing to gain) or "never", when
+// GLIBC_TUNABLES already names the tunable, and after the one re-execution; the BLAS count when
+// the user chose one. The whole re-execution is skipped when RICCI_NO_HUGE_PAGES is set (set it
+// when debugging under gdb; the BLAS count is then set at run time), in sanitizer builds, under
+// valgrind and when the program was started through the dynamic loader. If
 // exec fails the process simply goes on as it is. Library users (the Python module) can set
 // GLIBC_TUNABLES=glibc.malloc.hugetlb=1 themselves.
 #pragma once

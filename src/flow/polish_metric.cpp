@@ -185,13 +185,21 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   auto assemble = [&] {
     hessian.emplace(mesh, row, n);
     const MetricState state = evaluate_metric(mesh, cs, u);
-    if (!state.valid()) throw InvalidInput(fmt::format("{}: u is no valid metric", who));
+    if (!state.valid())
+      throw InvalidInput(
+          state.invalid_faces.empty()
+              ? fmt::format("{}: u is no valid metric", who)
+              : fmt::format("{}: u is no valid metric in double: face {} breaks the triangle "
+                            "inequality",
+                            who, state.invalid_faces.front()));
     hessian->fill(mesh, state, geometry);
   };
   assemble();
   // One array each of lengths and residuals: a trial overwrites them, and a rejected trial (rare)
-  // evaluates the accepted u again. They are freed across the solves, where the factorization,
-  // the Hessian and the Krylov vectors peak (about 70 bytes per face in long double).
+  // evaluates the accepted u again. They are freed across the solves of the steps, where the
+  // Hessian and the Krylov vectors are alive beside the caller's factor (about 70 bytes per face
+  // in long double); a factorization of the polish's own, where no preconditioner is given, is
+  // made before the first step, with them alive.
   EdgeData<T> lengths(static_cast<std::size_t>(mesh.num_edges()), T(0));
   std::vector<T> r(nv), scratch;
   int bad_face = -1;

@@ -149,7 +149,9 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
     r.flips += make_delaunay(r.triangulation, r.structure, r.u, max_flips, &r.flip_log).flips;
   }
   // One state for the whole flow: each line-search trial is evaluated into it (restored below
-  // when no trial is accepted), so no step allocates a state.
+  // when no trial is accepted). E2 and H2 steps free its arrays across their solve, where the
+  // flow peaks, and the first trial allocates them again (pages the allocator has just given
+  // back, faulted in again at once: a few milliseconds at 1M faces).
   MetricState state;
   evaluate_metric(tri(), r.structure, r.u, state);
   if (!state.valid())
@@ -583,9 +585,13 @@ FlowResult flow_lengths(const SurfaceMesh& mesh, const EdgeData<double>& lengths
   FlowResult pre =
       newton_flow(mesh, structure(mesh, lengths, Geometry::euclidean, Scheme::yamabe),
                   Geometry::euclidean, Scheme::yamabe, uniform_targets(mesh), pre_options, start);
-  if (pre.status != FlowStatus::converged)
-    return newton_flow(mesh, structure(mesh, lengths, geometry, scheme), geometry, scheme, targets,
-                       options, start);
+  if (pre.status != FlowStatus::converged) {
+    // The fallback: the S2 flow from the input lengths, timed on its own as before.
+    const auto fallback_start = std::chrono::steady_clock::now();
+    StructureInit init = structure(mesh, lengths, geometry, scheme);
+    release();
+    return newton_flow(mesh, std::move(init), geometry, scheme, targets, options, fallback_start);
+  }
   release();
   const auto s2_start = std::chrono::steady_clock::now();
   StructureInit s2_init = structure(

@@ -84,26 +84,12 @@ class Anderson {
 
 }  // namespace
 
-std::function<EdgeData<double>()> lengths_once(EdgeData<double>& first, const SurfaceMesh& mesh,
-                                               std::span<const Vec3> positions) {
-  return [&first, &mesh, positions, used = false]() mutable {
-    if (used) return edge_lengths(mesh, positions);
-    used = true;
-    return std::exchange(first, EdgeData<double>());
-  };
-}
+namespace {
 
-FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                  const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
-                  const std::vector<double>& initial_u, double stall_step_length) {
-  return flat_flow(
-      mesh, [&lengths] { return lengths; }, targets, options, use_flips, initial_u,
-      stall_step_length);
-}
-
-FlowRun flat_flow(const SurfaceMesh& mesh, const std::function<EdgeData<double>()>& lengths,
-                  const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
-                  const std::vector<double>& initial_u, double stall_step_length) {
+// flat_flow's attempts; `flow(fo)` runs one with these options.
+template <class Flow>
+FlowRun flat_flow_with(Flow&& flow, const MapOptions& options, bool use_flips,
+                       const std::vector<double>& initial_u, double stall_step_length) {
   FlowOptions fo;
   fo.tolerance = options.tolerance;
   fo.max_iterations = options.max_iterations;
@@ -120,7 +106,7 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const std::function<EdgeData<double>(
       fo.stall_steps = 2;
       fo.stall_step_length = stall_step_length;
     }
-    run.result = ricci_flow(mesh, lengths(), Geometry::euclidean, Scheme::yamabe, targets, fo);
+    run.result = flow(fo);
     if (run.result.status == FlowStatus::converged || !options.allow_flips) return run;
     run.discarded_iterations = run.result.newton_iterations;
     run.discarded_seconds = run.result.seconds;
@@ -133,8 +119,39 @@ FlowRun flat_flow(const SurfaceMesh& mesh, const std::function<EdgeData<double>(
   fo.max_iterations = options.max_iterations;
   fo.stall_steps = 0;  // with flips there is no fallback left: let it crawl
   run.used_flips = true;
-  run.result = ricci_flow(mesh, lengths(), Geometry::euclidean, Scheme::yamabe, targets, fo);
+  run.result = flow(fo);
   return run;
+}
+
+}  // namespace
+
+std::function<EdgeData<double>()> lengths_once(EdgeData<double>& first, const SurfaceMesh& mesh,
+                                               std::span<const Vec3> positions) {
+  return [&first, &mesh, positions, used = false]() mutable {
+    if (used) return edge_lengths(mesh, positions);
+    used = true;
+    return std::exchange(first, EdgeData<double>());
+  };
+}
+
+FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
+                  const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
+                  const std::vector<double>& initial_u, double stall_step_length) {
+  return flat_flow_with(
+      [&](const FlowOptions& fo) {
+        return ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
+      },
+      options, use_flips, initial_u, stall_step_length);
+}
+
+FlowRun flat_flow(const SurfaceMesh& mesh, const std::function<EdgeData<double>()>& lengths,
+                  const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
+                  const std::vector<double>& initial_u, double stall_step_length) {
+  return flat_flow_with(
+      [&](const FlowOptions& fo) {
+        return ricci_flow(mesh, lengths(), Geometry::euclidean, Scheme::yamabe, targets, fo);
+      },
+      options, use_flips, initial_u, stall_step_length);
 }
 
 // Vertex images from the layout of the flow's final triangulation, and the input faces drawn

@@ -124,7 +124,7 @@ class MeshLoan {
   }
   void restore() {
     if (restored_) return;
-    const std::vector<Triangle> kept = punctured_.triangles();
+    std::vector<Triangle> kept = punctured_.triangles();
     std::vector<Triangle> faces;
     faces.reserve(kept.size() + removed_.size());
     std::size_t next_kept = 0, next_removed = 0;
@@ -135,6 +135,7 @@ class MeshLoan {
       else
         faces.push_back(kept[next_kept++]);
     }
+    std::vector<Triangle>().swap(kept);
     lent_ = SurfaceMesh(num_vertices_, faces);
     restored_ = true;
   }

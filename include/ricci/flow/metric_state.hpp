@@ -43,9 +43,9 @@ struct MetricState {
 // sum around its vertex in orbit order).
 MetricState evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                             const VertexData<double>& u);
-// The same into `out`, reusing its storage: a flow's line search evaluates every trial into one
-// state without allocating (at 1M faces a state is about 64 MB, whose fresh pages cost more to
-// fault in than the evaluation itself).
+// The same into `out`, reusing its storage where it has some: a flow's line search evaluates
+// every trial into one state (at 1M faces a state is about 64 MB; pages the host has taken back
+// cost more to fault in than the evaluation itself).
 void evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                      const VertexData<double>& u, MetricState& out);
 

@@ -153,8 +153,8 @@ FlowResult ricci_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths, 
 
 // The same, consuming `lengths`: they are freed once the start metric's structure is made, so
 // that they do not stay beside the factorization (8 bytes per edge, 12 per face, at the flow's
-// peak). The result is the same to the bit. (The S2 start keeps them until its E2 start has
-// converged: its fallback flows them again.)
+// peak). The result is the same to the bit. (The S2 start keeps them through its E2 start, whose
+// fallback flows them again.)
 FlowResult ricci_flow(const SurfaceMesh& mesh, EdgeData<double>&& lengths, Geometry geometry,
                       Scheme scheme, const CurvatureTargets& targets,
                       const FlowOptions& options = {});

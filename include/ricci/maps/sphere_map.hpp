@@ -130,10 +130,10 @@ SphereMap map_to_sphere(const SurfaceMesh& mesh, std::span<const Vec3> positions
 // The same map, with `mesh` lent to it: the punctured-plane method takes the mesh apart while its
 // flow runs (the punctured mesh and the pole's star hold its faces), so that its connectivity
 // (45 bytes per face) is not beside the flow's factorization, and builds it again before
-// returning, also when an exception leaves early (unless memory runs out then). It comes back
-// handle for handle; a mesh that is not as constructed (SurfaceMesh::as_constructed) is not taken
-// apart. Costs one construction of the mesh (0.3 s at 1.7M faces). The result is that of
-// map_to_sphere.
+// returning, also when an exception leaves early (unless memory runs out then: it stays empty).
+// It comes back handle for handle; a mesh that is not as constructed (SurfaceMesh::as_constructed)
+// is not taken apart. While the flow runs the mesh is empty: options.progress must not read it.
+// Costs one construction of the mesh (0.3 s at 1.7M faces). The result is that of map_to_sphere.
 SphereMap map_to_sphere_lent(SurfaceMesh& mesh, std::span<const Vec3> positions,
                              const SphereMapOptions& options = {});
 
