@@ -13,10 +13,12 @@
 #include "huge_pages.hpp"
 #include "output.hpp"
 #include "ricci/error.hpp"
+#include "ricci/linalg/sparse_cholesky.hpp"
 
 int main(int argc, char** argv) {
   ricci::app::reexec_with_huge_pages(argv, true);  // once, before anything is allocated
   ricci::app::single_threaded_blas();
+  ricci::SparseCholesky::pretouch_large_blocks(true);  // see sparse_cholesky.hpp
   CLI::App app{"ricci: computational conformal geometry on triangle meshes (discrete Ricci flow)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "ricci 0.1.0");

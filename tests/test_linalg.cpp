@@ -112,6 +112,30 @@ TEST(HugePages, TunablesAddOursAndKeepTheUsers) {
       "glibc.malloc.mmap_threshold=1:glibc.malloc.trim_threshold=2:glibc.malloc.hugetlb=1");
 }
 
+// The front ends' switch that first-touches CHOLMOD's large blocks from TBB threads: off by
+// default, it reports its previous state, and a factorization whose factor is well above its
+// 32 MB threshold (a 420 x 420 grid under nested dissection) solves to the same bits with it on.
+TEST(SparseCholesky, PretouchingLargeBlocksChangesNoResult) {
+  if (std::string(SparseCholesky::backend()) != "cholmod") GTEST_SKIP() << "Eigen backend";
+  std::mt19937 rng(11);
+  const SparseMatrix<double> A = grid_laplacian(420, 420, 1e-3);
+  const VectorXd b = random_vector(A.rows(), rng);
+  EXPECT_FALSE(SparseCholesky::pretouch_large_blocks(false));  // off unless a front end asks
+  SparseCholesky plain;
+  ASSERT_TRUE(plain.factorize(A));
+  EXPECT_GT(plain.factor_nonzeros() * 8, 32e6);
+  const VectorXd x_plain = plain.solve(b);
+  EXPECT_FALSE(SparseCholesky::pretouch_large_blocks(true));
+  SparseCholesky touched;
+  ASSERT_TRUE(touched.factorize(A));
+  const VectorXd x_touched = touched.solve(b);
+  EXPECT_TRUE(SparseCholesky::pretouch_large_blocks(false));
+  EXPECT_EQ(touched.factor_nonzeros(), plain.factor_nonzeros());
+  ASSERT_EQ(x_touched.size(), x_plain.size());
+  for (Eigen::Index i = 0; i < x_plain.size(); ++i) ASSERT_EQ(x_touched[i], x_plain[i]) << i;
+  EXPECT_LT(residual(A, x_touched, b), 1e-12);
+}
+
 // What the front ends' re-execution adds: the tunables only in THP "madvise" mode, without the
 // user's hugetlb tunable and before the first re-execution; one BLAS thread only where the front
 // end wants it and the user chose no count; nothing (no re-execution) when neither applies.

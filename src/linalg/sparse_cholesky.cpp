@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <utility>
 #include <vector>
 
@@ -18,6 +19,7 @@
 
 #if RICCI_WITH_CHOLMOD
 #include <cholmod.h>
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 #else
@@ -334,6 +336,30 @@ const char* SparseCholesky::backend() {
   return "cholmod";
 }
 
+namespace {
+
+// malloc, touching each 4 KB page of a block of 32 MB or more from TBB threads, 2 MB a task.
+void* pretouching_malloc(std::size_t n) {
+  void* p = std::malloc(n);
+  constexpr std::size_t kLarge = std::size_t(32) << 20, kPiece = std::size_t(2) << 20;
+  if (p && n >= kLarge) {
+    char* bytes = static_cast<char*>(p);
+    tbb::parallel_for(std::size_t(0), (n + kPiece - 1) / kPiece, [bytes, n](std::size_t k) {
+      const std::size_t end = std::min(n, (k + 1) * kPiece);
+      for (std::size_t i = k * kPiece; i < end; i += 4096) bytes[i] = 0;
+    });
+  }
+  return p;
+}
+
+}  // namespace
+
+bool SparseCholesky::pretouch_large_blocks(bool on) {
+  const bool was = SuiteSparse_config.malloc_func == pretouching_malloc;
+  SuiteSparse_config.malloc_func = on ? pretouching_malloc : std::malloc;
+  return was;
+}
+
 #else
 
 namespace {
@@ -395,6 +421,10 @@ struct SparseCholesky::Impl {
 
 const char* SparseCholesky::backend() {
   return "eigen-simplicial";
+}
+
+bool SparseCholesky::pretouch_large_blocks(bool) {
+  return false;
 }
 
 #endif

@@ -73,6 +73,16 @@ class SparseCholesky {
   double factorization_flops() const;  // CHOLMOD's count for the numeric factorization (0: Eigen)
   static const char* backend();        // "cholmod" or "eigen-simplicial"
 
+  // A process-wide switch for the front ends (off by default; the library never turns it on):
+  // CHOLMOD's blocks of 32 MB and more, the factor's values above all, are first touched by TBB
+  // threads as they are allocated, in 2 MB pieces, instead of by the one thread that factorizes.
+  // On the project's VM fresh pages fault in at 0.6 to 0.8 GB/s per thread, so the factorization
+  // waited about 0.4 s for the 300 MB factor of a 1M-face disk on one thread: with the switch on,
+  // its factorization phase 2.29-2.75 s -> 1.84-2.45 s (7 alternating pairs, each faster). It sets
+  // SuiteSparse's malloc (SuiteSparse_config, global to the process) and returns whether it was
+  // on; no effect with the Eigen backend. The memory and the results are the same.
+  static bool pretouch_large_blocks(bool on);
+
  private:
   Ordering ordering_;
   struct Impl;
