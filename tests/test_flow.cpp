@@ -154,7 +154,16 @@ TEST(Flow, ConsumedLengthsGiveTheSameFlow) {
     EXPECT_EQ(r.lengths.raw(), kept.lengths.raw());
     EXPECT_EQ(r.curvature.raw(), kept.curvature.raw());
     EXPECT_EQ(r.area, kept.area);
-    EXPECT_LT(r.max_curvature_error, 1e-10);
+    // And the flow is right: its metric evaluated here again reaches the targets.
+    const SurfaceMesh& tri = result_triangulation(r, m.mesh);
+    const MetricState again = evaluate_metric(tri, r.structure, r.u);
+    ASSERT_TRUE(again.valid());
+    double worst = 0;
+    for (Vertex v : tri.vertices())
+      if (!t.fixed[v] && !tri.is_isolated(v))
+        worst = std::max(worst, std::abs(t.curvature[v] - again.curvature[v]));
+    EXPECT_LT(worst, 1e-10);
+    expect_gauss_bonnet(r, c.geometry);
   }
 }
 

@@ -49,9 +49,10 @@ double distance_to_identity(const MobiusL& m) {
 
 Mobius to_double(const MobiusL& m) { return m.cast<std::complex<double>>(); }
 
-// `lengths`: the input's, consumed (made again for the attempt with flips).
+// Each attempt makes the input's lengths and consumes them (ricci_flow's rvalue overload), so
+// that none stays beside the factorization.
 FlowResult hyperbolic_flow(const SurfaceMesh& mesh, std::span<const Vec3> positions,
-                           EdgeData<double> lengths, const MapOptions& options, bool& used_flips,
+                           const MapOptions& options, bool& used_flips,
                            maps_detail::FlowRun& discarded) {
   const CurvatureTargets targets = flat_targets(mesh, false);  // Kbar = 0 at every vertex
   FlowOptions fo;
@@ -69,8 +70,8 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, std::span<const Vec3> positi
     fo.stall_steps = 4;
   }
   used_flips = false;
-  FlowResult r =
-      ricci_flow(mesh, std::move(lengths), Geometry::hyperbolic, Scheme::yamabe, targets, fo);
+  FlowResult r = ricci_flow(mesh, edge_lengths(mesh, positions), Geometry::hyperbolic,
+                            Scheme::yamabe, targets, fo);
   if (r.status == FlowStatus::converged || !options.allow_flips) return r;
   discarded.discarded_iterations = r.newton_iterations;
   discarded.discarded_seconds = r.seconds;
@@ -98,8 +99,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   map.genus = genus;
   map.outer_iterations = 1;
   maps_detail::FlowRun run;
-  run.result =
-      hyperbolic_flow(mesh, positions, edge_lengths(mesh, positions), options, run.used_flips, run);
+  run.result = hyperbolic_flow(mesh, positions, options, run.used_flips, run);
   maps_detail::take_flow(map, run);
   if (map.status != FlowStatus::converged) {
     map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -26,19 +26,22 @@ struct FlowRun {
 // (FlowOptions::stall_steps): over the shared meshes, every flow that ends with flips crawled
 // from its first steps, and none of those converging without them took two such steps in a row.
 // (Four steps below 1/64 before: camelhead's map 0.36 -> 0.27 s, the same result.)
-// `lengths()` makes the input lengths for each attempt, which consumes them (ricci_flow's
-// overload for an rvalue): they are not kept beside the factorization for the retry, 12 bytes
-// per face less at the flow's peak. The same result as flat_flow(mesh, lengths(), ...).
-// For `lengths()` above: `first` (moved out at the first call, which empties it), then the edge
-// lengths of `positions` again.
-std::function<EdgeData<double>()> lengths_once(EdgeData<double>& first, const SurfaceMesh& mesh,
-                                               std::span<const Vec3> positions);
-FlowRun flat_flow(const SurfaceMesh& mesh, const std::function<EdgeData<double>()>& lengths,
-                  const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
-                  const std::vector<double>& initial_u, double stall_step_length = 1.0 / 8);
+// `lengths` are the caller's, kept through both attempts.
 FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
                   const std::vector<double>& initial_u, double stall_step_length = 1.0 / 8);
+
+// The same, with `lengths()` making the input lengths for each attempt, which then consumes them
+// (ricci_flow's rvalue overload): none is kept beside the factorization for the retry, 12 bytes
+// per face less at the flow's peak. The result is flat_flow(mesh, lengths(), ...)'s.
+FlowRun flat_flow(const SurfaceMesh& mesh, const std::function<EdgeData<double>()>& lengths,
+                  const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
+                  const std::vector<double>& initial_u, double stall_step_length = 1.0 / 8);
+
+// A maker for the overload above: `first` at the first call (moved out, which empties it), the
+// edge lengths of `positions` again after that.
+std::function<EdgeData<double>()> lengths_once(EdgeData<double>& first, const SurfaceMesh& mesh,
+                                               std::span<const Vec3> positions);
 
 // Throws TopologyError, prefixed by `who`, unless the mesh is one component of the given genus
 // with between min_boundaries and max_boundaries boundary loops; `what` names the shape wanted.
