@@ -28,7 +28,8 @@ struct ViewArgs {
   int checks = 16;
 };
 
-std::string html_escape(const std::string& text) {
+// The page's helpers: unused in a build without three.js (which refuses `ricci view`).
+[[maybe_unused]] std::string html_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
@@ -43,7 +44,7 @@ std::string html_escape(const std::string& text) {
   return out;
 }
 
-std::string numbers(const std::vector<double>& x, int digits) {
+[[maybe_unused]] std::string numbers(const std::vector<double>& x, int digits) {
   std::string s;
   s.reserve(x.size() * 10);
   for (std::size_t i = 0; i < x.size(); ++i) {
