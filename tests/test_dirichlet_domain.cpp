@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "fixtures.hpp"
+#include "ricci/error.hpp"
 #include "ricci/flow/ricci_flow.hpp"
 #include "ricci/flow/targets.hpp"
 #include "ricci/geometry/triangle.hpp"
@@ -18,6 +19,8 @@
 #include "ricci/layout/harmonic_untangle.hpp"
 #include "ricci/mesh/io.hpp"
 #include "ricci/topology/flip_tracking.hpp"
+#include "ricci/topology/homology.hpp"
+#include "ricci/topology/shortest_paths.hpp"
 #include "test_paths.hpp"
 #include "uniformized.hpp"
 
@@ -62,6 +65,34 @@ DomainPlacement placed_in_own_domain(const Uniformized& u) {
 Complex corner(const DirichletDomain& d, int c) {
   const Vec2& p = d.layout.corner[Corner(c)];
   return {p.x(), p.y()};
+}
+
+// The homology basis's shortest-path tree from the same root, given to the domain, gives the
+// same domain to the bit (one Dijkstra instead of two in the hyperbolic map); a tree from another
+// vertex, or of another mesh's size, is refused.
+TEST(DirichletDomain, TheHomologyBasisTreeGivesTheSameDomain) {
+  const Uniformized u = double_torus();
+  const int root = 17;
+  ShortestPaths tree;
+  const HomologyBasis b = homology_basis(u.mesh, u.lengths, root, &tree);
+  ASSERT_EQ(b.root.idx, root);
+  const ShortestPaths own = shortest_paths(u.mesh, u.lengths, {Vertex(root)});
+  EXPECT_EQ(tree.dist, own.dist);
+  EXPECT_EQ(tree.via, own.via);
+  const DirichletDomain plain = dirichlet_domain(u.mesh, u.lengths, Vertex(root));
+  const DirichletDomain given = dirichlet_domain(u.mesh, u.lengths, Vertex(root), &tree);
+  EXPECT_EQ(given.cut.raw(), plain.cut.raw());
+  ASSERT_EQ(given.layout.corner.size(), plain.layout.corner.size());
+  for (std::size_t c = 0; c < plain.layout.corner.size(); ++c)
+    ASSERT_EQ(given.layout.corner.raw()[c], plain.layout.corner.raw()[c]) << "corner " << c;
+  ASSERT_EQ(given.pairings.size(), plain.pairings.size());
+  ASSERT_GE(plain.pairings.size(), 8u);
+  for (std::size_t k = 0; k < plain.pairings.size(); ++k)
+    EXPECT_EQ(given.pairings[k], plain.pairings[k]) << "pairing " << k;
+  EXPECT_THROW(dirichlet_domain(u.mesh, u.lengths, Vertex(root + 1), &tree), InvalidInput);
+  ShortestPaths short_tree = tree;
+  short_tree.dist.pop_back();
+  EXPECT_THROW(dirichlet_domain(u.mesh, u.lengths, Vertex(root), &short_tree), InvalidInput);
 }
 
 // Every face sits near its lift nearest 0: no side pairing brings its centroid closer by more

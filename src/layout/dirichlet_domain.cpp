@@ -1,6 +1,8 @@
 #include "ricci/layout/dirichlet_domain.hpp"
 
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <queue>
@@ -14,20 +16,28 @@ namespace {
 
 using Complex = std::complex<double>;
 
-Complex to_complex(const Vec2& p) { return {p.x(), p.y()}; }
-
+Complex to_complex(const Vec2& p) {
+  return {p.x(), p.y()};
+}
 
 }  // namespace
 
 DirichletDomain dirichlet_domain(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                                 Vertex centre) {
+                                 Vertex centre, const ShortestPaths* given) {
   if (lengths.size() != static_cast<std::size_t>(mesh.num_edges()))
-    throw InvalidInput(fmt::format("dirichlet_domain: {} lengths for {} edges", lengths.size(),
-                                   mesh.num_edges()));
+    throw InvalidInput(
+        fmt::format("dirichlet_domain: {} lengths for {} edges", lengths.size(), mesh.num_edges()));
   if (!centre.valid() || centre.idx >= mesh.num_vertices() || mesh.is_isolated(centre))
     throw InvalidInput(
         fmt::format("dirichlet_domain: centre {} is not a vertex with faces", centre.idx));
-  const ShortestPaths from_centre = shortest_paths(mesh, lengths, {centre});
+  if (given && (given->dist.size() != static_cast<std::size_t>(mesh.num_vertices()) ||
+                given->dist[static_cast<std::size_t>(centre.idx)] != 0))
+    throw InvalidInput(fmt::format(
+        "dirichlet_domain: the given shortest paths ({} distances) are not from centre {} of "
+        "this mesh ({} vertices)",
+        given->dist.size(), centre.idx, mesh.num_vertices()));
+  const ShortestPaths own = given ? ShortestPaths{} : shortest_paths(mesh, lengths, {centre});
+  const ShortestPaths& from_centre = given ? *given : own;
   auto key = [&](Face f) {
     double d = 0;
     for (Vertex v : mesh.face_vertices(f)) d += from_centre.dist[v.idx];
@@ -62,17 +72,32 @@ DirichletDomain dirichlet_domain(const SurfaceMesh& mesh, const EdgeData<double>
         "dirichlet_domain: the layout reaches the unit circle (1 - |z| = {:.3g}): the disk "
         "model cannot hold it in double precision",
         out.min_gap));
-  for (Edge e : mesh.edges()) {
-    if (!out.cut[e]) continue;
+  auto pairing = [&](Edge e) {
     const Halfedge h = SurfaceMesh::halfedge(e), t = SurfaceMesh::twin(h);
-    if (mesh.is_boundary(h) || mesh.is_boundary(t)) continue;
     const Complex f_tail = to_complex(out.layout.corner[mesh.corner(h)]);
     const Complex f_tip = to_complex(out.layout.corner[mesh.corner(mesh.next(h))]);
     const Complex g_tip = to_complex(out.layout.corner[mesh.corner(t)]);
     const Complex g_tail = to_complex(out.layout.corner[mesh.corner(mesh.next(t))]);
-    const Mobius A = frame(f_tail, f_tip) * inverse_det1(frame(g_tail, g_tip));
-    // Cut edges that only fence off a vertex (dangling branches of the cut) pair nothing.
-    bool known = same_isometry(A, Mobius::Identity());
+    return Mobius(frame(f_tail, f_tip) * inverse_det1(frame(g_tail, g_tip)));
+  };
+  // Cut edges that only fence off a vertex (dangling branches of the cut) pair nothing: most of
+  // the cut (its vertex tree), told apart in parallel; the few others are compared in edge order.
+  std::vector<char> pairs(static_cast<std::size_t>(mesh.num_edges()), 0);
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, mesh.num_edges(), 8192),
+      [&](const tbb::blocked_range<int>& range) {
+        for (int i = range.begin(); i != range.end(); ++i) {
+          const Edge e(i);
+          const Halfedge h = SurfaceMesh::halfedge(e);
+          if (!out.cut[e] || mesh.is_boundary(h) || mesh.is_boundary(SurfaceMesh::twin(h)))
+            continue;
+          pairs[static_cast<std::size_t>(i)] = !same_isometry(pairing(e), Mobius::Identity());
+        }
+      });
+  for (Edge e : mesh.edges()) {
+    if (!pairs[static_cast<std::size_t>(e.idx)]) continue;
+    const Mobius A = pairing(e);
+    bool known = false;
     for (const Mobius& B : out.pairings) known = known || same_isometry(A, B);
     if (known) continue;
     out.pairings.push_back(A);
@@ -124,8 +149,8 @@ CornerLifts corner_lifts(const DirichletDomain& domain, const SurfaceMesh& mesh)
         // From face(prev_out) to face(h) across edge(prev(prev_out)) = (v, w).
         const Halfedge crossed = mesh.prev(prev_out);
         if (domain.cut[SurfaceMesh::edge(crossed)]) {
-          const Mobius B = frame(at(prev_out), at(crossed)) *
-                           inverse_det1(frame(at(h), at(mesh.next(h))));
+          const Mobius B =
+              frame(at(prev_out), at(crossed)) * inverse_det1(frame(at(h), at(mesh.next(h))));
           lift = inverse_det1(B) * lift;
         }
       }
@@ -224,16 +249,21 @@ DomainPlacement place_in_domain(const DirichletDomain& domain, const SurfaceMesh
       const Face f = other.face(h);
       const Vertex a = other.tail(h), b = other.tip(h);
       const int ka = slot(g, a), kb = slot(g, b), kc = 3 - ka - kb;
-      const Complex za = corner[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(slot(f, a))];
-      const Complex zb = corner[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(slot(f, b))];
-      const std::size_t fa = 3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(slot(f, a)),
-                        fb = 3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(slot(f, b)),
+      const Complex za =
+          corner[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(slot(f, a))];
+      const Complex zb =
+          corner[3 * static_cast<std::size_t>(f.idx) + static_cast<std::size_t>(slot(f, b))];
+      const std::size_t fa = 3 * static_cast<std::size_t>(f.idx) +
+                             static_cast<std::size_t>(slot(f, a)),
+                        fb = 3 * static_cast<std::size_t>(f.idx) +
+                             static_cast<std::size_t>(slot(f, b)),
                         g0 = 3 * static_cast<std::size_t>(gi);
       corner[g0 + static_cast<std::size_t>(ka)] = za;
       corner[g0 + static_cast<std::size_t>(kb)] = zb;
       corner_lift[g0 + static_cast<std::size_t>(ka)] = corner_lift[fa];
       corner_lift[g0 + static_cast<std::size_t>(kb)] = corner_lift[fb];
-      nearest(other.face_vertices(g)[static_cast<std::size_t>(kc)], za, zb, g0 + static_cast<std::size_t>(kc));
+      nearest(other.face_vertices(g)[static_cast<std::size_t>(kc)], za, zb,
+              g0 + static_cast<std::size_t>(kc));
       placed[static_cast<std::size_t>(gi)] = 1;
       push(g);
     }

@@ -13,14 +13,14 @@
 #include <optional>
 #include <utility>
 
+#include "../layout/mpfr.hpp"
+#include "binary128_generators.hpp"
 #include "map_common.hpp"
+#include "multiprecision_generators.hpp"
 #include "ricci/error.hpp"
 #include "ricci/flow/polish_metric.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/dirichlet_domain.hpp"
-#include "binary128_generators.hpp"
-#include "multiprecision_generators.hpp"
-#include "../layout/mpfr.hpp"
 #include "ricci/layout/harmonic_untangle.hpp"
 #include "ricci/topology/homology.hpp"
 #include "ricci/topology/shortest_paths.hpp"
@@ -30,7 +30,6 @@ namespace ricci {
 namespace {
 
 using Complex = std::complex<double>;
-
 
 MobiusL evaluate(const Word& w, const std::vector<MobiusL>& x) {
   MobiusL m = MobiusL::Identity();
@@ -47,7 +46,9 @@ double distance_to_identity(const MobiusL& m) {
   return static_cast<double>(std::min(plus, minus));
 }
 
-Mobius to_double(const MobiusL& m) { return m.cast<std::complex<double>>(); }
+Mobius to_double(const MobiusL& m) {
+  return m.cast<std::complex<double>>();
+}
 
 // Each attempt makes the input's lengths and consumes them (ricci_flow's rvalue overload), so
 // that none stays beside the factorization.
@@ -63,7 +64,7 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, std::span<const Vec3> positi
   fo.progress = options.progress;
   fo.delaunay_flips = false;
   fo.phase = "H2, exact, no flips";
-  fo.keep_factorization = true;  // the long-double polish preconditions with it
+  fo.keep_factorization = true;         // the long-double polish preconditions with it
   fo.share_input_triangulation = true;  // no copy of the mesh beside the factor
   if (options.allow_flips) {
     fo.max_iterations = std::min(fo.max_iterations, 30);
@@ -118,7 +119,8 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     auto farthest = [](const ShortestPaths& sp) {
       int best = -1;
       for (std::size_t v = 0; v < sp.dist.size(); ++v)
-        if (std::isfinite(sp.dist[v]) && (best < 0 || sp.dist[v] > sp.dist[static_cast<std::size_t>(best)]))
+        if (std::isfinite(sp.dist[v]) &&
+            (best < 0 || sp.dist[v] > sp.dist[static_cast<std::size_t>(best)]))
           best = static_cast<int>(v);
       return best;
     };
@@ -129,7 +131,8 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     const ShortestPaths s2 = shortest_paths(tri, run.result.lengths, {Vertex(far1)});
     const int far2 = farthest(s2);
     const std::vector<Halfedge> diameter = path_to(tri, s2, Vertex(far2));
-    for (double fraction : {0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.27, 0.42, 0.58, 0.73, 0.05, 0.95}) {
+    for (double fraction :
+         {0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.27, 0.42, 0.58, 0.73, 0.05, 0.95}) {
       int r = far1;
       for (Halfedge h : diameter)
         if (s2.dist[tri.tip(h).idx] <= s2.dist[far2] * fraction) r = tri.tip(h).idx;
@@ -178,7 +181,8 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     // element developed along its geodesic is as accurate as its own size allows.
     std::vector<MobiusL> developed;
     for (const MobiusL& g : gens) {
-      const std::optional<MobiusL> d = develop_deck_transformation(tri, polished.lengths, b.root, g);
+      const std::optional<MobiusL> d =
+          develop_deck_transformation(tri, polished.lengths, b.root, g);
       if (!d) break;
       developed.push_back(*d);
     }
@@ -226,12 +230,14 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     return std::pair<int, double>(!(error <= 1e-8) ? 2 : polygon ? 0 : 1, error);
   };
   HomologyBasis basis;
+  ShortestPaths basis_tree;  // the basis's shortest-path tree, which the Dirichlet domain reuses
   std::vector<MobiusL> x, canonical_gens;
   double best_loop_error = std::numeric_limits<double>::infinity();
   double canonical_error = std::numeric_limits<double>::infinity();
   bool canonical_fundamental = false;
   for (int r : roots) {
-    HomologyBasis b = homology_basis(tri, run.result.lengths, r);
+    ShortestPaths tree;
+    HomologyBasis b = homology_basis(tri, run.result.lengths, r, &tree);
     std::vector<MobiusL> xr, cr;
     for (const auto& loop : b.loops) xr.push_back(holonomy(tri, polished.lengths, b.root, loop));
     const double e = distance_to_identity(evaluate(boundary_word(tri, b), xr));
@@ -245,6 +251,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     canonical_error = ce;
     canonical_fundamental = cf;
     basis = std::move(b);
+    basis_tree = std::move(tree);
     x = std::move(xr);
     canonical_gens = std::move(cr);
     if (canonical_error <= 1e-12 && canonical_fundamental) break;
@@ -354,13 +361,13 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     words_up_to_3(loop_letters);
   }
 
-  // The fundamental domain: a discrete Dirichlet domain about the root (layout/dirichlet_domain.hpp),
-  // laid out in the frame of the holonomies (the root at 0, its halfedge along the real axis), so
-  // that the generators act on its coordinates; the input faces are placed in it when the flow
-  // flipped edges.
+  // The fundamental domain: a discrete Dirichlet domain about the root
+  // (layout/dirichlet_domain.hpp), laid out in the frame of the holonomies (the root at 0, its
+  // halfedge along the real axis), so that the generators act on its coordinates; the input faces
+  // are placed in it when the flow flipped edges.
   std::optional<DirichletDomain> domain;
   try {
-    domain = dirichlet_domain(tri, run.result.lengths, basis.root);
+    domain = dirichlet_domain(tri, run.result.lengths, basis.root, &basis_tree);
   } catch (const InvalidInput& e) {
     // The metric and the group are fine; only the picture cannot be drawn.
     map.message = e.what();
@@ -405,10 +412,10 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     map.corner_uv = std::move(placed.corner_uv);
   }
   // Into the canonical polygon, centred: the isometry M taking a centre of the polygon's corners
-  // (layout/fundamental_polygon.hpp's centred) to 0 moves the polygon and the domain and conjugates the group
-  // (g -> M g M^-1, leaving traces, relation and systole unchanged); then each face is moved by
-  // the group element that carries its centroid (the mean of its corners in the Klein model,
-  // where the face is a straight triangle) into the polygon.
+  // (layout/fundamental_polygon.hpp's centred) to 0 moves the polygon and the domain and conjugates
+  // the group (g -> M g M^-1, leaving traces, relation and systole unchanged); then each face is
+  // moved by the group element that carries its centroid (the mean of its corners in the Klein
+  // model, where the face is a straight triangle) into the polygon.
   if (map.canonical && polygon.simple) {
     using CL = std::complex<long double>;
     auto to_klein = [](CL z) { return 2.0L * z / (1.0L + std::norm(z)); };
@@ -543,7 +550,8 @@ HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     const int a = cur.tail(h).idx, b = cur.tip(h).idx;
     const int m = static_cast<int>(split_positions.size());
     split_positions.push_back((split_positions[static_cast<std::size_t>(a)] +
-                               split_positions[static_cast<std::size_t>(b)]) / 2);
+                               split_positions[static_cast<std::size_t>(b)]) /
+                              2);
     for (const Face f : {cur.face(h), cur.face(SurfaceMesh::twin(h))}) {
       Triangle& t = split_faces[static_cast<std::size_t>(f.idx)];
       // Rotate t so that it reads (x, y, c) with {x, y} = {a, b}.
@@ -596,8 +604,7 @@ HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
         const Vertex a = mesh.tail(t), b = mesh.tip(t);
         Halfedge found;
         dmesh.for_each_outgoing(a, [&](Halfedge x) {
-          if (dmesh.tip(x) == b && !found.valid() &&
-              dmesh.face(x).idx < split.num_faces())
+          if (dmesh.tip(x) == b && !found.valid() && dmesh.face(x).idx < split.num_faces())
             found = x;
         });
         path.push_back(found);
@@ -633,7 +640,8 @@ HyperbolicMap map_to_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
         return nullptr;
       };
       std::vector<char> done(list.size(), 0);
-      for (int j = 0; j < 3; ++j) placed.emplace_back(split_faces[list[0]][static_cast<std::size_t>(j)], at(list[0], j));
+      for (int j = 0; j < 3; ++j)
+        placed.emplace_back(split_faces[list[0]][static_cast<std::size_t>(j)], at(list[0], j));
       done[0] = 1;
       for (bool progress = true; progress;) {
         progress = false;

@@ -16,10 +16,11 @@
 
 namespace ricci {
 
-HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& lengths, int root) {
+HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& lengths, int root,
+                             ShortestPaths* tree) {
   if (lengths.size() != static_cast<std::size_t>(mesh.num_edges()))
-    throw InvalidInput(fmt::format("homology_basis: {} lengths for {} edges", lengths.size(),
-                                   mesh.num_edges()));
+    throw InvalidInput(
+        fmt::format("homology_basis: {} lengths for {} edges", lengths.size(), mesh.num_edges()));
   topology_detail::require_closed_surface(mesh, "homology_basis");
   if (root < 0)
     for (Vertex v : mesh.vertices())
@@ -32,7 +33,7 @@ HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& le
 
   HomologyBasis b;
   b.root = Vertex(root);
-  const ShortestPaths sp = shortest_paths(mesh, lengths, {b.root});
+  ShortestPaths sp = shortest_paths(mesh, lengths, {b.root});
   std::vector<char> in_tree(static_cast<std::size_t>(mesh.num_edges()), 0);
   for (Vertex v : mesh.vertices())
     if (sp.via[v.idx] >= 0) in_tree[SurfaceMesh::edge(Halfedge(sp.via[v.idx])).idx] = 1;
@@ -80,6 +81,7 @@ HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& le
     b.loop_lengths.push_back(len);
     b.loops.push_back(std::move(loop));
   }
+  if (tree) *tree = std::move(sp);
   return b;
 }
 

@@ -32,12 +32,13 @@
 #include "ricci/layout/hyperbolic_layout.hpp"
 #include "ricci/mesh/surface_mesh.hpp"
 #include "ricci/topology/flip_tracking.hpp"
+#include "ricci/topology/shortest_paths.hpp"
 
 namespace ricci {
 
 struct DirichletDomain {
-  HyperbolicLayout layout;     // the triangulation laid out with the centre at 0
-  EdgeData<char> cut;          // 1 on the edges of the cut (the domain's boundary sides)
+  HyperbolicLayout layout;       // the triangulation laid out with the centre at 0
+  EdgeData<char> cut;            // 1 on the edges of the cut (the domain's boundary sides)
   std::vector<Mobius> pairings;  // the distinct side pairings A_e, with their inverses (not the
                                  // identity of cut edges that only fence off a vertex)
   double min_gap = 1;            // the least 1 - |z| over the corners
@@ -46,15 +47,18 @@ struct DirichletDomain {
 // Precondition: one closed connected surface whose faces are valid hyperbolic triangles under
 // `lengths`. Throws InvalidInput for a wrong number of lengths, an invalid face, a centre that
 // is no vertex with faces, or a layout that reaches the unit circle. O(F log F).
+// `from_centre`, where given, is shortest_paths(mesh, lengths, {centre}) made already (by
+// homology_basis about the same root): it is used instead of running Dijkstra again. Throws
+// InvalidInput where it does not fit (sizes, or the centre not at distance 0).
 DirichletDomain dirichlet_domain(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                                 Vertex centre);
+                                 Vertex centre, const ShortestPaths* from_centre = nullptr);
 
 // A drawing of `other` on the surface, in local frames: vertex v's frame is an isometry of the
 // disk with v's conformal image at 0, and v is drawn at offset[v] in it (0: at its image).
 struct DomainPlacement {
-  std::vector<Vec2> corner_uv;                // 3 per face of `other`, Poincare disk
-  std::vector<std::complex<double>> offset;   // per vertex
-  std::vector<Mobius> edge_frame;   // per halfedge of `other`: its tip's frame in its tail's
+  std::vector<Vec2> corner_uv;               // 3 per face of `other`, Poincare disk
+  std::vector<std::complex<double>> offset;  // per vertex
+  std::vector<Mobius> edge_frame;    // per halfedge of `other`: its tip's frame in its tail's
   std::vector<Mobius> corner_frame;  // per corner: its vertex's frame in the domain, so that
                                      // corner_uv = corner_frame(offset of its vertex)
   int open_faces = 0;  // place_tracked: faces whose three edge frames do not compose to the

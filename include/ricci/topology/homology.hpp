@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "ricci/mesh/surface_mesh.hpp"
+#include "ricci/topology/shortest_paths.hpp"
 
 namespace ricci {
 
@@ -31,9 +32,11 @@ struct HomologyBasis {
 
 // Precondition: one connected closed surface (no boundary). Throws TopologyError otherwise and
 // InvalidInput for a wrong number of lengths or a root that is not a vertex with faces.
-// root = -1: the first vertex with faces. O(E log E).
+// root = -1: the first vertex with faces. O(E log E). `tree`, where given, receives the
+// shortest paths from the root that T is made of (shortest_paths(mesh, lengths, {root})), for a
+// caller that needs them too (the Dirichlet domain about the same root).
 HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
-                             int root = -1);
+                             int root = -1, ShortestPaths* tree = nullptr);
 
 // The relation of the fundamental group in the basis's generators: walking once around the
 // boundary of the disk cut open along the cut graph (the disk on the left), the sides that are
