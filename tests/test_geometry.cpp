@@ -1,6 +1,7 @@
 // Triangle geometry in E2, H2, S2: angles against closed forms and the cosine laws, areas against
 // angle sums (Gauss-Bonnet for one triangle), the derivative cosine law against finite
 // differences, accuracy on needles and caps.
+#include "ricci/error.hpp"
 #include "ricci/geometry/triangle.hpp"
 
 #include <gtest/gtest.h>
@@ -97,7 +98,8 @@ TEST(Triangle, InvalidTrianglesUseLuoExtension) {
   EXPECT_TRUE(is_valid_triangle(Geometry::hyperbolic, {2.2, 2.2, 2.2}));
 }
 
-// triangle_metric is the three functions fused on one half perimeter: bitwise the same results,
+// triangle_metric is the three functions fused on one half perimeter, and triangle_angle one of
+// the angles alone: bitwise the same results,
 // on valid triangles (random, isosceles, needles, caps) and on invalid ones (too long an edge,
 // a zero, an infinite and a NaN length, an S2 perimeter above 2 pi).
 TEST(Triangle, FusedMetricIsBitwiseTheSeparateFunctions) {
@@ -113,10 +115,15 @@ TEST(Triangle, FusedMetricIsBitwiseTheSeparateFunctions) {
       EXPECT_EQ(m.valid, is_valid_triangle(g, l));
       const Angles3 t = triangle_angles(g, l);
       const double area = triangle_area(g, l);
-      for (int i = 0; i < 3; ++i)
+      for (int i = 0; i < 3; ++i) {
         EXPECT_EQ(std::bit_cast<std::uint64_t>(m.angle[i]), std::bit_cast<std::uint64_t>(t[i]));
+        // One corner's angle alone (the layouts' apex): the same bits.
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(triangle_angle(g, l, i)),
+                  std::bit_cast<std::uint64_t>(t[i]));
+      }
       EXPECT_EQ(std::bit_cast<std::uint64_t>(m.area), std::bit_cast<std::uint64_t>(area));
     }
+  EXPECT_THROW(triangle_angle(Geometry::euclidean, {1, 1, 1}, 3), InvalidInput);
 }
 
 // Relabelling the corners relabels the angles exactly, ties included: the lengths are sorted

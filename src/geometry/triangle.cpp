@@ -69,14 +69,17 @@ Angles3 degenerate_angles(Geometry g, const Lengths3& l, const HalfPerimeter& h)
   return out;
 }
 
+// The half-angle law at corner i: tan^2(t_i / 2) = S(s - l_j) S(s - l_k) / (S(s) S(s - l_i)).
+double valid_angle(Geometry g, const HalfPerimeter& h, int i) {
+  const int j = (i + 1) % 3, k = (i + 2) % 3;
+  const double num = s_of(g, h.d[j]) * s_of(g, h.d[k]);
+  const double den = s_of(g, h.s) * s_of(g, h.d[i]);
+  return 2 * std::atan2(std::sqrt(num), std::sqrt(den));
+}
+
 Angles3 valid_angles(Geometry g, const HalfPerimeter& h) {
   Angles3 t;
-  for (int i = 0; i < 3; ++i) {
-    const int j = (i + 1) % 3, k = (i + 2) % 3;
-    const double num = s_of(g, h.d[j]) * s_of(g, h.d[k]);
-    const double den = s_of(g, h.s) * s_of(g, h.d[i]);
-    t[i] = 2 * std::atan2(std::sqrt(num), std::sqrt(den));
-  }
+  for (int i = 0; i < 3; ++i) t[i] = valid_angle(g, h, i);
   return t;
 }
 
@@ -124,6 +127,14 @@ Angles3 triangle_angles(Geometry g, const Lengths3& l) {
   const HalfPerimeter h = half_perimeter(l);
   if (!valid_lengths(l) || !valid_half_perimeter(g, h)) return degenerate_angles(g, l, h);
   return valid_angles(g, h);
+}
+
+double triangle_angle(Geometry g, const Lengths3& l, int i) {
+  if (i < 0 || i > 2) throw InvalidInput(fmt::format("triangle_angle: corner {} of 0, 1, 2", i));
+  const HalfPerimeter h = half_perimeter(l);
+  if (!valid_lengths(l) || !valid_half_perimeter(g, h))
+    return degenerate_angles(g, l, h)[static_cast<std::size_t>(i)];
+  return valid_angle(g, h, i);
 }
 
 double triangle_area(Geometry g, const Lengths3& l) {

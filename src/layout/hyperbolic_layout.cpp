@@ -98,9 +98,9 @@ HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<doubl
     if (!is_valid_triangle(Geometry::hyperbolic, l))
       throw InvalidInput(fmt::format("layout_hyperbolic: face {} is no hyperbolic triangle",
                                      mesh.face(h).idx));
-    const Angles3 t = triangle_angles(Geometry::hyperbolic, l);  // t[1] at a
+    const double t1 = triangle_angle(Geometry::hyperbolic, l, 1);  // at a
     const Complex c = act(frame(to_complex(a), to_complex(b)),
-                          std::polar(std::tanh(length(hp) / 2), t[1]));
+                          std::polar(std::tanh(length(hp) / 2), t1));
     return Vec2(c.real(), c.imag());
   };
   layout_detail::develop(mesh, cut, start, apex, out,

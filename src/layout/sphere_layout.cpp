@@ -30,12 +30,12 @@ SphereLayout layout_spherical(const SurfaceMesh& mesh, const EdgeData<double>& l
           "layout_spherical: face {} is not a valid spherical triangle (triangle inequality or "
           "perimeter >= 2 pi)",
           mesh.face(h).idx));
-    const Angles3 t = triangle_angles(Geometry::spherical, l);  // t[1] at a
-    const Vec3 tangent = a.cross(b).normalized().cross(a);      // at a, towards b
+    const double t1 = triangle_angle(Geometry::spherical, l, 1);  // at a
+    const Vec3 tangent = a.cross(b).normalized().cross(a);        // at a, towards b
     const Vec3 left = a.cross(tangent);
     const double arc = length(hp);  // from a to the apex
     const Vec3 c =
-        std::cos(arc) * a + std::sin(arc) * (std::cos(t[1]) * tangent + std::sin(t[1]) * left);
+        std::cos(arc) * a + std::sin(arc) * (std::cos(t1) * tangent + std::sin(t1) * left);
     return Vec3(c.normalized());
   };
   SphereLayout out;

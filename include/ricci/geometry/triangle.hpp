@@ -46,6 +46,10 @@ bool is_valid_triangle(Geometry g, const Lengths3& l);
 // the result is pi, pi, pi), zero elsewhere; callers that need a valid metric check validity first.
 Angles3 triangle_angles(Geometry g, const Lengths3& l);
 
+// The angle at corner i alone (opposite l[i]): bitwise triangle_angles(g, l)[i], at a third of
+// its cost (the layouts need one angle per face: in H2, 4 sinh instead of 12).
+double triangle_angle(Geometry g, const Lengths3& l, int i);
+
 // Area of a valid triangle (0 for an invalid one).
 double triangle_area(Geometry g, const Lengths3& l);
 
