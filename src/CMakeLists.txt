@@ -14,6 +14,7 @@ add_library(ricci STATIC
   mesh/subdivide.cpp
   linalg/sparse_cholesky.cpp
   linalg/nested_dissection.cpp
+  linalg/supernodal_solve.cpp
   geometry/triangle.cpp
   geometry/edge_lengths.cpp
   geometry/hyperbolic_subdivision.cpp

@@ -3,11 +3,16 @@
 // matrices, and a grid of 102400 unknowns for CHOLMOD's supernodal path.
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
 #include <Eigen/SparseCholesky>
+
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "blas_threads.hpp"
@@ -369,6 +374,74 @@ TEST(SparseCholesky, MovesKeepTheFactorization) {
   EXPECT_THROW(b2.solve(b), SolverError);
   EXPECT_TRUE(b2.factorize(A));
   EXPECT_LT(residual(A, b2.solve(b), b), 1e-12);
+}
+
+// The parallel supernodal solves (src/linalg/supernodal_solve.hpp) of a 400 x 400 grid, under the
+// nested dissection and under AMD (an unbalanced elimination tree), agree with CHOLMOD's own
+// sequential solve to 1e-13 with as small a residual; on one TBB thread they give the same bits
+// as on all; so in the factorization's own order (analyze_permuted), where the solve runs in
+// place; a small factor, or one switched off, solves sequentially.
+TEST(SparseCholesky, ParallelSupernodalSolveAgreesWithCholmods) {
+  if (std::string(SparseCholesky::backend()) != "cholmod") GTEST_SKIP() << "CHOLMOD only";
+  std::mt19937 rng(11);
+  const SparseMatrix<double> A = grid_laplacian(400, 400, 1e-3);
+  for (Ordering ordering : {Ordering::automatic, Ordering::amd}) {
+    SCOPED_TRACE(ordering == Ordering::amd ? "AMD" : "automatic");
+    SparseCholesky parallel(ordering), sequential(ordering);
+    sequential.set_parallel_solve(false);
+    ASSERT_TRUE(parallel.factorize(A));
+    ASSERT_TRUE(sequential.factorize(A));
+    EXPECT_TRUE(parallel.parallel_solve());
+    EXPECT_FALSE(sequential.parallel_solve());
+    for (int k = 0; k < 3; ++k) {
+      const VectorXd b = random_vector(A.rows(), rng);
+      const VectorXd x = parallel.solve(b), reference = sequential.solve(b);
+      EXPECT_LT((x - reference).norm() / reference.norm(), 1e-13);
+      EXPECT_LT(residual(A, x, b), 1e-12);
+      EXPECT_LT(residual(A, x, b), 10 * residual(A, reference, b) + 1e-15);
+      VectorXd one_thread;
+      {
+        tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+        one_thread = parallel.solve(b);
+      }
+      for (Eigen::Index i = 0; i < x.size(); ++i)
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(one_thread[i]), std::bit_cast<std::uint64_t>(x[i]))
+            << "row " << i;
+    }
+    // Refactorized with other values (the schedule is the structure's): still agrees.
+    const SparseMatrix<double> B = grid_laplacian(400, 400, 0.5);
+    ASSERT_TRUE(parallel.factorize(B));
+    ASSERT_TRUE(sequential.factorize(B));
+    const VectorXd b = random_vector(B.rows(), rng);
+    EXPECT_LT((parallel.solve(b) - sequential.solve(b)).norm() / sequential.solve(b).norm(), 1e-13);
+  }
+  // In the factorization's own order (analyze_permuted, as the flows use it: solved in place).
+  SparseCholesky parallel, sequential;
+  sequential.set_parallel_solve(false);
+  const std::vector<int> p = parallel.analyze_permuted(A);
+  ASSERT_EQ(sequential.analyze_permuted(A), p);
+  std::vector<int> pinv(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k)
+    pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
+  Triplets t;  // B(k, l) = A(p[k], p[l])
+  for (int j = 0; j < A.outerSize(); ++j)
+    for (SparseMatrix<double>::InnerIterator it(A, j); it; ++it)
+      t.emplace_back(pinv[static_cast<std::size_t>(it.row())], pinv[static_cast<std::size_t>(j)],
+                     it.value());
+  SparseMatrix<double> B(A.rows(), A.cols());
+  B.setFromTriplets(t.begin(), t.end());
+  SparseMatrix<double> B_lower = B.triangularView<Eigen::Lower>();
+  B_lower.makeCompressed();
+  ASSERT_TRUE(parallel.factorize(B_lower));
+  ASSERT_TRUE(sequential.factorize(B_lower));
+  EXPECT_TRUE(parallel.parallel_solve());
+  const VectorXd b = random_vector(B.rows(), rng);
+  const VectorXd x = parallel.solve(b), reference = sequential.solve(b);
+  EXPECT_LT((x - reference).norm() / reference.norm(), 1e-13);
+  EXPECT_LT(residual(B, x, b), 1e-12);
+  SparseCholesky small;
+  ASSERT_TRUE(small.factorize(grid_laplacian(20, 20, 1e-3)));
+  EXPECT_FALSE(small.parallel_solve());
 }
 
 TEST(SparseCholesky, LargeGrid) {

@@ -20,8 +20,12 @@
 #if RICCI_WITH_CHOLMOD
 #include <cholmod.h>
 #include <tbb/parallel_for.h>
+
+#include <memory>
+
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
+#include "supernodal_solve.hpp"
 #else
 #include <Eigen/SparseCholesky>
 #endif
@@ -60,7 +64,7 @@ struct SparseCholesky::Impl {
   // MB for a 1M-face mesh's Hessian).
   // With stype -1 CHOLMOD reads the lower triangle and ignores entries above the diagonal.
   mutable cholmod_common common;  // cholmod_solve records its status here (see solve())
-  cholmod_common side;  // for AMD's analysis, run beside the nested dissection's
+  cholmod_common side;            // for AMD's analysis, run beside the nested dissection's
   cholmod_factor* factor = nullptr;
   std::size_t n = 0, nnz = 0;           // the analyzed pattern's rows and stored entries
   std::array<std::uint64_t, 2> hash{};  // and its hash
@@ -69,6 +73,11 @@ struct SparseCholesky::Impl {
   bool trimmed = false;  // the heap was trimmed since the analysis (factorize())
   Ordering used = Ordering::amd;
   double lnz = 0, fl = 0;  // CHOLMOD's counts for the analysis kept
+  // The solves of a large supernodal factor on TBB's threads (supernodal_solve.hpp): the
+  // schedule of the analyzed structure, made at the first factorization after the analysis.
+  bool parallel_allowed = true;
+  std::unique_ptr<linalg_detail::SupernodalSolver> parallel;
+  static constexpr double kParallelSolveEntries = 1 << 20;  // from 8 MB of factor values
 
   Impl() {
     cholmod_start(&common);
@@ -165,6 +174,7 @@ struct SparseCholesky::Impl {
 
   // Precondition: A is compressed and square.
   void analyze(const SparseMatrix<double>& A, Ordering ordering) {
+    parallel.reset();
     cholmod_free_factor(&factor, &common);
     trimmed = false;
     n = static_cast<std::size_t>(A.outerSize());
@@ -314,10 +324,41 @@ struct SparseCholesky::Impl {
     cholmod_free_work(&common);
     common.status = status;
     if (status < CHOLMOD_OK) fail("factorize");
-    return status != CHOLMOD_NOT_POSDEF && factor->minor == factor->n;
+    const bool ok = status != CHOLMOD_NOT_POSDEF && factor->minor == factor->n;
+    if (ok && parallel_allowed && !parallel && factor->is_super && factor->is_ll &&
+        static_cast<double>(factor->xsize) >= kParallelSolveEntries) {
+      parallel = std::make_unique<linalg_detail::SupernodalSolver>(supernodal());
+      if (!parallel->worthwhile()) parallel.reset();
+    }
+    return ok;
+  }
+
+  linalg_detail::SupernodalFactor supernodal() const {
+    linalg_detail::SupernodalFactor L;
+    L.n = static_cast<int>(factor->n);
+    L.nsuper = static_cast<int>(factor->nsuper);
+    L.super = static_cast<const int*>(factor->super);
+    L.pi = static_cast<const int*>(factor->pi);
+    L.px = static_cast<const int*>(factor->px);
+    L.s_rows = static_cast<const int*>(factor->s);
+    L.x = static_cast<const double*>(factor->x);
+    return L;
   }
 
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const {
+    if (parallel) {  // x = P^T L^-T L^-1 P b, (P b)[k] = b[Perm[k]]
+      const int* perm = static_cast<const int*>(factor->Perm);
+      if (!perm || factor->ordering == CHOLMOD_NATURAL) {  // analyze_permuted's: in place
+        Eigen::VectorXd x = b;
+        parallel->solve(supernodal(), x.data());
+        return x;
+      }
+      Eigen::VectorXd y(b.size()), x(b.size());
+      for (Eigen::Index k = 0; k < b.size(); ++k) y[k] = b[perm[k]];
+      parallel->solve(supernodal(), y.data());
+      for (Eigen::Index k = 0; k < b.size(); ++k) x[perm[k]] = y[k];
+      return x;
+    }
     cholmod_dense B{};
     B.nrow = B.nzmax = B.d = static_cast<std::size_t>(b.size());
     B.ncol = 1;
@@ -334,6 +375,15 @@ struct SparseCholesky::Impl {
 
 const char* SparseCholesky::backend() {
   return "cholmod";
+}
+
+void SparseCholesky::set_parallel_solve(bool on) {
+  if (!impl_) impl_ = std::make_unique<Impl>();  // moved from
+  impl_->parallel_allowed = on;
+  if (!on) impl_->parallel.reset();
+}
+bool SparseCholesky::parallel_solve() const {
+  return impl_ && impl_->parallel != nullptr;
 }
 
 namespace {
@@ -424,6 +474,11 @@ const char* SparseCholesky::backend() {
 }
 
 bool SparseCholesky::pretouch_large_blocks(bool) {
+  return false;
+}
+
+void SparseCholesky::set_parallel_solve(bool) {}
+bool SparseCholesky::parallel_solve() const {
   return false;
 }
 
