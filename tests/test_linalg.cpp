@@ -72,6 +72,21 @@ double residual(const SparseMatrix<double>& A, const VectorXd& x, const VectorXd
   return (A * x - b).norm() / b.norm();
 }
 
+// B(k, l) = A(p[k], p[l]), in full.
+SparseMatrix<double> permuted(const SparseMatrix<double>& A, const std::vector<int>& p) {
+  std::vector<int> pinv(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k)
+    pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
+  Triplets t;
+  for (int j = 0; j < A.outerSize(); ++j)
+    for (SparseMatrix<double>::InnerIterator it(A, j); it; ++it)
+      t.emplace_back(pinv[static_cast<std::size_t>(it.row())], pinv[static_cast<std::size_t>(j)],
+                     it.value());
+  SparseMatrix<double> B(A.rows(), A.cols());
+  B.setFromTriplets(t.begin(), t.end());
+  return B;
+}
+
 // Factorizes A (expected SPD) and checks x = A^-1 b by its residual and against SimplicialLDLT.
 void expect_solves(SparseCholesky& chol, const SparseMatrix<double>& A, std::mt19937& rng) {
   ASSERT_TRUE(chol.factorize(A));
@@ -219,16 +234,7 @@ TEST(SparseCholesky, AnalyzePermutedFactorizesThePermutedMatrix) {
       EXPECT_FALSE(seen[static_cast<std::size_t>(k)]);
       seen[static_cast<std::size_t>(k)] = 1;
     }
-    std::vector<int> pinv(p.size());
-    for (std::size_t k = 0; k < p.size(); ++k)
-      pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
-    Triplets t;  // B(k, l) = A(p[k], p[l])
-    for (int j = 0; j < A.outerSize(); ++j)
-      for (SparseMatrix<double>::InnerIterator it(A, j); it; ++it)
-        t.emplace_back(pinv[static_cast<std::size_t>(it.row())], pinv[static_cast<std::size_t>(j)],
-                       it.value());
-    SparseMatrix<double> B_full(A.rows(), A.cols());
-    B_full.setFromTriplets(t.begin(), t.end());
+    const SparseMatrix<double> B_full = permuted(A, p);
     for (std::size_t k = 0; k < std::min<std::size_t>(p.size(), 5); ++k)
       EXPECT_EQ(B_full.coeff(static_cast<Eigen::Index>(k), 0), A.coeff(p[k], p[0]));
     SparseMatrix<double> B = B_full.triangularView<Eigen::Lower>();
@@ -420,16 +426,7 @@ TEST(SparseCholesky, ParallelSupernodalSolveAgreesWithCholmods) {
   sequential.set_parallel_solve(false);
   const std::vector<int> p = parallel.analyze_permuted(A);
   ASSERT_EQ(sequential.analyze_permuted(A), p);
-  std::vector<int> pinv(p.size());
-  for (std::size_t k = 0; k < p.size(); ++k)
-    pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
-  Triplets t;  // B(k, l) = A(p[k], p[l])
-  for (int j = 0; j < A.outerSize(); ++j)
-    for (SparseMatrix<double>::InnerIterator it(A, j); it; ++it)
-      t.emplace_back(pinv[static_cast<std::size_t>(it.row())], pinv[static_cast<std::size_t>(j)],
-                     it.value());
-  SparseMatrix<double> B(A.rows(), A.cols());
-  B.setFromTriplets(t.begin(), t.end());
+  const SparseMatrix<double> B = permuted(A, p);
   SparseMatrix<double> B_lower = B.triangularView<Eigen::Lower>();
   B_lower.makeCompressed();
   ASSERT_TRUE(parallel.factorize(B_lower));
