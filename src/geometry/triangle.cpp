@@ -77,9 +77,15 @@ double valid_angle(Geometry g, const HalfPerimeter& h, int i) {
   return 2 * std::atan2(std::sqrt(num), std::sqrt(den));
 }
 
+// All three, each S once (4 sinh in H2, not 12): bitwise valid_angle's products and quotients.
 Angles3 valid_angles(Geometry g, const HalfPerimeter& h) {
+  const double ss = s_of(g, h.s);
+  const double sd[3] = {s_of(g, h.d[0]), s_of(g, h.d[1]), s_of(g, h.d[2])};
   Angles3 t;
-  for (int i = 0; i < 3; ++i) t[i] = valid_angle(g, h, i);
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    t[i] = 2 * std::atan2(std::sqrt(sd[j] * sd[k]), std::sqrt(ss * sd[i]));
+  }
   return t;
 }
 
