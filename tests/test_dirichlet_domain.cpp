@@ -13,8 +13,8 @@
 #include "ricci/error.hpp"
 #include "ricci/flow/ricci_flow.hpp"
 #include "ricci/flow/targets.hpp"
-#include "ricci/geometry/triangle.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/geometry/triangle.hpp"
 #include "ricci/layout/dirichlet_domain.hpp"
 #include "ricci/layout/harmonic_untangle.hpp"
 #include "ricci/mesh/io.hpp"
@@ -29,7 +29,6 @@ namespace {
 
 using Complex = std::complex<double>;
 constexpr double pi = std::numbers::pi;
-
 
 struct Uniformized {
   const SurfaceMesh& mesh;
@@ -49,7 +48,8 @@ void expect_input_triangles(const Uniformized& u, const DomainPlacement& p) {
     for (Halfedge h : {h0, u.mesh.next(h0), u.mesh.next(u.mesh.next(h0))}) {
       const Vec2 a = p.corner_uv[static_cast<std::size_t>(u.mesh.corner(h).idx)];
       const Vec2 b = p.corner_uv[static_cast<std::size_t>(u.mesh.corner(u.mesh.next(h)).idx)];
-      EXPECT_NEAR(hyperbolic_distance({a.x(), a.y()}, {b.x(), b.y()}), u.lengths[SurfaceMesh::edge(h)], 1e-9);
+      EXPECT_NEAR(hyperbolic_distance({a.x(), a.y()}, {b.x(), b.y()}),
+                  u.lengths[SurfaceMesh::edge(h)], 1e-9);
     }
   }
 }
@@ -89,6 +89,13 @@ TEST(DirichletDomain, TheHomologyBasisTreeGivesTheSameDomain) {
   ASSERT_GE(plain.pairings.size(), 8u);
   for (std::size_t k = 0; k < plain.pairings.size(); ++k)
     EXPECT_EQ(given.pairings[k], plain.pairings[k]) << "pairing " << k;
+  // The given tree is the one used: distances from another vertex (shifted to 0 at the centre)
+  // grow another disk.
+  ShortestPaths other = shortest_paths(u.mesh, u.lengths, {Vertex(root + 400)});
+  const double shift = other.dist[static_cast<std::size_t>(root)];
+  for (double& d : other.dist) d = std::abs(d - shift);
+  const DirichletDomain moved = dirichlet_domain(u.mesh, u.lengths, Vertex(root), &other);
+  EXPECT_NE(moved.cut.raw(), plain.cut.raw());
   EXPECT_THROW(dirichlet_domain(u.mesh, u.lengths, Vertex(root + 1), &tree), InvalidInput);
   ShortestPaths short_tree = tree;
   short_tree.dist.pop_back();
@@ -110,8 +117,10 @@ TEST(DirichletDomain, FacesSitAtTheirLiftNearestTheCentre) {
   }
   int worse = 0;
   for (Face f : u.mesh.faces()) {
-    const Complex c = (corner(d, 3 * f.idx) + corner(d, 3 * f.idx + 1) + corner(d, 3 * f.idx + 2)) / 3.0;
-    for (const Mobius& A : d.pairings) worse += hyperbolic_distance(act(A, c), 0) < hyperbolic_distance(c, 0) - 2 * longest;
+    const Complex c =
+        (corner(d, 3 * f.idx) + corner(d, 3 * f.idx + 1) + corner(d, 3 * f.idx + 2)) / 3.0;
+    for (const Mobius& A : d.pairings)
+      worse += hyperbolic_distance(act(A, c), 0) < hyperbolic_distance(c, 0) - 2 * longest;
   }
   EXPECT_EQ(worse, 0);
   EXPECT_GT(d.min_gap, 1e-3);  // compact: the tree-cotree domain of this mesh reaches further
@@ -222,8 +231,7 @@ TEST(DirichletDomain, InputFacesComeBackThroughIsometricFlips) {
     const double lkl = std::acosh(std::cosh(lki) * std::cosh(lil) -
                                   std::sinh(lki) * std::sinh(lil) * std::cos(at_i));
     if (!is_valid_triangle(Geometry::hyperbolic, {lkl, lki, lil}) ||
-        !is_valid_triangle(Geometry::hyperbolic, {lkl, ljk, llj}) || !(lkl > lij) ||
-        !cur.flip(e))
+        !is_valid_triangle(Geometry::hyperbolic, {lkl, ljk, llj}) || !(lkl > lij) || !cur.flip(e))
       continue;  // longer diagonals only, so the paths wander
     lengths[e] = lkl;
     flips.push_back(e.idx);

@@ -382,7 +382,8 @@ TEST(SparseCholesky, MovesKeepTheFactorization) {
   EXPECT_LT(residual(A, b2.solve(b), b), 1e-12);
 }
 
-// The parallel supernodal solves (src/linalg/supernodal_solve.hpp) of a 400 x 400 grid, under the
+// The parallel supernodal solves (src/linalg/supernodal_solve.hpp) of two grids side by side (two
+// elimination trees; switched off and on again) and of a 400 x 400 grid, under the
 // nested dissection and under AMD (an unbalanced elimination tree), agree with CHOLMOD's own
 // sequential solve to 1e-13 with as small a residual; on one TBB thread they give the same bits
 // as on all; so in the factorization's own order (analyze_permuted), where the solve runs in
@@ -391,6 +392,39 @@ TEST(SparseCholesky, ParallelSupernodalSolveAgreesWithCholmods) {
   if (std::string(SparseCholesky::backend()) != "cholmod") GTEST_SKIP() << "CHOLMOD only";
   std::mt19937 rng(11);
   const SparseMatrix<double> A = grid_laplacian(400, 400, 1e-3);
+  // Two grids side by side: an elimination forest of two trees.
+  SparseMatrix<double> two(400 * 400 + 380 * 360, 400 * 400 + 380 * 360);
+  {
+    const SparseMatrix<double> g1 = grid_laplacian(400, 400, 1e-3),
+                               g2 = grid_laplacian(380, 360, 1e-2);
+    Triplets t;
+    for (int j = 0; j < g1.outerSize(); ++j)
+      for (SparseMatrix<double>::InnerIterator it(g1, j); it; ++it)
+        t.emplace_back(it.row(), it.col(), it.value());
+    for (int j = 0; j < g2.outerSize(); ++j)
+      for (SparseMatrix<double>::InnerIterator it(g2, j); it; ++it)
+        t.emplace_back(it.row() + g1.rows(), it.col() + g1.rows(), it.value());
+    two.setFromTriplets(t.begin(), t.end());
+  }
+  {
+    SparseCholesky parallel, sequential;
+    sequential.set_parallel_solve(false);
+    ASSERT_TRUE(parallel.factorize(two));
+    ASSERT_TRUE(sequential.factorize(two));
+    EXPECT_TRUE(parallel.parallel_solve());
+    const VectorXd b = random_vector(two.rows(), rng);
+    const VectorXd x = parallel.solve(b), reference = sequential.solve(b);
+    EXPECT_LT((x - reference).norm() / reference.norm(), 1e-13);
+    EXPECT_LT(residual(two, x, b), 1e-12);
+    // Switched off, at once; on again, from the next factorization.
+    parallel.set_parallel_solve(false);
+    EXPECT_FALSE(parallel.parallel_solve());
+    EXPECT_EQ(parallel.solve(b), reference);
+    parallel.set_parallel_solve(true);
+    ASSERT_TRUE(parallel.factorize(two));
+    EXPECT_TRUE(parallel.parallel_solve());
+    EXPECT_EQ(parallel.solve(b), x);
+  }
   for (Ordering ordering : {Ordering::automatic, Ordering::amd}) {
     SCOPED_TRACE(ordering == Ordering::amd ? "AMD" : "automatic");
     SparseCholesky parallel(ordering), sequential(ordering);

@@ -104,12 +104,16 @@ SupernodalSolver::SupernodalSolver(const SupernodalFactor& L) : n_(L.n) {
   std::priority_queue<Item> heap;
   for (int s = 0; s < ns; ++s)
     if (parent[at(s)] < 0) heap.emplace(weight[at(s)], s);
+  // A single supernode heavier than the share stays a subtree of its own.
   std::vector<int> roots;
   while (!heap.empty()) {
     const auto [w, s] = heap.top();
-    const bool leaf = child_start[at(s)] == child_start[at(s) + 1];
-    if (w <= total / kSubtrees || leaf) break;
+    if (w <= total / kSubtrees) break;
     heap.pop();
+    if (child_start[at(s)] == child_start[at(s) + 1]) {
+      roots.push_back(s);
+      continue;
+    }
     top_.push_back(s);
     for (int c = child_start[at(s)]; c < child_start[at(s) + 1]; ++c)
       heap.emplace(weight[at(children[at(c)])], children[at(c)]);

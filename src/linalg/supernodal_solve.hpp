@@ -12,8 +12,8 @@
 //
 //   starting from the roots, the heaviest subtree (by the entries of L in it) is split - its
 //   root moves to the top part, its children become subtrees - until every subtree holds at most
-//   1/16 of L (or is one supernode). With a nested-dissection order the top part is the
-//   separators of the first few levels, a few percent of L.
+//   1/16 of L or is one supernode. With a nested-dissection order the top part is the
+//   separators of the first few levels (14% to 20% of L on grids of 160k and 1M rows).
 //
 // Forward, L y = b: the subtrees in parallel, each in ascending order (children before parents),
 // then the top part. A supernode s with columns k1..k2-1 and rows R (its own columns first) does
@@ -21,8 +21,9 @@
 //     y[r] -= sum_j L[r, k1+j] y[k1+j]  for the rows r of R below the block,
 // and the rows below lie in its ancestors: in its own subtree or in the top part. A subtree's
 // updates of top rows go to a buffer of its own, added to y in subtree order once all are done,
-// so the result does not depend on the number of threads or their timing (it differs from
-// CHOLMOD's sequential order only in the rounding of those sums).
+// so the result does not depend on the number of threads or their timing. It agrees with
+// CHOLMOD's solve to rounding: the sums are formed in other orders (here four partial sums in
+// the backward dot products and buffered separator updates; there OpenBLAS's dtrsv and dgemv).
 // Backward, L^T x = y: the top part in descending order, then the subtrees in parallel, each in
 // descending order; a supernode reads only rows below it (its ancestors), which are final:
 //     x[k1+j] = (x[k1+j] - sum_{i > j} L[row i, k1+j] x[row i]) / L[k1+j, k1+j],  j descending.

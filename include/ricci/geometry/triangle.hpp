@@ -46,8 +46,9 @@ bool is_valid_triangle(Geometry g, const Lengths3& l);
 // the result is pi, pi, pi), zero elsewhere; callers that need a valid metric check validity first.
 Angles3 triangle_angles(Geometry g, const Lengths3& l);
 
-// The angle at corner i alone (opposite l[i]): bitwise triangle_angles(g, l)[i], at a third of
-// its cost (the layouts need one angle per face: in H2, 4 sinh instead of 12).
+// The angle at corner i alone (opposite l[i]): bitwise triangle_angles(g, l)[i], without the
+// other two (the layouts need one angle per face: one atan2 and two square roots instead of three
+// of each).
 double triangle_angle(Geometry g, const Lengths3& l, int i);
 
 // Area of a valid triangle (0 for an invalid one).

@@ -65,9 +65,10 @@ class SparseCholesky {
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
   // The solves of a large supernodal factor (from 2^20 entries, CHOLMOD) run on TBB's threads,
   // independent subtrees of its elimination tree side by side (src/linalg/supernodal_solve.hpp):
-  // the same result for any number of threads, equal to CHOLMOD's sequential solve up to the
-  // rounding of the sums at the separators. On by default; off, CHOLMOD's own solve (for
-  // comparison). Applies from the next factorization. parallel_solve(): the current
+  // the same result for any number of threads, equal to CHOLMOD's sequential solve up to
+  // rounding (its sums are formed in other orders). On by default; off, CHOLMOD's own solve (for
+  // comparison). Switching it off takes effect at once, on from the next factorization.
+  // parallel_solve(): the current
   // factorization's solves run so (false with the Eigen backend, a small or simplicial factor, or
   // an elimination tree without two subtrees worth running apart).
   void set_parallel_solve(bool on);
