@@ -1,6 +1,6 @@
 // Uniformization at scale, whole process: `ricci map IN --to auto -o OUT.obj --report R.json` on
 // a disk (16k to 4.1M faces), a closed genus-0 surface (6.6k to 6.8M) and a closed genus-2 one
-// (6.1k to 1.57M: its hyperbolic layout is the slow part; 6.3M would take minutes), shipped
+// (6.1k to 6.3M), shipped
 // meshes refined by midpoint subdivision, each run as its own process so that its
 // seconds and peak RSS (ru_maxrss) are the user's. The report gives the seconds per phase (read,
 // validation, flow, layout, output), Newton steps, Cholesky factorizations, conjugate-gradient
@@ -75,6 +75,7 @@ const Case kCases[] = {
     {"genus 2", "double-torus.obj", 6144, 0, Geometry::hyperbolic, true},  // 6.1k
     {"genus 2", "double-torus.obj", 6144, 2, Geometry::hyperbolic, true},  // 98k
     {"genus 2", "double-torus.obj", 6144, 4, Geometry::hyperbolic, true},  // 1.57M
+    {"genus 2", "double-torus.obj", 6144, 5, Geometry::hyperbolic, true},  // 6.3M
 };
 
 struct Prepared {

@@ -235,6 +235,11 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   double best_loop_error = std::numeric_limits<double>::infinity();
   double canonical_error = std::numeric_limits<double>::infinity();
   bool canonical_fundamental = false;
+  // The search stops at a fundamental polygon whose relation holds to the rounding the
+  // holonomies carry, which grows with the loops' lengths: 1e-12, or 1e-18 per face from 1M
+  // faces on (the double torus subdivided: 3.3e-13 at 1.57M faces, 1.3e-12 at 6.3M, where
+  // trying all 13 roots took 28 of the map's 86 s and gained nothing).
+  const double good_enough = std::max(1e-12, 1e-18 * static_cast<double>(tri.num_faces()));
   for (int r : roots) {
     ShortestPaths tree;
     HomologyBasis b = homology_basis(tri, run.result.lengths, r, &tree);
@@ -254,7 +259,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     basis_tree = std::move(tree);
     x = std::move(xr);
     canonical_gens = std::move(cr);
-    if (canonical_error <= 1e-12 && canonical_fundamental) break;
+    if (canonical_error <= good_enough && canonical_fundamental) break;
   }
   const Word relation = boundary_word(tri, basis);
   for (const MobiusL& g : x) map.loop_generators.push_back(to_double(g));
