@@ -1,8 +1,7 @@
 // Uniformization at scale, whole process: `ricci map IN --to auto -o OUT.obj --report R.json` on
 // a disk (16k to 4.1M faces), a closed genus-0 surface (6.6k to 6.8M) and a closed genus-2 one
-// (6.1k to 6.3M), shipped
-// meshes refined by midpoint subdivision, each run as its own process so that its
-// seconds and peak RSS (ru_maxrss) are the user's. The report gives the seconds per phase (read,
+// (6.1k to 6.3M), shipped meshes refined by midpoint subdivision, each run as its own process so
+// that its seconds and peak RSS (ru_maxrss) are the user's. The report gives the seconds per phase (read,
 // validation, flow, layout, output), Newton steps, Cholesky factorizations, conjugate-gradient
 // iterations and flips.
 //

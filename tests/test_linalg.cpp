@@ -18,7 +18,13 @@
 #include "blas_threads.hpp"
 #include "huge_pages.hpp"
 #include "ricci/error.hpp"
+#include "ricci/flow/conformal_structure.hpp"
+#include "ricci/flow/hessian_assembly.hpp"
+#include "ricci/flow/metric_state.hpp"
+#include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
+#include "ricci/mesh/io.hpp"
+#include "test_paths.hpp"
 
 namespace ricci {
 namespace {
@@ -382,12 +388,37 @@ TEST(SparseCholesky, MovesKeepTheFactorization) {
   EXPECT_LT(residual(A, b2.solve(b), b), 1e-12);
 }
 
+// Factorizes A (or its lower triangle `lower`, where given) with the parallel solve and with
+// CHOLMOD's own, expects the parallel one in use, and solves a random b with both: they agree to
+// 1e-13, with a residual in A below 1e-12 and within 10 times CHOLMOD's. Returns b and the two
+// solutions.
+struct AgreeingSolves {
+  VectorXd b, parallel, sequential;
+};
+AgreeingSolves expect_parallel_agrees(SparseCholesky& parallel, SparseCholesky& sequential,
+                                      const SparseMatrix<double>& A, std::mt19937& rng,
+                                      const SparseMatrix<double>* lower = nullptr) {
+  sequential.set_parallel_solve(false);
+  AgreeingSolves out;
+  EXPECT_TRUE(parallel.factorize(lower ? *lower : A));
+  EXPECT_TRUE(sequential.factorize(lower ? *lower : A));
+  EXPECT_TRUE(parallel.parallel_solve());
+  EXPECT_FALSE(sequential.parallel_solve());
+  out.b = random_vector(A.rows(), rng);
+  out.parallel = parallel.solve(out.b);
+  out.sequential = sequential.solve(out.b);
+  EXPECT_LT((out.parallel - out.sequential).norm() / out.sequential.norm(), 1e-13);
+  EXPECT_LT(residual(A, out.parallel, out.b), 1e-12);
+  EXPECT_LT(residual(A, out.parallel, out.b), 10 * residual(A, out.sequential, out.b) + 1e-15);
+  return out;
+}
+
 // The parallel supernodal solves (src/linalg/supernodal_solve.hpp) of two grids side by side (two
-// elimination trees; switched off and on again) and of a 400 x 400 grid, under the
-// nested dissection and under AMD (an unbalanced elimination tree), agree with CHOLMOD's own
-// sequential solve to 1e-13 with as small a residual; on one TBB thread they give the same bits
-// as on all; so in the factorization's own order (analyze_permuted), where the solve runs in
-// place; a small factor, or one switched off, solves sequentially.
+// elimination trees; switched off and on again) and of a 400 x 400 grid, under the nested
+// dissection and under AMD (an unbalanced elimination tree), agree with CHOLMOD's own sequential
+// solve; on one TBB thread they give the same bits as on all; so after a refactorization with
+// other values, and in the factorization's own order (analyze_permuted), where the solve runs in
+// place; a small factor solves sequentially.
 TEST(SparseCholesky, ParallelSupernodalSolveAgreesWithCholmods) {
   if (std::string(SparseCholesky::backend()) != "cholmod") GTEST_SKIP() << "CHOLMOD only";
   std::mt19937 rng(11);
@@ -395,84 +426,90 @@ TEST(SparseCholesky, ParallelSupernodalSolveAgreesWithCholmods) {
   // Two grids side by side: an elimination forest of two trees.
   SparseMatrix<double> two(400 * 400 + 380 * 360, 400 * 400 + 380 * 360);
   {
-    const SparseMatrix<double> g1 = grid_laplacian(400, 400, 1e-3),
-                               g2 = grid_laplacian(380, 360, 1e-2);
     Triplets t;
-    for (int j = 0; j < g1.outerSize(); ++j)
-      for (SparseMatrix<double>::InnerIterator it(g1, j); it; ++it)
-        t.emplace_back(it.row(), it.col(), it.value());
-    for (int j = 0; j < g2.outerSize(); ++j)
-      for (SparseMatrix<double>::InnerIterator it(g2, j); it; ++it)
-        t.emplace_back(it.row() + g1.rows(), it.col() + g1.rows(), it.value());
+    Eigen::Index offset = 0;
+    for (const SparseMatrix<double>& g :
+         {grid_laplacian(400, 400, 1e-3), grid_laplacian(380, 360, 1e-2)}) {
+      for (int j = 0; j < g.outerSize(); ++j)
+        for (SparseMatrix<double>::InnerIterator it(g, j); it; ++it)
+          t.emplace_back(it.row() + offset, it.col() + offset, it.value());
+      offset += g.rows();
+    }
     two.setFromTriplets(t.begin(), t.end());
   }
   {
     SparseCholesky parallel, sequential;
-    sequential.set_parallel_solve(false);
-    ASSERT_TRUE(parallel.factorize(two));
-    ASSERT_TRUE(sequential.factorize(two));
-    EXPECT_TRUE(parallel.parallel_solve());
-    const VectorXd b = random_vector(two.rows(), rng);
-    const VectorXd x = parallel.solve(b), reference = sequential.solve(b);
-    EXPECT_LT((x - reference).norm() / reference.norm(), 1e-13);
-    EXPECT_LT(residual(two, x, b), 1e-12);
+    const AgreeingSolves s = expect_parallel_agrees(parallel, sequential, two, rng);
     // Switched off, at once; on again, from the next factorization.
     parallel.set_parallel_solve(false);
     EXPECT_FALSE(parallel.parallel_solve());
-    EXPECT_EQ(parallel.solve(b), reference);
+    EXPECT_EQ(parallel.solve(s.b), s.sequential);
     parallel.set_parallel_solve(true);
     ASSERT_TRUE(parallel.factorize(two));
     EXPECT_TRUE(parallel.parallel_solve());
-    EXPECT_EQ(parallel.solve(b), x);
+    EXPECT_EQ(parallel.solve(s.b), s.parallel);
   }
   for (Ordering ordering : {Ordering::automatic, Ordering::amd}) {
     SCOPED_TRACE(ordering == Ordering::amd ? "AMD" : "automatic");
     SparseCholesky parallel(ordering), sequential(ordering);
-    sequential.set_parallel_solve(false);
-    ASSERT_TRUE(parallel.factorize(A));
-    ASSERT_TRUE(sequential.factorize(A));
-    EXPECT_TRUE(parallel.parallel_solve());
-    EXPECT_FALSE(sequential.parallel_solve());
-    for (int k = 0; k < 3; ++k) {
-      const VectorXd b = random_vector(A.rows(), rng);
-      const VectorXd x = parallel.solve(b), reference = sequential.solve(b);
-      EXPECT_LT((x - reference).norm() / reference.norm(), 1e-13);
-      EXPECT_LT(residual(A, x, b), 1e-12);
-      EXPECT_LT(residual(A, x, b), 10 * residual(A, reference, b) + 1e-15);
-      VectorXd one_thread;
-      {
-        tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-        one_thread = parallel.solve(b);
-      }
-      for (Eigen::Index i = 0; i < x.size(); ++i)
-        ASSERT_EQ(std::bit_cast<std::uint64_t>(one_thread[i]), std::bit_cast<std::uint64_t>(x[i]))
-            << "row " << i;
+    const AgreeingSolves s = expect_parallel_agrees(parallel, sequential, A, rng);
+    VectorXd one_thread;
+    {
+      tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+      one_thread = parallel.solve(s.b);
     }
+    for (Eigen::Index i = 0; i < s.parallel.size(); ++i)
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(one_thread[i]),
+                std::bit_cast<std::uint64_t>(s.parallel[i]))
+          << "row " << i;
     // Refactorized with other values (the schedule is the structure's): still agrees.
-    const SparseMatrix<double> B = grid_laplacian(400, 400, 0.5);
-    ASSERT_TRUE(parallel.factorize(B));
-    ASSERT_TRUE(sequential.factorize(B));
-    const VectorXd b = random_vector(B.rows(), rng);
-    EXPECT_LT((parallel.solve(b) - sequential.solve(b)).norm() / sequential.solve(b).norm(), 1e-13);
+    expect_parallel_agrees(parallel, sequential, grid_laplacian(400, 400, 0.5), rng);
   }
   // In the factorization's own order (analyze_permuted, as the flows use it: solved in place).
   SparseCholesky parallel, sequential;
-  sequential.set_parallel_solve(false);
   const std::vector<int> p = parallel.analyze_permuted(A);
   ASSERT_EQ(sequential.analyze_permuted(A), p);
   const SparseMatrix<double> B = permuted(A, p);
   SparseMatrix<double> B_lower = B.triangularView<Eigen::Lower>();
   B_lower.makeCompressed();
-  ASSERT_TRUE(parallel.factorize(B_lower));
-  ASSERT_TRUE(sequential.factorize(B_lower));
-  EXPECT_TRUE(parallel.parallel_solve());
-  const VectorXd b = random_vector(B.rows(), rng);
-  const VectorXd x = parallel.solve(b), reference = sequential.solve(b);
-  EXPECT_LT((x - reference).norm() / reference.norm(), 1e-13);
-  EXPECT_LT(residual(B, x, b), 1e-12);
+  expect_parallel_agrees(parallel, sequential, B, rng, &B_lower);
   SparseCholesky small;
   ASSERT_TRUE(small.factorize(grid_laplacian(20, 20, 1e-3)));
   EXPECT_FALSE(small.parallel_solve());
+}
+
+// On a real scan: the flow's Hessian (E2 vertex scaling at the input metric, vertex 0 held) of
+// the 199k-face turbine blade from ../shared/meshes, in the factorization's own order as the flow
+// assembles it, solves in parallel and agrees with CHOLMOD's solve.
+TEST(SparseCholesky, ParallelSolveOfARealMeshHessian) {
+  if (std::string(SparseCholesky::backend()) != "cholmod") GTEST_SKIP() << "CHOLMOD only";
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  const TriangleMesh t = read_mesh(dir / "turbineblade.ply").mesh;
+  const SurfaceMesh mesh(t);
+  const StructureInit init = make_conformal_structure(mesh, edge_lengths(mesh, t.positions),
+                                                      Geometry::euclidean, Scheme::yamabe);
+  const MetricState state = evaluate_metric(mesh, init.structure, init.u);
+  ASSERT_TRUE(state.valid());
+  std::vector<int> row_of(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  int n = 0;
+  for (Vertex v : mesh.vertices())
+    if (v.idx > 0 && !mesh.is_isolated(v)) row_of[static_cast<std::size_t>(v.idx)] = n++;
+  SparseCholesky parallel, sequential;
+  {
+    HessianAssembler first(mesh, row_of, n);
+    const std::vector<int> p = parallel.analyze_permuted(first.lower());
+    ASSERT_EQ(sequential.analyze_permuted(first.lower()), p);
+    std::vector<int> pinv(p.size());
+    for (std::size_t k = 0; k < p.size(); ++k)
+      pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
+    for (int& r : row_of)
+      if (r >= 0) r = pinv[static_cast<std::size_t>(r)];
+  }
+  HessianAssembler hessian(mesh, row_of, n);
+  hessian.fill(mesh, state, Geometry::euclidean);
+  const SparseMatrix<double> full = hessian.lower().selfadjointView<Eigen::Lower>();
+  std::mt19937 rng(5);
+  expect_parallel_agrees(parallel, sequential, full, rng, &hessian.lower());
 }
 
 TEST(SparseCholesky, LargeGrid) {

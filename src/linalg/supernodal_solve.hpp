@@ -61,17 +61,14 @@ class SupernodalSolver {
   // thread) below half of L, and the subtrees' buffers for the top rows below 8 bytes per row.
   bool worthwhile() const;
 
-  int subtrees() const { return static_cast<int>(tasks_.size()); }
-  double top_fraction() const { return top_fraction_; }  // of L's entries, solved on one thread
-
  private:
   std::vector<std::vector<int>> tasks_;  // each subtree's supernodes, ascending
   std::vector<int> top_;                 // the top part's supernodes, ascending
   std::vector<int> top_slot_;            // per row: its index among the top part's rows, or -1
   std::vector<int> top_rows_;            // the top part's rows (columns of its supernodes)
   int n_ = 0;
-  int max_rows_ = 0;  // the most rows of a supernode
-  double top_fraction_ = 0;
+  int max_rows_ = 0;         // the most rows of a supernode
+  double top_fraction_ = 0;  // of L's entries, solved on one thread
 };
 
 }  // namespace ricci::linalg_detail
