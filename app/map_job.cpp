@@ -336,7 +336,7 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
   mo.max_iterations = a->max_iter;
   mo.allow_flips = !a->no_flips;
   mo.progress = progress;
-  ConformalMap map;
+  ConformalMap map;  // each target's result is moved in (its UVs: 57 MB at 1M faces)
   // Target-specific invariants (merged into the report once the map converged) and, for maps
   // with a cut, the domain mesh (else the input connectivity at the vertex images).
   nlohmann::json invariants = nlohmann::json::object();
@@ -349,21 +349,21 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
     CircleDomainOptions cd;
     static_cast<MapOptions&>(cd) = mo;
     cd.outer = a->outer;
-    const CircleDomainMap cm = map_to_circle_domain(mesh, input.positions, cd);
+    CircleDomainMap cm = map_to_circle_domain(mesh, input.positions, cd);
     nlohmann::json circles = nlohmann::json::array();
     for (const Circle& c : cm.circles)
       circles.push_back({{"center", {c.center.x(), c.center.y()}},
                          {"radius", c.radius},
                          {"boundary", c.boundary}});
     invariants["circles"] = circles;
-    map = cm;
+    map = std::move(cm);
   } else if (to == "annulus") {
     AnnulusMapOptions am;
     static_cast<MapOptions&>(am) = mo;
     am.outer = a->outer;
-    const AnnulusMap an = map_to_annulus(mesh, input.positions, am);
+    AnnulusMap an = map_to_annulus(mesh, input.positions, am);
     invariants["inner_radius"] = an.inner_radius;
-    map = an;
+    map = std::move(an);
   } else if (to == "disk") {
     DiskMapOptions dm;
     static_cast<MapOptions&>(dm) = mo;
@@ -382,7 +382,7 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
     static_cast<MapOptions&>(sm) = mo;
     sm.method = a->sphere_method == "spherical" ? SphereMethod::spherical_flow
                                                 : SphereMethod::punctured_plane;
-    const SphereMap sp = map_to_sphere_lent(mesh, input.positions, sm);
+    SphereMap sp = map_to_sphere_lent(mesh, input.positions, sm);
     invariants["centroid"] = {sp.centroid.x(), sp.centroid.y(), sp.centroid.z()};
     invariants["sphere_method"] = to_string(sp.method);
     if (sp.pole >= 0) invariants["pole"] = sp.pole;
@@ -391,11 +391,11 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
     if (sp.status == FlowStatus::converged && a->domain) {
       domain.emplace();  // vertex i of the image is input vertex i, on the unit sphere
       domain->triangles = mesh.triangles();
-      domain->positions = sp.vertex_sphere;
+      domain->positions = std::move(sp.vertex_sphere);
     }
-    map = sp;
+    map = std::move(sp);
   } else if (to == "torus") {
-    const TorusMap tm = map_to_torus(mesh, input.positions, mo);
+    TorusMap tm = map_to_torus(mesh, input.positions, mo);
     auto cx = [](std::complex<double> z) { return nlohmann::json{z.real(), z.imag()}; };
     invariants["periods"] = {cx(tm.period1), cx(tm.period2)};
     invariants["tau"] = cx(tm.tau);
@@ -411,11 +411,11 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
     }
     if (tm.status == FlowStatus::converged && a->domain)
       domain = torus_domain(tm, mesh, std::max(1, a->copies));
-    map = tm;
+    map = std::move(tm);
   } else if (to == "cones") {
     if (a->cones.empty()) throw InvalidInput("--to cones needs --cones FILE");
     const std::vector<Cone> cones = read_cones(a->cones);
-    const ConeMap cm = map_with_cones(mesh, input.positions, cones, mo);
+    ConeMap cm = map_with_cones(mesh, input.positions, cones, mo);
     nlohmann::json list = nlohmann::json::array();
     for (std::size_t i = 0; i < cones.size(); ++i)
       list.push_back({{"vertex", cones[i].vertex},
@@ -423,9 +423,9 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
                       {"laid_out", i < cm.laid_out.size() ? cm.laid_out[i] : 0.0}});
     invariants["cones"] = list;
     invariants["max_cone_error"] = cm.max_cone_error;
-    map = cm;
+    map = std::move(cm);
   } else if (to == "hyperbolic") {
-    const HyperbolicMap hm = map_to_hyperbolic(mesh, input.positions, mo);
+    HyperbolicMap hm = map_to_hyperbolic(mesh, input.positions, mo);
     nlohmann::json gens = nlohmann::json::array();
     auto cx = [](std::complex<double> z) { return nlohmann::json{z.real(), z.imag()}; };
     for (const Mobius& g : hm.generators)
@@ -495,7 +495,7 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
     }
     if (hm.status == FlowStatus::converged && a->domain)
       domain = hyperbolic_domain(hm, mesh, std::min(a->copies, 3));
-    map = hm;
+    map = std::move(hm);
   } else {
     throw InvalidInput(fmt::format(
         "--to {}: unknown or not yet supported target (supported: auto, disk, rectangle, "
@@ -617,7 +617,7 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
   out.status = status;
   out.message = message;
   out.exit_code = clean ? 0 : 1;
-  out.map = map;
+  out.map = std::move(map);
   out.domain = std::move(domain);
   faces_back.restore();
   return out;

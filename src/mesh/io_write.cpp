@@ -1,6 +1,8 @@
-// Mesh writers. The whole file is formatted into one buffer (std::to_chars: shortest round-trip
-// doubles, no locale) and written with one system call into a temporary file that is then
-// renamed over the target, so readers of the target never see a partial file.
+// Mesh writers. The text (std::to_chars: shortest round-trip doubles, no locale) is formatted
+// in parallel chunks and written in order, a bounded window of chunks at a time, into a temporary
+// file that is then renamed over the target, so readers of the target never see a partial file.
+// (Formatted whole, a 1M-face OBJ with UVs took a 143 MB buffer and another of 72 MB, each page
+// of it faulted in fresh.)
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -93,38 +95,99 @@ class TextBuffer {
   std::string out_;
 };
 
-// Appends item(buffer, i) for i in [0, n) to out, formatted in parallel chunks and joined in
-// order: the text is the same as a serial loop's, whatever the thread count.
-template <class F>
-void append_parallel(TextBuffer& out, std::size_t n, std::size_t bytes_per_item, F&& item) {
-  constexpr std::size_t chunk = std::size_t{1} << 14;
-  const std::size_t chunks = (n + chunk - 1) / chunk;
-  std::vector<std::string> parts(chunks);
-  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
-    const std::size_t begin = c * chunk, end = std::min(n, begin + chunk);
-    TextBuffer buffer((end - begin) * bytes_per_item);
-    for (std::size_t i = begin; i < end; ++i) item(buffer, i);
-    parts[c] = std::move(buffer.str());
-  });
-  std::size_t total = out.str().size();
-  for (const std::string& part : parts) total += part.size();
-  out.str().reserve(total);
-  for (std::string& part : parts) {
-    out << std::string_view(part);
-    std::string().swap(part);
-  }
+[[noreturn]] void fail_write(const std::filesystem::path& path, std::string_view what, int error) {
+  throw IOError(fmt::format("{}: cannot write: {}: {}", path.string(), what, std::strerror(error)));
 }
 
-void append_vertices(TextBuffer& out, const TriangleMesh& mesh, std::string_view prefix) {
-  append_parallel(out, mesh.positions.size(), 64, [&](TextBuffer& b, std::size_t i) {
+// An open temporary file beside `path`, renamed over it by commit(); removed if never committed
+// (an exception while writing leaves no file behind).
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
+    std::random_device random;
+    for (int attempt = 0; attempt < 100 && fd_ < 0; ++attempt) {
+      temp_ = fmt::format("{}.tmp{:08x}", path_.string(), random());
+      fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+      if (fd_ < 0 && errno != EEXIST) fail_write(path_, "cannot create " + temp_, errno);
+    }
+    if (fd_ < 0) fail_write(path_, "cannot create a temporary file", EEXIST);
+  }
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile() {
+    if (fd_ >= 0) ::close(fd_);
+    if (!committed_) ::unlink(temp_.c_str());
+  }
+  void write(std::string_view bytes) {
+    for (std::size_t written = 0; written < bytes.size();) {
+      const ssize_t n = ::write(fd_, bytes.data() + written, bytes.size() - written);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        fail_write(path_, "write to " + temp_, errno);
+      }
+      written += static_cast<std::size_t>(n);
+    }
+  }
+  void commit() {
+    const int closed = ::close(fd_);
+    fd_ = -1;
+    if (closed != 0) fail_write(path_, "close " + temp_, errno);
+    std::error_code ec;
+    std::filesystem::rename(temp_, path_, ec);
+    if (ec) fail_write(path_, "rename " + temp_, ec.value());
+    committed_ = true;
+  }
+
+ private:
+  std::filesystem::path path_;
+  std::string temp_;
+  int fd_ = -1;
+  bool committed_ = false;
+};
+
+// Text passed on in order to a sink (a file, or a string for the tests' formatting). items()
+// formats item(buffer, i) for i in [0, n) in parallel chunks of 2^14 items, 16 chunks at a time,
+// and passes each window on in order: the bytes are a serial loop's, whatever the thread count,
+// and the memory is a window's (about 12 MB), not the file's. The chunk buffers are reused.
+class OrderedText {
+ public:
+  explicit OrderedText(std::function<void(std::string_view)> sink) : sink_(std::move(sink)) {}
+  OrderedText& operator<<(std::string_view s) {
+    sink_(s);
+    return *this;
+  }
+  template <class F>
+  void items(std::size_t n, std::size_t bytes_per_item, F&& item) {
+    constexpr std::size_t chunk = std::size_t{1} << 14, window = 16;
+    const std::size_t chunks = (n + chunk - 1) / chunk;
+    for (std::size_t first = 0; first < chunks; first += window) {
+      const std::size_t count = std::min(window, chunks - first);
+      while (parts_.size() < count) parts_.emplace_back(chunk * bytes_per_item);
+      tbb::parallel_for(std::size_t{0}, count, [&](std::size_t k) {
+        const std::size_t begin = (first + k) * chunk, end = std::min(n, begin + chunk);
+        TextBuffer& b = parts_[k];
+        b.str().clear();
+        for (std::size_t i = begin; i < end; ++i) item(b, i);
+      });
+      for (std::size_t k = 0; k < count; ++k) sink_(parts_[k].str());
+    }
+  }
+
+ private:
+  std::function<void(std::string_view)> sink_;
+  std::vector<TextBuffer> parts_;
+};
+
+void append_vertices(OrderedText& out, const TriangleMesh& mesh, std::string_view prefix) {
+  out.items(mesh.positions.size(), 64, [&](TextBuffer& b, std::size_t i) {
     const Vec3& p = mesh.positions[i];
     b << prefix << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
   });
 }
 
 // "3 i j k" lines (OFF, ASCII PLY).
-void append_faces(TextBuffer& out, const TriangleMesh& mesh) {
-  append_parallel(out, mesh.triangles.size(), 32, [&](TextBuffer& b, std::size_t f) {
+void append_faces(OrderedText& out, const TriangleMesh& mesh) {
+  out.items(mesh.triangles.size(), 32, [&](TextBuffer& b, std::size_t f) {
     const Triangle& t = mesh.triangles[f];
     b << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
   });
@@ -199,39 +262,35 @@ TextureIndex texture_index(const TriangleMesh& mesh, std::span<const Vec2> corne
   return t;
 }
 
-std::string format_obj(const TriangleMesh& mesh, std::span<const Vec2> corner_uvs) {
-  TextBuffer out(mesh.positions.size() * 60 + mesh.triangles.size() * 40);
+void format_obj(OrderedText& out, const TriangleMesh& mesh, std::span<const Vec2> corner_uvs) {
   out << "# written by Ricci\n";
   append_vertices(out, mesh, "v ");
   if (corner_uvs.empty()) {
-    append_parallel(out, mesh.triangles.size(), 32, [&](TextBuffer& b, std::size_t f) {
+    out.items(mesh.triangles.size(), 32, [&](TextBuffer& b, std::size_t f) {
       const Triangle& t = mesh.triangles[f];
       b << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
     });
-    return std::move(out.str());
+    return;
   }
   // One `vt` per distinct (vertex, uv): corners sharing both share the line, so a seam shows
   // as a vertex with several `vt`.
   const TextureIndex tex = texture_index(mesh, corner_uvs);
-  append_parallel(out, tex.first_corners.size(), 48, [&](TextBuffer& b, std::size_t i) {
+  out.items(tex.first_corners.size(), 48, [&](TextBuffer& b, std::size_t i) {
     const Vec2& uv = corner_uvs[tex.first_corners[i]];
     b << "vt " << uv.x() << ' ' << uv.y() << '\n';
   });
-  append_parallel(out, mesh.triangles.size(), 48, [&](TextBuffer& b, std::size_t f) {
+  out.items(mesh.triangles.size(), 48, [&](TextBuffer& b, std::size_t f) {
     b << 'f';
     for (std::size_t k = 0; k < 3; ++k)
       b << ' ' << mesh.triangles[f][k] + 1 << '/' << tex.of_corner[3 * f + k];
     b << '\n';
   });
-  return std::move(out.str());
 }
 
-std::string format_off(const TriangleMesh& mesh) {
-  TextBuffer out(mesh.positions.size() * 60 + mesh.triangles.size() * 30);
-  out << "OFF\n" << mesh.positions.size() << ' ' << mesh.triangles.size() << " 0\n";
+void format_off(OrderedText& out, const TriangleMesh& mesh) {
+  out << fmt::format("OFF\n{} {} 0\n", mesh.positions.size(), mesh.triangles.size());
   append_vertices(out, mesh, "");
   append_faces(out, mesh);
-  return std::move(out.str());
 }
 
 std::string ply_header(const TriangleMesh& mesh, bool binary) {
@@ -242,12 +301,10 @@ std::string ply_header(const TriangleMesh& mesh, bool binary) {
       binary ? "binary_little_endian" : "ascii", mesh.positions.size(), mesh.triangles.size());
 }
 
-std::string format_ply_ascii(const TriangleMesh& mesh) {
-  TextBuffer out(mesh.positions.size() * 60 + mesh.triangles.size() * 30);
+void format_ply_ascii(OrderedText& out, const TriangleMesh& mesh) {
   out << ply_header(mesh, /*binary=*/false);
   append_vertices(out, mesh, "");
   append_faces(out, mesh);
-  return std::move(out.str());
 }
 
 template <typename T>
@@ -262,57 +319,29 @@ char* store_little_endian(char* p, T value) {
   return p + sizeof(T);
 }
 
-std::string format_ply_binary(const TriangleMesh& mesh) {
-  std::string out = ply_header(mesh, /*binary=*/true);
-  const std::size_t header_size = out.size();
-  out.resize(header_size + 24 * mesh.positions.size() + 13 * mesh.triangles.size());
-  char* p = out.data() + header_size;
-  for (const Vec3& v : mesh.positions) {
-    for (int k = 0; k < 3; ++k) p = store_little_endian(p, v[k]);
-  }
-  for (const Triangle& t : mesh.triangles) {
-    *p++ = 3;
-    for (const int v : t) p = store_little_endian(p, static_cast<std::int32_t>(v));
-  }
-  return out;
-}
-
-[[noreturn]] void fail_write(const std::filesystem::path& path, std::string_view what, int error) {
-  throw IOError(fmt::format("{}: cannot write: {}: {}", path.string(), what, std::strerror(error)));
+void format_ply_binary(OrderedText& out, const TriangleMesh& mesh) {
+  out << ply_header(mesh, /*binary=*/true);
+  auto bytes = [](TextBuffer& b, auto... values) {
+    char buffer[32], *p = buffer;
+    ((p = store_little_endian(p, values)), ...);
+    b << std::string_view(buffer, static_cast<std::size_t>(p - buffer));
+  };
+  out.items(mesh.positions.size(), 24, [&](TextBuffer& b, std::size_t i) {
+    const Vec3& v = mesh.positions[i];
+    bytes(b, v.x(), v.y(), v.z());
+  });
+  out.items(mesh.triangles.size(), 13, [&](TextBuffer& b, std::size_t f) {
+    const Triangle& t = mesh.triangles[f];
+    bytes(b, std::uint8_t{3}, std::int32_t{t[0]}, std::int32_t{t[1]}, std::int32_t{t[2]});
+  });
 }
 
 }  // namespace
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes) {
-  std::random_device random;
-  std::string temp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    temp = fmt::format("{}.tmp{:08x}", path.string(), random());
-    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) fail_write(path, "cannot create " + temp, errno);
-  }
-  if (fd < 0) fail_write(path, "cannot create a temporary file", EEXIST);
-
-  const auto abandon = [&](std::string_view what, int error) {
-    if (fd >= 0) ::close(fd);
-    ::unlink(temp.c_str());
-    fail_write(path, what, error);
-  };
-  for (std::size_t written = 0; written < bytes.size();) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      abandon("write to " + temp, errno);
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  const int closed = ::close(fd);
-  fd = -1;
-  if (closed != 0) abandon("close " + temp, errno);
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) abandon("rename " + temp, ec.value());
+  AtomicFile file(path);
+  file.write(bytes);
+  file.commit();
 }
 
 MeshFormat writable_format(const std::filesystem::path& path) {
@@ -328,21 +357,25 @@ void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh,
                 const WriteOptions& options) {
   const MeshFormat format = writable_format(path);
   validate(mesh, options);
-  std::string bytes;
+  AtomicFile file(path);
+  OrderedText out([&file](std::string_view bytes) { file.write(bytes); });
   switch (format) {
     case MeshFormat::obj:
-      bytes = format_obj(mesh, options.corner_uvs);
+      format_obj(out, mesh, options.corner_uvs);
       break;
     case MeshFormat::off:
-      bytes = format_off(mesh);
+      format_off(out, mesh);
       break;
     case MeshFormat::ply:
-      bytes = options.binary ? format_ply_binary(mesh) : format_ply_ascii(mesh);
+      if (options.binary)
+        format_ply_binary(out, mesh);
+      else
+        format_ply_ascii(out, mesh);
       break;
     case MeshFormat::stl:
       break;
   }
-  write_file_atomically(path, bytes);
+  file.commit();
 }
 
 }  // namespace ricci
