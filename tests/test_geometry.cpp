@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -83,6 +85,47 @@ TEST(Triangle, NeedlesAndCapsKeepRelativeAccuracy) {
   EXPECT_NEAR(c[1] / exact, 1.0, 1e-12);
   EXPECT_NEAR(c[2] / exact, 1.0, 1e-12);
   EXPECT_NEAR(c[0] + c[1] + c[2], pi, 1e-15);
+}
+
+// euclidean_cotangent: closed forms (equilateral 1/sqrt 3; the 3-4-5 triangle 4/3, 3/4 and 0 at
+// the right angle), then needles and caps against long double, where the law of cosines in double
+// loses digits: the half-angle form keeps the error within a few ulps of 1 / sin t (absolute).
+TEST(Triangle, CotangentsFromTheHalfAngleLaw) {
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(euclidean_cotangent({1, 1, 1}, i), 1 / std::sqrt(3.0), 4e-16);
+  EXPECT_NEAR(euclidean_cotangent({3, 4, 5}, 0), 4.0 / 3, 4e-16);
+  EXPECT_NEAR(euclidean_cotangent({3, 4, 5}, 1), 3.0 / 4, 4e-16);
+  EXPECT_NEAR(euclidean_cotangent({3, 4, 5}, 2), 0.0, 4e-16);
+  // The law of cosines over Heron in long double, the numerator b^2 + c^2 - a^2 formed as
+  // (b - a)(b + a) + c^2 with b the side nearer a (the difference then exact, by Sterbenz).
+  auto reference = [](const Lengths3& l, int i) {
+    const long double a = l[i], b0 = l[(i + 1) % 3], c0 = l[(i + 2) % 3];
+    const bool b_nearer = std::abs(b0 - a) <= std::abs(c0 - a);
+    const long double b = b_nearer ? b0 : c0, c = b_nearer ? c0 : b0;
+    std::array<long double, 3> s = {a, b0, c0};
+    std::sort(s.begin(), s.end(), std::greater<>());
+    const long double x = s[0], y = s[1], z = s[2];
+    const long double area4 = std::sqrt((x + (y + z)) * (z - (x - y)) * (z + (x - y)) * (x + (y - z)));
+    return static_cast<double>(((b - a) * (b + a) + c * c) / area4);
+  };
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(0, 1);
+  int tested = 0;
+  for (int k = 0; k < 2000; ++k) {
+    // Needles (one side 10^-1 .. 10^-6 of the others) and caps (one side nearly the sum).
+    const double small = std::pow(10.0, -1 - 5 * u(rng)), b = 1 + u(rng);
+    const Lengths3 needle = {small, b, b + small * (u(rng) - 0.5)};
+    const Lengths3 cap = {b + 1 - small * small, b, 1};
+    for (const Lengths3& l : {needle, cap}) {
+      if (!is_valid_triangle(Geometry::euclidean, l)) continue;
+      ++tested;
+      const Angles3 t = triangle_angles(Geometry::euclidean, l);
+      for (int i = 0; i < 3; ++i)
+        EXPECT_NEAR(euclidean_cotangent(l, i), reference(l, i), 8e-16 / std::sin(t[i]) / std::sin(t[i]))
+            << l[0] << " " << l[1] << " " << l[2] << " corner " << i;
+    }
+  }
+  EXPECT_GT(tested, 3000);
 }
 
 TEST(Triangle, InvalidTrianglesUseLuoExtension) {

@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 
 #include "ricci/error.hpp"
+#include "ricci/geometry/triangle.hpp"
 
 namespace ricci {
 
@@ -61,6 +63,7 @@ HessianAssembler::HessianAssembler(const SurfaceMesh& mesh, const std::vector<in
     rows[static_cast<std::size_t>(at)] = hi;
   });
   std::vector<int>().swap(fill);
+  const std::size_t edge_entries = static_cast<std::size_t>(start[n]) - n;
   // Sort and deduplicate each column in place, then compact the columns into the matrix.
   std::vector<int> outer(n + 1, 0);
   over_columns([&](std::size_t c) {
@@ -87,6 +90,51 @@ HessianAssembler::HessianAssembler(const SurfaceMesh& mesh, const std::vector<in
     edge_slot_[static_cast<std::size_t>(e)] =
         static_cast<int>(std::lower_bound(first, last, hi) - inner);
   });
+  std::atomic<bool> loop{false};
+  over_edges([&](int e) {
+    const Halfedge h = SurfaceMesh::halfedge(Edge(e));
+    if (mesh.tail(h) == mesh.tip(h)) loop.store(true, std::memory_order_relaxed);
+  });
+  simple_ = !loop && edge_entries == nnz - n;
+}
+
+void HessianAssembler::fill_cotangent(const SurfaceMesh& mesh, const MetricState& state) {
+  double* value = lower_.valuePtr();
+  const int* outer = lower_.outerIndexPtr();
+  // w_e: half the cotangents of the angles opposite e, in the faces on its sides.
+  auto weight = [&](Edge e) {
+    double w = 0;
+    for (const Halfedge h : {SurfaceMesh::halfedge(e), SurfaceMesh::twin(SurfaceMesh::halfedge(e))}) {
+      if (mesh.is_boundary(h)) continue;
+      const Halfedge n = mesh.next(h), p = mesh.next(n);
+      const Lengths3 l = {state.length[e], state.length[SurfaceMesh::edge(n)],
+                          state.length[SurfaceMesh::edge(p)]};
+      w += 0.5 * euclidean_cotangent(l, 0);
+    }
+    return w;
+  };
+  // The entries below the diagonal, one edge each; then each diagonal from its vertex's edges
+  // (those to held vertices, which have no entry, weighed again), in their order around it.
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 8192),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int e = r.begin(); e != r.end(); ++e)
+                        if (const int slot = edge_slot_[static_cast<std::size_t>(e)]; slot >= 0)
+                          value[slot] = -weight(Edge(e));
+                    });
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, mesh.num_vertices(), 4096), [&](const tbb::blocked_range<int>& r) {
+        for (int v = r.begin(); v != r.end(); ++v) {
+          const int c = row_of_[static_cast<std::size_t>(v)];
+          if (c < 0) continue;
+          double diagonal = 0;
+          mesh.for_each_outgoing(Vertex(v), [&](Halfedge h) {
+            const Edge e = SurfaceMesh::edge(h);
+            const int slot = edge_slot_[static_cast<std::size_t>(e.idx)];
+            diagonal += slot >= 0 ? -value[slot] : weight(e);
+          });
+          value[outer[c]] = diagonal;
+        }
+      });
 }
 
 void HessianAssembler::fill(const SurfaceMesh& mesh, const MetricState& state, Geometry geometry) {
@@ -98,6 +146,7 @@ void HessianAssembler::fill(const SurfaceMesh& mesh, const MetricState& state, G
         "pattern of {} vertices and {} edges",
         mesh.num_vertices(), mesh.num_edges(), state.length.size(), row_of_.size(),
         edge_slot_.size()));
+  if (cotangent_path(state, geometry)) return fill_cotangent(mesh, state);
   double* value = lower_.valuePtr();
   const int* outer = lower_.outerIndexPtr();
   std::fill(value, value + lower_.nonZeros(), 0.0);

@@ -143,6 +143,13 @@ double triangle_angle(Geometry g, const Lengths3& l, int i) {
   return valid_angle(g, h, i);
 }
 
+double euclidean_cotangent(const Lengths3& l, int i) {
+  const HalfPerimeter h = half_perimeter(l);
+  const int j = (i + 1) % 3, k = (i + 2) % 3;
+  return (h.s * h.d[i] - h.d[j] * h.d[k]) /
+         (2 * std::sqrt(h.s * h.d[i]) * std::sqrt(h.d[j] * h.d[k]));
+}
+
 double triangle_area(Geometry g, const Lengths3& l) {
   if (!valid_lengths(l)) return 0;
   const HalfPerimeter h = half_perimeter(l);

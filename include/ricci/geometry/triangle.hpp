@@ -51,6 +51,14 @@ Angles3 triangle_angles(Geometry g, const Lengths3& l);
 // of each).
 double triangle_angle(Geometry g, const Lengths3& l, int i);
 
+// The cotangent of the angle at corner i (opposite l[i]) of a valid Euclidean triangle, from the
+// half-angle law on the needle-stable differences d_k = s - l[k] (s the half perimeter):
+//     cot t_i = (1 - tan^2(t_i / 2)) / (2 tan(t_i / 2)) = (s d_i - d_j d_k) / (2 sqrt(s d_i d_j d_k)),
+// accurate to a few ulps of 1 / sin t_i also for needles and caps (the law of cosines loses
+// l^2 / A digits at a needle's wide corners). No trigonometric function: the cotangent Laplacian
+// of the Euclidean vertex-scaling Hessian (flow/hessian_assembly.hpp) uses it.
+double euclidean_cotangent(const Lengths3& l, int i);
+
 // Area of a valid triangle (0 for an invalid one).
 double triangle_area(Geometry g, const Lengths3& l);
 
