@@ -128,6 +128,37 @@ TEST(Triangle, CotangentsFromTheHalfAngleLaw) {
   EXPECT_GT(tested, 3000);
 }
 
+// euclidean_apex: the 3-4-5 triangle exactly; on needles and caps the apex lies at distances
+// l[2] and l[1] from (0, 0) and (l[0], 0) to a few ulps of the longest side (checked in long
+// double), and agrees with the trigonometric construction a + l[2] (cos t, sin t).
+TEST(Triangle, ApexFromTheLengthsAlone) {
+  const Eigen::Vector2d p = euclidean_apex({5, 4, 3});  // 3 from (0,0), 4 from (5,0)
+  EXPECT_NEAR(p.x(), 9.0 / 5, 1e-15);
+  EXPECT_NEAR(p.y(), 12.0 / 5, 1e-15);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(0, 1);
+  int tested = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const double small = std::pow(10.0, -1 - 5 * u(rng)), b = 1 + u(rng);
+    const Lengths3 needle_base = {small, b, b + small * (u(rng) - 0.5)};  // a short base
+    const Lengths3 needle_side = {b, small, b + small * (u(rng) - 0.5)};  // a short side
+    const Lengths3 cap = {b + 1 - small * small, b, 1};                  // the base nearly the sum
+    for (const Lengths3& l : {needle_base, needle_side, cap}) {
+      if (!is_valid_triangle(Geometry::euclidean, l)) continue;
+      ++tested;
+      const Eigen::Vector2d q = euclidean_apex(l);
+      EXPECT_GT(q.y(), 0);
+      const long double x = q.x(), y = q.y(), longest = std::max({l[0], l[1], l[2]});
+      const long double d0 = std::sqrt(x * x + y * y), d1 = std::sqrt((x - l[0]) * (x - l[0]) + y * y);
+      EXPECT_LE(std::abs(d0 - l[2]), 8e-16L * longest) << l[0] << " " << l[1] << " " << l[2];
+      EXPECT_LE(std::abs(d1 - l[1]), 8e-16L * longest) << l[0] << " " << l[1] << " " << l[2];
+      const double t = triangle_angle(Geometry::euclidean, l, 1);
+      EXPECT_LE((q - l[2] * Eigen::Vector2d(std::cos(t), std::sin(t))).norm(), 4e-15 * longest);
+    }
+  }
+  EXPECT_GT(tested, 5000);
+}
+
 TEST(Triangle, InvalidTrianglesUseLuoExtension) {
   for (Geometry g : kAll) {
     EXPECT_FALSE(is_valid_triangle(g, {0.1, 0.1, 0.3}));

@@ -150,6 +150,13 @@ double euclidean_cotangent(const Lengths3& l, int i) {
          (2 * std::sqrt(h.s * h.d[i]) * std::sqrt(h.d[j] * h.d[k]));
 }
 
+Eigen::Vector2d euclidean_apex(const Lengths3& l) {
+  const HalfPerimeter h = half_perimeter(l);
+  const double x = ((l[2] - l[1]) * (l[2] + l[1]) + l[0] * l[0]) / (2 * l[0]);
+  const double y = 2 * valid_area(Geometry::euclidean, h) / l[0];
+  return Eigen::Vector2d(x, y);
+}
+
 double triangle_area(Geometry g, const Lengths3& l) {
   if (!valid_lengths(l)) return 0;
   const HalfPerimeter h = half_perimeter(l);

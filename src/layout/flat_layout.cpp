@@ -25,10 +25,10 @@ FlatLayout layout_flat(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     if (!is_valid_triangle(Geometry::euclidean, l))
       throw InvalidInput(
           fmt::format("layout_flat: face {} violates the triangle inequality", mesh.face(h).idx));
-    const double t1 = triangle_angle(Geometry::euclidean, l, 1);  // at a
+    const Vec2 xy = euclidean_apex(l);  // in the frame of a -> b
     const Vec2 d = (b - a) / l[0];
     const Vec2 n(-d.y(), d.x());
-    return Vec2(a + length(hp) * (std::cos(t1) * d + std::sin(t1) * n));
+    return Vec2(a + xy.x() * d + xy.y() * n);
   };
   FlatLayout out;
   layout_detail::develop(mesh, cut, start, apex, out);

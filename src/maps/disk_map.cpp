@@ -98,8 +98,8 @@ bool punctured_disk_map(const SurfaceMesh& mesh, std::span<const Vec3> positions
   AnnulusMapOptions ao;
   static_cast<MapOptions&>(ao) = options;
   ao.outer = loop.vertices[0].idx;
-  const AnnulusMap an = maps_detail::annulus_vertex_images(punctured, positions, ao, cut);
-  static_cast<ConformalMap&>(map) = an;
+  AnnulusMap an = maps_detail::annulus_vertex_images(punctured, positions, ao, cut);
+  static_cast<ConformalMap&>(map) = std::move(an);
   map.target = "disk";
   map.modulus.reset();
   map.ear_tips.clear();

@@ -196,10 +196,8 @@ void finish(ConformalMap& map, const SurfaceMesh& mesh, std::span<const Vec3> po
 
 Distortion input_distortion(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                             std::span<const Vec2> corner_uv) {
-  TriangleMesh input;
-  input.positions.assign(positions.begin(), positions.begin() + mesh.num_vertices());
-  input.triangles = mesh.triangles();
-  return measure_distortion(input, corner_uv);
+  return measure_distortion(positions.first(static_cast<std::size_t>(mesh.num_vertices())),
+                            mesh.triangles(), corner_uv);
 }
 
 std::vector<double> harmonic_measure(const SurfaceMesh& mesh, const EdgeData<double>& lengths,

@@ -6,9 +6,11 @@
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "ricci/error.hpp"
@@ -16,18 +18,31 @@
 namespace ricci {
 namespace {
 
-double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
+// (sin, cos) of the angle between a and b, scaled alike by a positive factor that keeps the
+// products below within range: |a x b| and a . b over the larger of the two.
+std::pair<double, double> sine_cosine(double cross, double dot) {
+  const double m = std::max(std::abs(cross), std::abs(dot));
+  return {cross / m, dot / m};
 }
 
-double angle_between(const Vec2& a, const Vec2& b) {
-  return std::atan2(std::abs(a.x() * b.y() - a.y() * b.x()), a.dot(b));
+// |angle(A, B) - angle(a, b)| from one atan2: with (s, c) and (s', c') the scaled sines and
+// cosines, the difference is atan2(s c' - c s', c c' + s s') (both angles lie in [0, pi]).
+double angle_difference(const Eigen::Vector3d& A, const Eigen::Vector3d& B, const Vec2& a,
+                        const Vec2& b) {
+  const auto [s3, c3] = sine_cosine(A.cross(B).norm(), A.dot(B));
+  const auto [s2, c2] = sine_cosine(std::abs(a.x() * b.y() - a.y() * b.x()), a.dot(b));
+  return std::abs(std::atan2(s3 * c2 - c3 * s2, c3 * c2 + s3 * s2));
 }
 
 }  // namespace
 
 Distortion measure_distortion(const TriangleMesh& mesh, std::span<const Vec2> uv) {
-  const int nf = mesh.num_faces();
+  return measure_distortion(mesh.positions, mesh.triangles, uv);
+}
+
+Distortion measure_distortion(std::span<const Vec3> positions, std::span<const Triangle> triangles,
+                              std::span<const Vec2> uv) {
+  const int nf = static_cast<int>(triangles.size());
   if (uv.size() != 3 * static_cast<std::size_t>(nf))
     throw InvalidInput(
         fmt::format("measure_distortion: {} image points for {} faces (need 3 "
@@ -44,8 +59,8 @@ Distortion measure_distortion(const TriangleMesh& mesh, std::span<const Vec2> uv
   tbb::parallel_for(tbb::blocked_range<int>(0, nf, 4096), [&](const tbb::blocked_range<int>& r) {
     for (int f = r.begin(); f != r.end(); ++f) {
       const auto fi = static_cast<std::size_t>(f);
-      const Triangle& t = mesh.triangles[fi];
-      const Vec3 &p0 = mesh.positions[t[0]], &p1 = mesh.positions[t[1]], &p2 = mesh.positions[t[2]];
+      const Triangle& t = triangles[fi];
+      const Vec3 &p0 = positions[t[0]], &p1 = positions[t[1]], &p2 = positions[t[2]];
       const Vec3 e1 = p1 - p0, e2 = p2 - p0;
       const double a3 = e1.cross(e2).norm() / 2;
       const Vec2 q0 = uv[3 * fi], q1 = uv[3 * fi + 1], q2 = uv[3 * fi + 2];
@@ -77,8 +92,7 @@ Distortion measure_distortion(const TriangleMesh& mesh, std::span<const Vec2> uv
       for (int k = 0; k < 3; ++k) {
         const int i = (k + 1) % 3, j = (k + 2) % 3;
         angle_error[fi][static_cast<std::size_t>(k)] =
-            std::abs(angle_between(Eigen::Vector3d(in[i] - in[k]), Eigen::Vector3d(in[j] - in[k])) -
-                     angle_between(Vec2(out[i] - out[k]), Vec2(out[j] - out[k])));
+            angle_difference(in[i] - in[k], in[j] - in[k], out[i] - out[k], out[j] - out[k]);
       }
     }
   });

@@ -59,6 +59,15 @@ double triangle_angle(Geometry g, const Lengths3& l, int i);
 // of the Euclidean vertex-scaling Hessian (flow/hessian_assembly.hpp) uses it.
 double euclidean_cotangent(const Lengths3& l, int i);
 
+// The corner opposite l[0] of a valid Euclidean triangle, in the frame of that edge: with the
+// other corners at (0, 0) and (l[0], 0), it lies at (x, y), y > 0, at distance l[2] from the
+// first and l[1] from the second:
+//     x = ((l[2] - l[1]) (l[2] + l[1]) + l[0]^2) / (2 l[0]),   y = 2 A / l[0],
+// the difference of squares factored and A by the needle-stable Heron formula, so both are
+// accurate to a few ulps of the longest side also for needles and caps. No trigonometric call
+// (the flat layout develops one face per call).
+Eigen::Vector2d euclidean_apex(const Lengths3& l);
+
 // Area of a valid triangle (0 for an invalid one).
 double triangle_area(Geometry g, const Lengths3& l);
 

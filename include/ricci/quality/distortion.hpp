@@ -28,5 +28,8 @@ struct Distortion {
 // triangle has zero area are skipped (counted as degenerate). Throws InvalidInput for a wrong
 // size. O(F).
 Distortion measure_distortion(const TriangleMesh& mesh, std::span<const Vec2> corner_uv);
+// The same for the faces `triangles` over `positions`, without a TriangleMesh to hold them.
+Distortion measure_distortion(std::span<const Vec3> positions, std::span<const Triangle> triangles,
+                              std::span<const Vec2> corner_uv);
 
 }  // namespace ricci
