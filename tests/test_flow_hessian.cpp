@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "ricci/flow/metric_state.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
@@ -136,6 +137,20 @@ TEST(Hessian, VertexScalingDerivativesFollowFromTheLengths) {
       ASSERT_EQ(el.dl_dui, el.dl_duj) << to_string(g);
       ASSERT_EQ(vertex_scaling_length_derivative(g, el.l), el.dl_dui)
           << to_string(g) << " eta " << e << " u " << ui << " " << uj;
+      // The metric evaluation's one-exponential length: the same bits.
+      double l = 0;
+      ASSERT_TRUE(vertex_scaling_edge_length(g, e, ui, uj, l));
+      ASSERT_EQ(l, el.l) << to_string(g) << " eta " << e << " u " << ui << " " << uj;
+    }
+  // Both refuse alike: S2 beyond rho = 1, a non-positive eta, an overflowing factor.
+  EdgeLength el;
+  double l = 0;
+  for (const Geometry g : {Geometry::euclidean, Geometry::hyperbolic, Geometry::spherical})
+    for (const auto& [e, ui, uj] : {std::tuple{0.6, 0.0, 0.0}, std::tuple{-0.1, 0.0, 0.0},
+                                     std::tuple{0.0, 0.0, 0.0}, std::tuple{0.1, 400.0, 400.0}}) {
+      const bool expected = edge_length(g, 0, 0, e, ui, uj, el);
+      EXPECT_EQ(vertex_scaling_edge_length(g, e, ui, uj, l), expected)
+          << to_string(g) << " eta " << e << " u " << ui;
     }
   EXPECT_EQ(vertex_scaling_length_derivative(Geometry::euclidean, 3.0), 1.5);
   EXPECT_NEAR(vertex_scaling_length_derivative(Geometry::hyperbolic, 1.0), std::tanh(0.5), 1e-16);

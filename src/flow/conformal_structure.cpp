@@ -98,6 +98,24 @@ double log_rho_slope(Geometry g, double l) {
   return 2 / l;
 }
 
+bool vertex_scaling_edge_length(Geometry g, double eta, double u_i, double u_j, double& l) {
+  const double Q = 2 * (eta * std::exp(u_i + u_j));
+  if (!(Q > 0)) return false;
+  switch (g) {
+    case Geometry::euclidean:
+      l = std::sqrt(Q);
+      break;
+    case Geometry::hyperbolic:
+      l = 2 * std::asinh(std::sqrt(Q));
+      break;
+    case Geometry::spherical:
+      if (!(Q < 1)) return false;
+      l = 2 * std::asin(std::sqrt(Q));
+      break;
+  }
+  return l > 0 && std::isfinite(l);
+}
+
 bool edge_length(Geometry g, int eps_i, int eps_j, double eta, double u_i, double u_j,
                  EdgeLength& out) {
   const double xi = std::exp(2 * u_i), xj = std::exp(2 * u_j), cross = eta * std::exp(u_i + u_j);

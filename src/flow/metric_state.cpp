@@ -60,6 +60,14 @@ void evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
   tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
                     [&](const tbb::blocked_range<int>& r) {
                       for (int idx = r.begin(); idx != r.end(); ++idx) {
+                        if (!circles) {  // vertex scaling: the length alone (same bits)
+                          const Halfedge h = SurfaceMesh::halfedge(Edge(idx));
+                          if (!vertex_scaling_edge_length(cs.geometry, cs.eta[Edge(idx)],
+                                                          u[mesh.tail(h)], u[mesh.tip(h)],
+                                                          s.length[Edge(idx)]))
+                            any_bad.store(true, std::memory_order_relaxed);
+                          continue;
+                        }
                         EdgeLength el;
                         if (!length(Edge(idx), el)) {
                           any_bad.store(true, std::memory_order_relaxed);
@@ -67,7 +75,7 @@ void evaluate_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                         }
                         // A loop edge (i == j after flips) depends on u_i through both ends.
                         s.length[Edge(idx)] = el.l;
-                        if (circles) s.length_derivative[Edge(idx)] = {el.dl_dui, el.dl_duj};
+                        s.length_derivative[Edge(idx)] = {el.dl_dui, el.dl_duj};
                       }
                     });
   if (any_bad) {  // rare: listed in a second, serial pass
