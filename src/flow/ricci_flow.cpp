@@ -334,6 +334,14 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
       }
       r.seconds_solve += lap();
     } else {
+      // Nothing reads the state again before the line search evaluates the trial into it, and
+      // the solves are where the flow peaks (the factorization, the Krylov vectors): its arrays
+      // are freed meanwhile (about 40 bytes per face; on the 1.57M-face genus-2 surface, peak
+      // RSS 901 -> 874 MB). Kept through the steps by conjugate gradients alone, they saved 0.03
+      // s of faults at 1M faces but raised the peak of the 6.8M-face sphere and the 4M-face disk
+      // by 8 bytes per face (the Krylov vectors and the state outgrow the factorization's
+      // workspace there).
+      release(state);
       // Inexact Newton: conjugate gradients on this step's Hessian, preconditioned by the last
       // factorization, to the forcing tolerance min(0.1, err) err (superlinear convergence), but
       // at least 1e-3 of the flow's tolerance, so that the last step lands well below it as an
@@ -353,12 +361,6 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
         refactorize = cg.iterations > options.max_krylov / 2;
       }
       if (direct) {
-        // Nothing reads the state again before the line search evaluates the trial into it, and
-        // a factorization is where the flow peaks: its arrays are freed meanwhile (about 40
-        // bytes per face; on the 1.57M-face genus-2 surface, peak RSS 901 -> 874 MB). Steps by
-        // conjugate gradients alone keep them: they stay below that peak, and the trial would
-        // fault the same pages in again (37 MB per step at 1M faces).
-        release(state);
         const bool factorized = cholesky.factorize(hessian->lower());
         ++r.factorizations;
         r.seconds_factorization += lap();
