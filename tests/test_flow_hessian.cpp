@@ -142,12 +142,14 @@ TEST(Hessian, VertexScalingDerivativesFollowFromTheLengths) {
       ASSERT_TRUE(vertex_scaling_edge_length(g, e, ui, uj, l));
       ASSERT_EQ(l, el.l) << to_string(g) << " eta " << e << " u " << ui << " " << uj;
     }
-  // Both refuse alike: S2 beyond rho = 1, a non-positive eta, an overflowing factor.
+  // Both refuse alike: S2 beyond rho = 1, a non-positive eta, an overflowing factor; and both
+  // accept e^{2 u_i} overflowing where the length does not (u = 400, -400: l = sqrt(0.2)).
   EdgeLength el;
   double l = 0;
   for (const Geometry g : {Geometry::euclidean, Geometry::hyperbolic, Geometry::spherical})
     for (const auto& [e, ui, uj] : {std::tuple{0.6, 0.0, 0.0}, std::tuple{-0.1, 0.0, 0.0},
-                                     std::tuple{0.0, 0.0, 0.0}, std::tuple{0.1, 400.0, 400.0}}) {
+                                     std::tuple{0.0, 0.0, 0.0}, std::tuple{0.1, 400.0, 400.0},
+                                     std::tuple{0.1, 400.0, -400.0}}) {
       const bool expected = edge_length(g, 0, 0, e, ui, uj, el);
       EXPECT_EQ(vertex_scaling_edge_length(g, e, ui, uj, l), expected)
           << to_string(g) << " eta " << e << " u " << ui;

@@ -121,7 +121,7 @@ TEST(Triangle, CotangentsFromTheHalfAngleLaw) {
       ++tested;
       const Angles3 t = triangle_angles(Geometry::euclidean, l);
       for (int i = 0; i < 3; ++i)
-        EXPECT_NEAR(euclidean_cotangent(l, i), reference(l, i), 8e-16 / std::sin(t[i]) / std::sin(t[i]))
+        EXPECT_NEAR(euclidean_cotangent(l, i), reference(l, i), 8e-16 / std::sin(t[i]))
             << l[0] << " " << l[1] << " " << l[2] << " corner " << i;
     }
   }

@@ -102,6 +102,7 @@ TEST(HessianAssembly, MatchesTheTripletHessianOnAFlippedTorusWithMultiEdgesAndLo
     int n = 0;
     for (int v = 0; v < mesh.num_vertices(); ++v)
       if (v % 5 != 2) row_of[static_cast<std::size_t>(v)] = n++;  // some vertices held
+    EXPECT_FALSE(HessianAssembler(mesh, row_of, n).cotangent_path(s, g));  // the general path
     expect_same_hessian(mesh, s, g, row_of, n);
   }
   RecordProperty("loops", loops);
@@ -112,105 +113,113 @@ TEST(HessianAssembly, MatchesTheTripletHessianOnAFlippedTorusWithMultiEdgesAndLo
 // some vertices held, a smooth random u) and on real meshes from ../shared/meshes (a scan with
 // slivers at its own metric, a face with its boundary); bitwise the same on one thread as on all. The flipped torus of the
 // test above (multi-edges, loops) keeps the general path.
+// Checks the cotangent path on `tm` (some vertices held) at a smooth conformal factor of the
+// given amplitude (0: the input metric); `rng` draws the factor.
+void check_cotangent_path(const TriangleMesh& tm, const char* name, double amplitude,
+                          std::mt19937& rng) {
+  std::uniform_real_distribution<double> du(-0.3, 0.3);
+  SCOPED_TRACE(name);
+  const SurfaceMesh mesh(tm);
+  const StructureInit init = make_conformal_structure(
+      mesh, edge_lengths(mesh, tm.positions), Geometry::euclidean, Scheme::yamabe);
+  // A smooth conformal factor (random ones break the slivers' triangle inequalities).
+  Eigen::Vector3d lo = tm.positions[0], hi = lo;
+  for (const Vec3& p : tm.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double a = amplitude * du(rng), b = amplitude * du(rng);
+  VertexData<double> u = init.u;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const Vec3 q = (tm.positions[v] - lo).cwiseQuotient(hi - lo + Vec3::Constant(1e-300));
+    u[Vertex(v)] += a * std::sin(3 * q.x()) * std::cos(2 * q.y()) + b * q.z();
+  }
+  const MetricState s = evaluate_metric(mesh, init.structure, u);
+  ASSERT_TRUE(s.valid());
+  std::vector<int> row_of(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  int n = 0;
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (v % 7 != 3) row_of[static_cast<std::size_t>(v)] = n++;
+  HessianAssembler assembler(mesh, row_of, n);
+  EXPECT_TRUE(assembler.cotangent_path(s, Geometry::euclidean));
+  EXPECT_FALSE(assembler.cotangent_path(s, Geometry::hyperbolic));
+  assembler.fill(mesh, s, Geometry::euclidean);
+  // Both against the cotangent Laplacian of the state's lengths in long double (the law of
+  // cosines over the needle-stable Heron area): the path is as accurate as the general one.
+  std::vector<Eigen::Triplet<double>> t;
+  for (Face f : mesh.faces()) {
+    std::array<Halfedge, 3> h;
+    h[0] = mesh.halfedge(f);
+    h[1] = mesh.next(h[0]);
+    h[2] = mesh.next(h[1]);
+    std::array<long double, 3> l, sorted;  // l[k]: the edge opposite corner k, along h[k+1]
+    for (int k = 0; k < 3; ++k) l[k] = s.length[SurfaceMesh::edge(h[(k + 1) % 3])];
+    sorted = l;
+    std::sort(sorted.begin(), sorted.end(), std::greater<>());
+    const long double x = sorted[0], y = sorted[1], z = sorted[2];
+    const long double area4 =
+        std::sqrt((x + (y + z)) * (z - (x - y)) * (z + (x - y)) * (x + (y - z)));
+    for (int k = 0; k < 3; ++k) {  // corner k, opposite edge k, between corners k+1 and k+2
+      const int i = row_of[static_cast<std::size_t>(mesh.tail(h[(k + 1) % 3]).idx)];
+      const int j = row_of[static_cast<std::size_t>(mesh.tail(h[(k + 2) % 3]).idx)];
+      const long double cot =
+          (l[(k + 1) % 3] * l[(k + 1) % 3] + l[(k + 2) % 3] * l[(k + 2) % 3] - l[k] * l[k]) /
+          area4;
+      const auto w = static_cast<double>(cot / 2);
+      if (i >= 0) t.emplace_back(i, i, w);
+      if (j >= 0) t.emplace_back(j, j, w);
+      if (i >= 0 && j >= 0) t.emplace_back(std::max(i, j), std::min(i, j), -w);
+    }
+  }
+  Eigen::SparseMatrix<double> ref(n, n);
+  ref.setFromTriplets(t.begin(), t.end());
+  const Eigen::SparseMatrix<double> general =
+      Eigen::SparseMatrix<double>(
+          restricted(curvature_hessian(mesh, s, Geometry::euclidean), row_of, n))
+          .triangularView<Eigen::Lower>();
+  const double scale = ref.norm(), err = (assembler.lower() - ref).norm(),
+               general_err = (general - ref).norm();
+  EXPECT_LE(err, 1e-15 * scale);  // the general path: 4e-14 on bunny_slivers
+  EXPECT_LE(err, 2 * general_err + 1e-15 * scale) << general_err / scale;
+  EXPECT_LE((assembler.lower() - general).norm(), 1e-12 * scale);
+  ::testing::Test::RecordProperty(std::string(name) + "_relative_error", fmt::format("{:.2e}", err / scale));
+  // H 1 = 0 (a common scale changes no angle): rows of unknowns whose neighbours are all
+  // unknowns sum to zero up to rounding.
+  Eigen::VectorXd y;
+  assembler.multiply(Eigen::VectorXd::Ones(n), y);
+  int interior = 0;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const int c = row_of[static_cast<std::size_t>(v)];
+    bool all_unknowns = c >= 0;
+    mesh.for_each_outgoing(Vertex(v), [&](Halfedge h) {
+      all_unknowns = all_unknowns && row_of[static_cast<std::size_t>(mesh.tip(h).idx)] >= 0;
+    });
+    if (!all_unknowns) continue;
+    ++interior;
+    const double d = assembler.lower().valuePtr()[assembler.lower().outerIndexPtr()[c]];
+    EXPECT_GT(d, 0);
+    EXPECT_LE(std::abs(y[c]), 1e-12 * d) << "vertex " << v;
+  }
+  EXPECT_GT(interior, n / 10);
+  const std::vector<double> all(assembler.lower().valuePtr(),
+                                assembler.lower().valuePtr() + assembler.lower().nonZeros());
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    HessianAssembler serial(mesh, row_of, n);
+    serial.fill(mesh, s, Geometry::euclidean);
+    EXPECT_TRUE(std::equal(all.begin(), all.end(), serial.lower().valuePtr()));
+  }
+}
+
 TEST(HessianAssembly, CotangentPathMatchesTheTripletHessian) {
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> du(-0.3, 0.3);
-  // `amplitude` of the conformal factor: 0 keeps the input metric (the slivers' own angles).
-  auto check = [&](const TriangleMesh& tm, const char* name, double amplitude) {
-    SCOPED_TRACE(name);
-    const SurfaceMesh mesh(tm);
-    const StructureInit init = make_conformal_structure(
-        mesh, edge_lengths(mesh, tm.positions), Geometry::euclidean, Scheme::yamabe);
-    // A smooth conformal factor (random ones break the slivers' triangle inequalities).
-    Eigen::Vector3d lo = tm.positions[0], hi = lo;
-    for (const Vec3& p : tm.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    const double a = amplitude * du(rng), b = amplitude * du(rng);
-    VertexData<double> u = init.u;
-    for (int v = 0; v < mesh.num_vertices(); ++v) {
-      const Vec3 q = (tm.positions[v] - lo).cwiseQuotient(hi - lo + Vec3::Constant(1e-300));
-      u[Vertex(v)] += a * std::sin(3 * q.x()) * std::cos(2 * q.y()) + b * q.z();
-    }
-    const MetricState s = evaluate_metric(mesh, init.structure, u);
-    ASSERT_TRUE(s.valid());
-    std::vector<int> row_of(static_cast<std::size_t>(mesh.num_vertices()), -1);
-    int n = 0;
-    for (int v = 0; v < mesh.num_vertices(); ++v)
-      if (v % 7 != 3) row_of[static_cast<std::size_t>(v)] = n++;
-    HessianAssembler assembler(mesh, row_of, n);
-    EXPECT_TRUE(assembler.cotangent_path(s, Geometry::euclidean));
-    EXPECT_FALSE(assembler.cotangent_path(s, Geometry::hyperbolic));
-    assembler.fill(mesh, s, Geometry::euclidean);
-    // Both against the cotangent Laplacian of the state's lengths in long double (the law of
-    // cosines over the needle-stable Heron area): the path is as accurate as the general one.
-    std::vector<Eigen::Triplet<double>> t;
-    for (Face f : mesh.faces()) {
-      std::array<Halfedge, 3> h;
-      h[0] = mesh.halfedge(f);
-      h[1] = mesh.next(h[0]);
-      h[2] = mesh.next(h[1]);
-      std::array<long double, 3> l, sorted;  // l[k]: the edge opposite corner k, along h[k+1]
-      for (int k = 0; k < 3; ++k) l[k] = s.length[SurfaceMesh::edge(h[(k + 1) % 3])];
-      sorted = l;
-      std::sort(sorted.begin(), sorted.end(), std::greater<>());
-      const long double x = sorted[0], y = sorted[1], z = sorted[2];
-      const long double area4 =
-          std::sqrt((x + (y + z)) * (z - (x - y)) * (z + (x - y)) * (x + (y - z)));
-      for (int k = 0; k < 3; ++k) {  // corner k, opposite edge k, between corners k+1 and k+2
-        const int i = row_of[static_cast<std::size_t>(mesh.tail(h[(k + 1) % 3]).idx)];
-        const int j = row_of[static_cast<std::size_t>(mesh.tail(h[(k + 2) % 3]).idx)];
-        const long double cot =
-            (l[(k + 1) % 3] * l[(k + 1) % 3] + l[(k + 2) % 3] * l[(k + 2) % 3] - l[k] * l[k]) /
-            area4;
-        const auto w = static_cast<double>(cot / 2);
-        if (i >= 0) t.emplace_back(i, i, w);
-        if (j >= 0) t.emplace_back(j, j, w);
-        if (i >= 0 && j >= 0) t.emplace_back(std::max(i, j), std::min(i, j), -w);
-      }
-    }
-    Eigen::SparseMatrix<double> ref(n, n);
-    ref.setFromTriplets(t.begin(), t.end());
-    const Eigen::SparseMatrix<double> general =
-        Eigen::SparseMatrix<double>(
-            restricted(curvature_hessian(mesh, s, Geometry::euclidean), row_of, n))
-            .triangularView<Eigen::Lower>();
-    const double scale = ref.norm(), err = (assembler.lower() - ref).norm(),
-                 general_err = (general - ref).norm();
-    EXPECT_LE(err, 1e-15 * scale);  // the general path: 4e-14 on bunny_slivers
-    EXPECT_LE(err, 2 * general_err + 1e-15 * scale) << general_err / scale;
-    EXPECT_LE((assembler.lower() - general).norm(), 1e-12 * scale);
-    RecordProperty(std::string(name) + "_relative_error", fmt::format("{:.2e}", err / scale));
-    // H 1 = 0 (a common scale changes no angle): rows of unknowns whose neighbours are all
-    // unknowns sum to zero up to rounding.
-    Eigen::VectorXd y;
-    assembler.multiply(Eigen::VectorXd::Ones(n), y);
-    int interior = 0;
-    for (int v = 0; v < mesh.num_vertices(); ++v) {
-      const int c = row_of[static_cast<std::size_t>(v)];
-      bool all_unknowns = c >= 0;
-      mesh.for_each_outgoing(Vertex(v), [&](Halfedge h) {
-        all_unknowns = all_unknowns && row_of[static_cast<std::size_t>(mesh.tip(h).idx)] >= 0;
-      });
-      if (!all_unknowns) continue;
-      ++interior;
-      const double d = assembler.lower().valuePtr()[assembler.lower().outerIndexPtr()[c]];
-      EXPECT_GT(d, 0);
-      EXPECT_LE(std::abs(y[c]), 1e-12 * d) << "vertex " << v;
-    }
-    EXPECT_GT(interior, n / 10);
-    const std::vector<double> all(assembler.lower().valuePtr(),
-                                  assembler.lower().valuePtr() + assembler.lower().nonZeros());
-    {
-      tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-      HessianAssembler serial(mesh, row_of, n);
-      serial.fill(mesh, s, Geometry::euclidean);
-      EXPECT_TRUE(std::equal(all.begin(), all.end(), serial.lower().valuePtr()));
-    }
-  };
-  check(read_mesh(test::data_dir() / "hemisphere.obj").mesh, "hemisphere", 1);
-  check(subdivide_midpoint(read_mesh(test::data_dir() / "cat_head.obj").mesh, 2), "cat_head", 1);
+  check_cotangent_path(read_mesh(test::data_dir() / "hemisphere.obj").mesh, "hemisphere", 1, rng);
+  check_cotangent_path(subdivide_midpoint(read_mesh(test::data_dir() / "cat_head.obj").mesh, 2),
+                       "cat_head", 1, rng);
+}
+
+TEST(HessianAssembly, CotangentPathOnRealMeshes) {
   RICCI_REQUIRE_SHARED_MESHES(dir);
-  check(read_mesh(dir / "bunny_slivers.off").mesh, "bunny_slivers", 0);
-  check(read_mesh(dir / "face.obj").mesh, "face", 1);
+  std::mt19937 rng(6);
+  check_cotangent_path(read_mesh(dir / "bunny_slivers.off").mesh, "bunny_slivers", 0, rng);
+  check_cotangent_path(read_mesh(dir / "face.obj").mesh, "face", 1, rng);
 }
 
 // evaluate_metric sums each curvature around its vertex (in parallel): against a serial scatter

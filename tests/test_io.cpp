@@ -513,6 +513,47 @@ TEST(WriteMesh, RoundTripsAreBitExactInEveryFormat) {
   EXPECT_EQ(dir.entries().size(), cases.size());  // no temporary files left
 }
 
+// The writers format a window of 16 chunks of 2^14 items at a time (io_write.cpp): a mesh of
+// 600k vertices and 1.2M faces spans several windows, the last one short, with the chunk
+// buffers reused. Every format reads back bit for bit, with UVs for the OBJ.
+TEST(WriteMesh, RoundTripsAcrossSeveralFormattingWindows) {
+  TempDir dir;
+  const int side = 775;  // 775^2 = 600625 vertices, 2 * 774^2 = 1198152 faces
+  TriangleMesh m;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i)
+      m.positions.emplace_back(i + jitter(rng), j + jitter(rng), std::sin(0.01 * i * j));
+  for (int j = 0; j + 1 < side; ++j)
+    for (int i = 0; i + 1 < side; ++i) {
+      const int a = j * side + i, b = a + 1, c = a + side, d = c + 1;
+      m.triangles.push_back({a, b, d});
+      m.triangles.push_back({a, d, c});
+    }
+  ASSERT_GT(m.positions.size(), std::size_t{16} << 14);
+  std::vector<Vec2> uv(3 * m.triangles.size());
+  for (std::size_t c = 0; c < uv.size(); ++c) {
+    const Vec3& p = m.positions[static_cast<std::size_t>(m.triangles[c / 3][c % 3])];
+    uv[c] = Vec2(p.x() / side, p.y() / side);
+  }
+  for (const auto& [file, binary] : std::vector<std::pair<std::string, bool>>{
+           {"g.obj", true}, {"g.off", true}, {"g_ascii.ply", false}, {"g_binary.ply", true}}) {
+    SCOPED_TRACE(file);
+    WriteOptions options;
+    options.binary = binary;
+    if (file == "g.obj") options.corner_uvs = uv;
+    write_mesh(dir.path() / file, m, options);
+    expect_bit_exact(m, read_mesh(dir.path() / file).mesh);
+    if (file == "g.obj") {
+      const std::vector<Vec2> back = read_corner_uvs(dir.path() / file, m);
+      ASSERT_EQ(back.size(), uv.size());
+      for (std::size_t c = 0; c < uv.size(); ++c) ASSERT_EQ(back[c], uv[c]) << "corner " << c;
+    }
+  }
+  EXPECT_EQ(dir.entries().size(), 4u);  // no temporary files left
+}
+
 TEST(WriteMesh, ReadWriteReadPreservesFixtures) {
   TempDir dir;
   for (const std::string fixture :

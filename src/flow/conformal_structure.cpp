@@ -118,7 +118,11 @@ bool vertex_scaling_edge_length(Geometry g, double eta, double u_i, double u_j, 
 
 bool edge_length(Geometry g, int eps_i, int eps_j, double eta, double u_i, double u_j,
                  EdgeLength& out) {
-  const double xi = std::exp(2 * u_i), xj = std::exp(2 * u_j), cross = eta * std::exp(u_i + u_j);
+  // x_i enters only through eps_i x_i: not computed where eps_i = 0 (vertex scaling), where
+  // e^{2 u_i} alone could overflow though the length does not (vertex_scaling_edge_length).
+  const double xi = eps_i != 0 ? std::exp(2 * u_i) : 0.0;
+  const double xj = eps_j != 0 ? std::exp(2 * u_j) : 0.0;
+  const double cross = eta * std::exp(u_i + u_j);
   const double Q = 2 * cross + eps_i * xi + eps_j * xj;
   const double Pi = p_factor(g, eps_i, xi), Pj = p_factor(g, eps_j, xj);
   if (!(Q > 0) || !(Pi > 0) || !(Pj > 0)) return false;

@@ -153,7 +153,8 @@ double euclidean_cotangent(const Lengths3& l, int i) {
 Eigen::Vector2d euclidean_apex(const Lengths3& l) {
   const HalfPerimeter h = half_perimeter(l);
   const double x = ((l[2] - l[1]) * (l[2] + l[1]) + l[0] * l[0]) / (2 * l[0]);
-  const double y = 2 * valid_area(Geometry::euclidean, h) / l[0];
+  // The area as sqrt(s d0) sqrt(d1 d2): two-factor products, in range to lengths of 1e+-154.
+  const double y = 2 * (std::sqrt(h.s * h.d[0]) * std::sqrt(h.d[1] * h.d[2])) / l[0];
   return Eigen::Vector2d(x, y);
 }
 

@@ -2,7 +2,8 @@
 // in parallel chunks and written in order, a bounded window of chunks at a time, into a temporary
 // file that is then renamed over the target, so readers of the target never see a partial file.
 // (Formatted whole, a 1M-face OBJ with UVs took a 143 MB buffer and another of 72 MB, each page
-// of it faulted in fresh.)
+// of it faulted in fresh.) The temporary file exists while the text is formatted: an exception
+// removes it, a killed process can leave it behind (named PATH.tmpXXXXXXXX).
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <random>
 #include <system_error>
 #include <utility>
@@ -145,10 +147,11 @@ class AtomicFile {
   bool committed_ = false;
 };
 
-// Text passed on in order to a sink (a file, or a string for the tests' formatting). items()
-// formats item(buffer, i) for i in [0, n) in parallel chunks of 2^14 items, 16 chunks at a time,
-// and passes each window on in order: the bytes are a serial loop's, whatever the thread count,
-// and the memory is a window's (about 12 MB), not the file's. The chunk buffers are reused.
+// Text passed on in order to a sink (the temporary file). items() formats item(buffer, i) for i
+// in [0, n) in parallel chunks of 2^14 items, 16 chunks at a time, and passes each window on in
+// order: the bytes are a serial loop's, whatever the thread count, and the memory is a window's
+// (16 buffers reserved at 2^14 items of the first call's size, about 17 MB for an OBJ's vertex
+// lines), not the file's. The chunk buffers are reused.
 class OrderedText {
  public:
   explicit OrderedText(std::function<void(std::string_view)> sink) : sink_(std::move(sink)) {}

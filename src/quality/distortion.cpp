@@ -22,6 +22,7 @@ namespace {
 // products below within range: |a x b| and a . b over the larger of the two.
 std::pair<double, double> sine_cosine(double cross, double dot) {
   const double m = std::max(std::abs(cross), std::abs(dot));
+  if (!(m > 0)) return {0.0, 1.0};  // both underflowed: angle 0, as atan2(0, 0)
   return {cross / m, dot / m};
 }
 

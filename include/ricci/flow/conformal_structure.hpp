@@ -90,9 +90,8 @@ inline double vertex_scaling_length_derivative(Geometry g, double l) {
 // The length alone where eps_i = eps_j = 0 (vertex scaling): Q = 2 eta e^{u_i + u_j} and
 // l = sqrt(Q), 2 asinh(sqrt(Q)), 2 asin(sqrt(Q)): bit for bit edge_length()'s l, with one
 // exponential instead of three and no derivative (the flows' metric evaluation takes it for
-// every edge of every trial). False where edge_length() is (Q <= 0, in S2 Q >= 1, or l not
-// finite); edge_length() also refuses where e^{2 u_i} alone overflows, which this does not
-// compute.
+// every edge of every trial). False exactly where edge_length() is (Q <= 0, in S2 Q >= 1, or l
+// not finite).
 bool vertex_scaling_edge_length(Geometry g, double eta, double u_i, double u_j, double& l);
 
 // Length of an edge with endpoint data (eps_i, u_i), (eps_j, u_j) and coefficient eta, with its
