@@ -1,9 +1,13 @@
 // Small synthetic meshes with known topology and geometry, for tests.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
+#include "ricci/geometry/triangle.hpp"
 #include "ricci/mesh/triangle_mesh.hpp"
 
 namespace ricci::test {
@@ -81,6 +85,23 @@ inline TriangleMesh square_with_two_holes() {
   }
   m.triangles = kept;
   return m;
+}
+
+// Reference cotangent of the angle opposite l[i] of a valid Euclidean triangle: the law of
+// cosines over Heron's area in long double, the numerator b^2 + c^2 - a^2 formed as
+// (b - a)(b + a) + c^2 with b the side nearer a (the difference then exact, by Sterbenz), the
+// area from the sorted sides (the needle-stable form). Independent of euclidean_cotangent's
+// half-angle law.
+inline long double reference_cotangent(const Lengths3& l, int i) {
+  const long double a = l[i], b0 = l[(i + 1) % 3], c0 = l[(i + 2) % 3];
+  const bool b_nearer = std::abs(b0 - a) <= std::abs(c0 - a);
+  const long double b = b_nearer ? b0 : c0, c = b_nearer ? c0 : b0;
+  std::array<long double, 3> s = {a, b0, c0};
+  std::sort(s.begin(), s.end(), std::greater<>());
+  const long double x = s[0], y = s[1], z = s[2];
+  const long double area4 =
+      std::sqrt((x + (y + z)) * (z - (x - y)) * (z + (x - y)) * (x + (y - z)));
+  return ((b - a) * (b + a) + c * c) / area4;
 }
 
 }  // namespace ricci::test

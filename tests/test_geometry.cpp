@@ -1,6 +1,7 @@
 // Triangle geometry in E2, H2, S2: angles against closed forms and the cosine laws, areas against
 // angle sums (Gauss-Bonnet for one triangle), the derivative cosine law against finite
 // differences, accuracy on needles and caps.
+#include "fixtures.hpp"
 #include "ricci/error.hpp"
 #include "ricci/geometry/triangle.hpp"
 
@@ -96,18 +97,10 @@ TEST(Triangle, CotangentsFromTheHalfAngleLaw) {
   EXPECT_NEAR(euclidean_cotangent({3, 4, 5}, 0), 4.0 / 3, 4e-16);
   EXPECT_NEAR(euclidean_cotangent({3, 4, 5}, 1), 3.0 / 4, 4e-16);
   EXPECT_NEAR(euclidean_cotangent({3, 4, 5}, 2), 0.0, 4e-16);
-  // The law of cosines over Heron in long double, the numerator b^2 + c^2 - a^2 formed as
-  // (b - a)(b + a) + c^2 with b the side nearer a (the difference then exact, by Sterbenz).
   auto reference = [](const Lengths3& l, int i) {
-    const long double a = l[i], b0 = l[(i + 1) % 3], c0 = l[(i + 2) % 3];
-    const bool b_nearer = std::abs(b0 - a) <= std::abs(c0 - a);
-    const long double b = b_nearer ? b0 : c0, c = b_nearer ? c0 : b0;
-    std::array<long double, 3> s = {a, b0, c0};
-    std::sort(s.begin(), s.end(), std::greater<>());
-    const long double x = s[0], y = s[1], z = s[2];
-    const long double area4 = std::sqrt((x + (y + z)) * (z - (x - y)) * (z + (x - y)) * (x + (y - z)));
-    return static_cast<double>(((b - a) * (b + a) + c * c) / area4);
+    return static_cast<double>(test::reference_cotangent(l, i));
   };
+
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(0, 1);
   int tested = 0;

@@ -141,28 +141,20 @@ void check_cotangent_path(const TriangleMesh& tm, const char* name, double ampli
   EXPECT_TRUE(assembler.cotangent_path(s, Geometry::euclidean));
   EXPECT_FALSE(assembler.cotangent_path(s, Geometry::hyperbolic));
   assembler.fill(mesh, s, Geometry::euclidean);
-  // Both against the cotangent Laplacian of the state's lengths in long double (the law of
-  // cosines over the needle-stable Heron area): the path is as accurate as the general one.
+  // Both against the cotangent Laplacian of the state's lengths in long double
+  // (test::reference_cotangent): the path is as accurate as the general one.
   std::vector<Eigen::Triplet<double>> t;
   for (Face f : mesh.faces()) {
     std::array<Halfedge, 3> h;
     h[0] = mesh.halfedge(f);
     h[1] = mesh.next(h[0]);
     h[2] = mesh.next(h[1]);
-    std::array<long double, 3> l, sorted;  // l[k]: the edge opposite corner k, along h[k+1]
+    Lengths3 l;  // l[k]: the edge opposite corner k, along h[k+1]
     for (int k = 0; k < 3; ++k) l[k] = s.length[SurfaceMesh::edge(h[(k + 1) % 3])];
-    sorted = l;
-    std::sort(sorted.begin(), sorted.end(), std::greater<>());
-    const long double x = sorted[0], y = sorted[1], z = sorted[2];
-    const long double area4 =
-        std::sqrt((x + (y + z)) * (z - (x - y)) * (z + (x - y)) * (x + (y - z)));
     for (int k = 0; k < 3; ++k) {  // corner k, opposite edge k, between corners k+1 and k+2
       const int i = row_of[static_cast<std::size_t>(mesh.tail(h[(k + 1) % 3]).idx)];
       const int j = row_of[static_cast<std::size_t>(mesh.tail(h[(k + 2) % 3]).idx)];
-      const long double cot =
-          (l[(k + 1) % 3] * l[(k + 1) % 3] + l[(k + 2) % 3] * l[(k + 2) % 3] - l[k] * l[k]) /
-          area4;
-      const auto w = static_cast<double>(cot / 2);
+      const auto w = static_cast<double>(test::reference_cotangent(l, k) / 2);
       if (i >= 0) t.emplace_back(i, i, w);
       if (j >= 0) t.emplace_back(j, j, w);
       if (i >= 0 && j >= 0) t.emplace_back(std::max(i, j), std::min(i, j), -w);

@@ -215,9 +215,9 @@ std::vector<double> harmonic_measure(const SurfaceMesh& mesh, const EdgeData<dou
     const Lengths3 l = {lengths[SurfaceMesh::edge(hs[1])], lengths[SurfaceMesh::edge(hs[2])],
                         lengths[SurfaceMesh::edge(hs[0])]};  // l[k] opposite corner k
     if (!is_valid_triangle(Geometry::euclidean, l)) return {};
-    const Angles3 a = triangle_angles(Geometry::euclidean, l);
     // The angle at corner k is opposite halfedge hs[(k + 1) % 3].
-    for (int k = 0; k < 3; ++k) w[SurfaceMesh::edge(hs[(k + 1) % 3]).idx] += 0.5 / std::tan(a[k]);
+    for (int k = 0; k < 3; ++k)
+      w[SurfaceMesh::edge(hs[(k + 1) % 3]).idx] += 0.5 * euclidean_cotangent(l, k);
   }
   std::vector<Eigen::Triplet<double>> t;
   std::vector<double> diag(static_cast<std::size_t>(n), 0.0);

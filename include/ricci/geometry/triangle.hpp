@@ -47,8 +47,8 @@ bool is_valid_triangle(Geometry g, const Lengths3& l);
 Angles3 triangle_angles(Geometry g, const Lengths3& l);
 
 // The angle at corner i alone (opposite l[i]): bitwise triangle_angles(g, l)[i], without the
-// other two (the layouts need one angle per face: one atan2 and two square roots instead of three
-// of each).
+// other two (the spherical and hyperbolic layouts need one angle per face: one atan2 and two
+// square roots instead of three of each; the flat one takes euclidean_apex).
 double triangle_angle(Geometry g, const Lengths3& l, int i);
 
 // The cotangent of the angle at corner i (opposite l[i]) of a valid Euclidean triangle, from the
