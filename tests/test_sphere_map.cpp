@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
@@ -226,13 +227,102 @@ TEST(SphereMap, InscribedConvexPolyhedronIsItsOwnUniformization) {
   }
 }
 
+// The surface of the cube [-1, 1]^3, each face an n x n grid of squares cut by diagonals all of
+// one direction, turned outward.
+TriangleMesh cube_grid(int n) {
+  TriangleMesh m;
+  std::map<std::array<int, 3>, int> index;  // integer coordinates in [0, 2n]^3
+  auto vertex = [&](const std::array<int, 3>& c) {
+    const auto [it, fresh] = index.try_emplace(c, m.num_vertices());
+    if (fresh) m.positions.emplace_back(c[0] / double(n) - 1, c[1] / double(n) - 1, c[2] / double(n) - 1);
+    return it->second;
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side : {0, 2 * n}) {
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      for (int i = 0; i < 2 * n; i += 2)
+        for (int j = 0; j < 2 * n; j += 2) {
+          auto at = [&](int di, int dj) {
+            std::array<int, 3> c{};
+            c[axis] = side;
+            c[a] = i + di;
+            c[b] = j + dj;
+            return vertex(c);
+          };
+          const int p00 = at(0, 0), p10 = at(2, 0), p11 = at(2, 2), p01 = at(0, 2);
+          const std::array<Triangle, 2> tris = {Triangle{p00, p10, p11}, Triangle{p00, p11, p01}};
+          for (Triangle t : tris) {
+            const Vec3 &x = m.positions[t[0]], &y = m.positions[t[1]], &z = m.positions[t[2]];
+            if ((y - x).cross(z - x).dot(x + y + z) < 0) std::swap(t[1], t[2]);
+            m.triangles.push_back(t);
+          }
+        }
+    }
+  return m;
+}
+
+// The punctured-plane flow starts from the inversion about the pole, which takes an inscribed
+// polyhedron's vertices onto a plane: no Newton step is needed. On a cube of planar grids, a
+// square next to a pole inside a face has its far corner on a circle through the pole: inverted,
+// the triangle there is degenerate, so the flow starts from the input metric instead. The link
+// edge across from that corner is then at a Delaunay tie, which the default pole avoids: there
+// the flow converges at once, from the inversion and without flips.
+TEST(SphereMap, InversionAboutThePoleIsTheStart) {
+  for (int levels : {0, 2, 3}) {
+    SCOPED_TRACE(::testing::Message() << "levels " << levels);
+    const TriangleMesh t = icosphere(levels, 3.0, Vec3(1.0, -2.0, 0.5));
+    const SphereMap map = map_to_sphere(SurfaceMesh(t), t.positions);
+    ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+    EXPECT_EQ(map.method, SphereMethod::punctured_plane);
+    EXPECT_TRUE(map.inverted_start);
+    EXPECT_EQ(map.newton_iterations, 0);
+    EXPECT_LE(map.max_curvature_error, 1e-10);
+  }
+  {
+    const TriangleMesh t = read_mesh(test::data_dir() / "spot_lowres.obj").mesh;
+    const SphereMap map = map_to_sphere(SurfaceMesh(t), t.positions);
+    ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+    EXPECT_TRUE(map.inverted_start);
+    EXPECT_GT(map.newton_iterations, 0);
+  }
+  const TriangleMesh t = cube_grid(4);
+  const SurfaceMesh m(t);
+  ASSERT_EQ(m.num_vertices() - m.num_edges() + m.num_faces(), 2);
+  auto vertex_at = [&](const Vec3& p) {
+    return static_cast<int>(std::find(t.positions.begin(), t.positions.end(), p) -
+                            t.positions.begin());
+  };
+  SphereMapOptions o;
+  o.tolerance = 1e-12;
+  for (const int pole : {-1, vertex_at(Vec3(-1, -0.5, -0.5))}) {
+    SCOPED_TRACE(::testing::Message() << "pole " << pole);
+    ASSERT_LT(pole, t.num_vertices());
+    o.pole = pole;
+    const SphereMap map = map_to_sphere(m, t.positions, o);
+    ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
+    if (pole >= 0) {
+      EXPECT_EQ(map.pole, pole);
+    }
+    EXPECT_EQ(map.inverted_start, pole < 0);
+    EXPECT_FALSE(map.used_flips);
+    EXPECT_EQ(map.distortion.flipped_faces, 0);
+    EXPECT_LE(map.centroid.norm(), 1e-6);
+    EXPECT_LT(cross_ratio_mismatch(m, t.positions, map.vertex_sphere), 1e-9);
+  }
+}
+
+// The cross ratios are as exact as the flow: their error is about the curvature error times the
+// inverse Hessian's norm (some 1e2 here), so the tests below ask for curvature within 1e-12.
 TEST(SphereMap, ExactMapKeepsEveryLengthCrossRatio) {
   const TriangleMesh t = read_mesh(test::data_dir() / "spot_lowres.obj").mesh;
   const SurfaceMesh m(t);
-  const SphereMap map = map_to_sphere(m, t.positions);
+  SphereMapOptions o;
+  o.tolerance = 1e-12;
+  const SphereMap map = map_to_sphere(m, t.positions, o);
   ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
   ASSERT_FALSE(map.used_flips);
-  EXPECT_LT(cross_ratio_mismatch(m, t.positions, map.vertex_sphere), 1e-8);
+  EXPECT_LE(map.max_curvature_error, 1e-12);
+  EXPECT_LT(cross_ratio_mismatch(m, t.positions, map.vertex_sphere), 1e-9);
   EXPECT_EQ(map.distortion.flipped_faces, 0);
   EXPECT_LT(map.layout_mismatch, 1e-10);
 }
@@ -243,6 +333,7 @@ TEST(SphereMap, SphericalFlowAndPuncturedPlaneAgree) {
   const TriangleMesh t = read_mesh(test::data_dir() / "spot_lowres.obj").mesh;
   const SurfaceMesh m(t);
   SphereMapOptions o;
+  o.tolerance = 1e-12;
   o.method = SphereMethod::spherical_flow;
   const SphereMap a = map_to_sphere(m, t.positions, o);
   o.method = SphereMethod::punctured_plane;
@@ -253,8 +344,8 @@ TEST(SphereMap, SphericalFlowAndPuncturedPlaneAgree) {
   EXPECT_EQ(b.method, SphereMethod::punctured_plane);
   ASSERT_FALSE(a.used_flips || b.used_flips);
   EXPECT_GE(b.pole, 0);
-  EXPECT_LT(cross_ratio_mismatch(m, t.positions, b.vertex_sphere), 1e-8);
-  EXPECT_LT(rotation_mismatch(a.vertex_sphere, b.vertex_sphere), 1e-8);
+  EXPECT_LT(cross_ratio_mismatch(m, t.positions, b.vertex_sphere), 1e-9);
+  EXPECT_LT(rotation_mismatch(a.vertex_sphere, b.vertex_sphere), 1e-9);
   EXPECT_NEAR(a.distortion.qc_mean, b.distortion.qc_mean, 1e-8);
 }
 

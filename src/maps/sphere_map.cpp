@@ -7,8 +7,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <atomic>
+#include <limits>
 #include <numbers>
 #include <optional>
+#include <utility>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include "map_common.hpp"
 #include "ricci/error.hpp"
@@ -23,17 +30,59 @@ namespace {
 using maps_detail::FlowRun;
 using maps_detail::take_flow;
 
-// The smallest corner angle of the faces around v, in the metric `lengths`.
-double smallest_star_angle(const SurfaceMesh& mesh, const EdgeData<double>& lengths, Vertex v) {
-  double smallest = std::numbers::pi;
-  mesh.for_each_outgoing(v, [&](Halfedge h) {
-    const Halfedge hn = mesh.next(h), hp = mesh.next(hn);
-    const Lengths3 l = {lengths[SurfaceMesh::edge(hn)], lengths[SurfaceMesh::edge(hp)],
-                        lengths[SurfaceMesh::edge(h)]};
-    const Angles3 t = triangle_angles(Geometry::euclidean, l);
-    smallest = std::min({smallest, t[0], t[1], t[2]});
-  });
-  return smallest;
+// The default pole: the vertex with the largest score min(s, d) (the first such), in the metric
+// `lengths`. s: the smallest corner angle of its star, whose faces become the outside of the
+// link's image. d: the smallest Delaunay margin pi - a - b over its link edges, a the angle at the
+// pole in the star, b the angle across the edge outside it. The punctured flow holds the link's
+// edges: where the sphere's Delaunay triangulation would flip one (a margin near 0, as where the
+// pole and a square of a flat grid are cocircular), the triangle across it degenerates and the
+// flow stalls with flips (on a cube of 4 x 4 grids, 66 of its 98 vertices as poles did). The
+// corner angles are computed once, in parallel.
+int default_pole(const SurfaceMesh& mesh, const EdgeData<double>& lengths) {
+  std::vector<double> angle(static_cast<std::size_t>(mesh.num_corners()));
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_faces()),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int idx = r.begin(); idx != r.end(); ++idx) {
+                        const Halfedge h[3] = {mesh.halfedge(Face(idx)),
+                                               mesh.next(mesh.halfedge(Face(idx))),
+                                               mesh.next(mesh.next(mesh.halfedge(Face(idx))))};
+                        // The corner at the tail of h[k] is opposite the edge of h[k + 1].
+                        const Angles3 t = triangle_angles(
+                            Geometry::euclidean,
+                            {lengths[SurfaceMesh::edge(h[1])], lengths[SurfaceMesh::edge(h[2])],
+                             lengths[SurfaceMesh::edge(h[0])]});
+                        for (int k = 0; k < 3; ++k)
+                          angle[static_cast<std::size_t>(mesh.corner(h[k]).idx)] = t[k];
+                      }
+                    });
+  std::vector<double> score(static_cast<std::size_t>(mesh.num_vertices()), -1.0);
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, mesh.num_vertices()), [&](const tbb::blocked_range<int>& r) {
+        for (int idx = r.begin(); idx != r.end(); ++idx) {
+          if (mesh.is_isolated(Vertex(idx))) continue;
+          double a = std::numbers::pi;
+          mesh.for_each_outgoing(Vertex(idx), [&](Halfedge h) {
+            if (mesh.is_boundary(h)) return;
+            const Halfedge link = mesh.next(h), back = mesh.next(link);
+            for (Halfedge c : {h, link, back})
+              a = std::min(a, angle[static_cast<std::size_t>(mesh.corner(c).idx)]);
+            const Halfedge across = SurfaceMesh::twin(link);
+            if (mesh.is_boundary(across)) return;
+            const Halfedge opposite = mesh.next(mesh.next(across));  // from the far corner
+            a = std::min(a, std::numbers::pi - angle[static_cast<std::size_t>(mesh.corner(h).idx)] -
+                                angle[static_cast<std::size_t>(mesh.corner(opposite).idx)]);
+          });
+          score[static_cast<std::size_t>(idx)] = a;
+        }
+      });
+  int pole = -1;
+  double best = -std::numeric_limits<double>::infinity();
+  for (Vertex v : mesh.vertices())
+    if (!mesh.is_isolated(v) && score[v.idx] > best) {
+      best = score[v.idx];
+      pole = v.idx;
+    }
+  return pole;
 }
 
 // A spherical metric in the discrete conformal class of the flat metric `euclidean`: arcs
@@ -99,6 +148,64 @@ std::vector<Vec3> spherical_flow_images(const SurfaceMesh& mesh, const EdgeData<
   return layout.vertex.raw();
 }
 
+// The warm start of the punctured-plane flow: the inversion about the pole p. The map
+// x -> p + (x - p) / |x - p|^2 takes the ends of an edge ij to points at distance
+// l_ij / (r_i r_j), r_i = |x_i - p|, which is a vertex scaling of the input metric by
+// u_i = -2 log r_i (Luo's discrete conformality; Springborn-Schroder-Pinkall, "Conformal
+// equivalence of triangle meshes", 2008, sec. 2). It sends a round sphere through p onto a plane,
+// so the disk without p's star starts nearly flat where the surface is nearly round, and an
+// inscribed convex polyhedron starts at its solution. Scaled by e^{2m} (m: the mean of log r over
+// p's link, the fixed u of the link then being 0). Returns the inverted lengths, or empty when
+// the inversion spoils a face: a face whose circumcircle passes near p (cocircular points, as on
+// a flat grid) comes out nearly degenerate, and the flow is better started from the input. The
+// test: every face keeps at least a tenth of its shape quality 4 sqrt(3) A / (a^2 + b^2 + c^2),
+// or has 0.1 or more.
+EdgeData<double> inverted_lengths(const SurfaceMesh& disk, std::span<const Vec3> positions,
+                                  const Vec3& pole, double m) {
+  EdgeData<double> l(static_cast<std::size_t>(disk.num_edges()), 0.0);
+  const double scale = std::exp(2 * m);
+  tbb::parallel_for(tbb::blocked_range<int>(0, disk.num_edges()),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int idx = r.begin(); idx != r.end(); ++idx) {
+                        const Halfedge h = SurfaceMesh::halfedge(Edge(idx));
+                        const Vec3& a = positions[disk.tail(h).idx];
+                        const Vec3& b = positions[disk.tip(h).idx];
+                        l[Edge(idx)] =
+                            (a - b).norm() / (a - pole).norm() * (scale / (b - pole).norm());
+                      }
+                    });
+  auto quality = [](const Lengths3& t) {
+    const double area = triangle_area(Geometry::euclidean, t);
+    return 4 * std::sqrt(3.0) * area / (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+  };
+  std::atomic<bool> spoiled = false;
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, disk.num_faces()), [&](const tbb::blocked_range<int>& r) {
+        for (int idx = r.begin(); idx != r.end(); ++idx) {
+          if (spoiled.load(std::memory_order_relaxed)) return;
+          const Halfedge h0 = disk.halfedge(Face(idx)), h1 = disk.next(h0), h2 = disk.next(h1);
+          const Lengths3 inv = {l[SurfaceMesh::edge(h0)], l[SurfaceMesh::edge(h1)],
+                                l[SurfaceMesh::edge(h2)]};
+          if (!std::isfinite(inv[0] + inv[1] + inv[2]) ||
+              !is_valid_triangle(Geometry::euclidean, inv)) {
+            spoiled = true;
+            return;
+          }
+          const double q = quality(inv);
+          if (q >= 0.1) continue;
+          const Vec3& a = positions[disk.tail(h0).idx];
+          const Vec3& b = positions[disk.tail(h1).idx];
+          const Vec3& c = positions[disk.tail(h2).idx];
+          if (!(q >= 0.1 * quality({(b - a).norm(), (c - b).norm(), (a - c).norm()}))) {
+            spoiled = true;
+            return;
+          }
+        }
+      });
+  if (spoiled) return {};
+  return l;
+}
+
 // A mesh lent for the punctured flow: taken apart while the flow runs, and built again from its
 // face list, which the punctured mesh (without_faces, kept faces in order) and the pole's star
 // hold. Only a mesh as constructed is lent (SurfaceMesh::as_constructed): it comes back handle
@@ -160,17 +267,7 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   if (pole < -1)
     throw InvalidInput(
         fmt::format("map_to_sphere: the pole must be a vertex (or -1: chosen), not {}", pole));
-  if (pole < 0) {
-    double best = -1;
-    for (Vertex v : mesh.vertices()) {
-      if (mesh.is_isolated(v)) continue;
-      const double a = smallest_star_angle(mesh, lengths, v);
-      if (a > best) {
-        best = a;
-        pole = v.idx;
-      }
-    }
-  }
+  if (pole < 0) pole = default_pole(mesh, lengths);
   if (pole >= mesh.num_vertices() || mesh.is_isolated(Vertex(pole)))
     throw InvalidInput(
         fmt::format("map_to_sphere: the pole must be a vertex with faces; vertex {} is not", pole));
@@ -188,9 +285,14 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   });
   double mean_log = 0;
   for (double x : log_length) mean_log += x / static_cast<double>(link.size());
-  for (std::size_t k = 0; k < link.size(); ++k)
-    targets.fixed_u[Vertex(link[k])] = -2 * (log_length[k] - mean_log);
   lengths = EdgeData<double>();
+  // The flow starts from the inversion about the pole where that is a good start, else from the
+  // input (then the link's fixed u is the inversion's, -2 (log l_pa - m)).
+  EdgeData<double> inverted = inverted_lengths(disk, positions, positions[pole], mean_log);
+  const bool invert = inverted.size() != 0;
+  map.inverted_start = invert;
+  for (std::size_t k = 0; k < link.size(); ++k)
+    targets.fixed_u[Vertex(link[k])] = invert ? 0.0 : -2 * (log_length[k] - mean_log);
   std::optional<MeshLoan> loan;
   if (lent && lent->as_constructed()) loan.emplace(*lent, disk, star);
   std::vector<char>().swap(star);
@@ -199,7 +301,13 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   // solution exists, steps are 1/2 or 1): flips at once. Four steps running before: ricci batch
   // over the shared meshes made the same choice of flips on every sphere, 2 steps fewer.
   const FlowRun run = maps_detail::flat_flow(
-      disk, [&] { return edge_lengths(disk, positions); }, targets, options, use_flips, {}, 0.25);
+      disk,
+      [&] {
+        if (inverted.size() != 0) return std::exchange(inverted, EdgeData<double>());
+        return invert ? inverted_lengths(disk, positions, positions[pole], mean_log)
+                      : edge_lengths(disk, positions);
+      },
+      targets, options, use_flips, {}, 0.25);
   if (loan) loan->restore();  // `mesh` is whole again
   take_flow(map, run);
   if (map.status != FlowStatus::converged) return {};
@@ -229,15 +337,29 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
 
 // Vertex weights: a third of the input area of each face at the vertex.
 std::vector<double> vertex_weights(const SurfaceMesh& mesh, std::span<const Vec3> positions) {
+  std::vector<double> third(static_cast<std::size_t>(mesh.num_faces()));
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_faces()),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int idx = r.begin(); idx != r.end(); ++idx) {
+                        const auto vs = mesh.face_vertices(Face(idx));
+                        third[static_cast<std::size_t>(idx)] =
+                            (positions[vs[1].idx] - positions[vs[0].idx])
+                                .cross(positions[vs[2].idx] - positions[vs[0].idx])
+                                .norm() /
+                            6;
+                      }
+                    });
   std::vector<double> w(static_cast<std::size_t>(mesh.num_vertices()), 0.0);
-  for (Face f : mesh.faces()) {
-    const auto vs = mesh.face_vertices(f);
-    const double area = (positions[vs[1].idx] - positions[vs[0].idx])
-                            .cross(positions[vs[2].idx] - positions[vs[0].idx])
-                            .norm() /
-                        2;
-    for (Vertex v : vs) w[v.idx] += area / 3;
-  }
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_vertices()),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int idx = r.begin(); idx != r.end(); ++idx)
+                        if (!mesh.is_isolated(Vertex(idx)))
+                          mesh.for_each_outgoing(Vertex(idx), [&](Halfedge h) {
+                            if (!mesh.is_boundary(h))
+                              w[static_cast<std::size_t>(idx)] +=
+                                  third[static_cast<std::size_t>(mesh.face(h).idx)];
+                          });
+                    });
   return w;
 }
 
@@ -358,15 +480,21 @@ Vec2 stereographic(const Vec3& x) {
 Distortion chordal_distortion(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                               const std::vector<Vec3>& x) {
   std::vector<Vec2> flat(3 * static_cast<std::size_t>(mesh.num_faces()), Vec2::Zero());
-  for (Face f : mesh.faces()) {
-    const auto vs = mesh.face_vertices(f);
-    const Vec3 e1 = x[vs[1].idx] - x[vs[0].idx], e2 = x[vs[2].idx] - x[vs[0].idx];
-    const double len = e1.norm();
-    if (!(len > 0)) continue;  // a degenerate image: zero area, counted as such
-    const double side = orientation(mesh, x, f) > 0 ? 1.0 : -1.0;
-    flat[3 * f.idx + 1] = Vec2(len, 0);
-    flat[3 * f.idx + 2] = Vec2(e2.dot(e1) / len, side * e1.cross(e2).norm() / len);
-  }
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_faces()),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int idx = r.begin(); idx != r.end(); ++idx) {
+                        const Face f(idx);
+                        const auto vs = mesh.face_vertices(f);
+                        const Vec3 e1 = x[vs[1].idx] - x[vs[0].idx],
+                                   e2 = x[vs[2].idx] - x[vs[0].idx];
+                        const double len = e1.norm();
+                        if (!(len > 0)) continue;  // a degenerate image: zero area, counted so
+                        const double side = orientation(mesh, x, f) > 0 ? 1.0 : -1.0;
+                        const std::size_t k = 3 * static_cast<std::size_t>(idx);
+                        flat[k + 1] = Vec2(len, 0);
+                        flat[k + 2] = Vec2(e2.dot(e1) / len, side * e1.cross(e2).norm() / len);
+                      }
+                    });
   return maps_detail::input_distortion(mesh, positions, flat);
 }
 
@@ -395,14 +523,31 @@ MobiusCentering center_mobius(std::span<Vec3> points, std::span<const double> we
   }
   if (!(total > 0)) throw InvalidInput("center_mobius: the weights sum to zero");
   MobiusCentering out;
-  for (;;) {
+  // The weighted first and second moments, summed in chunks whose split does not depend on the
+  // thread count (so neither do the bits).
+  struct Moments {
     Vec3 c = Vec3::Zero();
     Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      if (weights[i] == 0) continue;
-      c += weights[i] * points[i];
-      M += weights[i] * points[i] * points[i].transpose();
-    }
+  };
+  const auto n = static_cast<std::ptrdiff_t>(points.size());
+  for (;;) {
+    const Moments sum = tbb::parallel_deterministic_reduce(
+        tbb::blocked_range<std::ptrdiff_t>(0, n, 4096), Moments{},
+        [&](const tbb::blocked_range<std::ptrdiff_t>& r, Moments acc) {
+          for (std::ptrdiff_t i = r.begin(); i != r.end(); ++i) {
+            if (weights[i] == 0) continue;
+            acc.c += weights[i] * points[i];
+            acc.M += weights[i] * points[i] * points[i].transpose();
+          }
+          return acc;
+        },
+        [](Moments a, const Moments& b) {
+          a.c += b.c;
+          a.M += b.M;
+          return a;
+        });
+    Vec3 c = sum.c;
+    const Eigen::Matrix3d& M = sum.M;
     c /= total;
     out.centroid = c;
     out.converged = c.norm() < tolerance;
@@ -412,11 +557,15 @@ MobiusCentering center_mobius(std::span<Vec3> points, std::span<const double> we
     if (!a.allFinite()) a = c;  // D singular: every point on one great circle
     if (a.norm() > 0.5) a *= 0.5 / a.norm();
     const double scale = 1 - a.squaredNorm();
-    for (Vec3& p : points) {
-      if (p.isZero()) continue;  // an unreferenced vertex: not on the sphere
-      const Vec3 d = p - a;
-      p = (scale * d / d.squaredNorm() - a).normalized();
-    }
+    tbb::parallel_for(tbb::blocked_range<std::ptrdiff_t>(0, n),
+                      [&](const tbb::blocked_range<std::ptrdiff_t>& r) {
+                        for (std::ptrdiff_t i = r.begin(); i != r.end(); ++i) {
+                          Vec3& p = points[i];
+                          if (p.isZero()) continue;  // an unreferenced vertex: not on the sphere
+                          const Vec3 d = p - a;
+                          p = (scale * d / d.squaredNorm() - a).normalized();
+                        }
+                      });
     ++out.iterations;
   }
 }
@@ -484,18 +633,32 @@ SphereMap sphere_map(const SurfaceMesh& mesh, std::span<const Vec3> positions,
   map.centroid /= total;
   map.vertex_sphere = x;
   map.vertex_uv.assign(x.size(), Vec2::Zero());
-  for (Vertex v : mesh.vertices())
-    if (!mesh.is_isolated(v)) map.vertex_uv[v.idx] = stereographic(x[v.idx]);
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_vertices()),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int idx = r.begin(); idx != r.end(); ++idx)
+                        if (!mesh.is_isolated(Vertex(idx)))
+                          map.vertex_uv[static_cast<std::size_t>(idx)] =
+                              stereographic(x[static_cast<std::size_t>(idx)]);
+                    });
   map.corner_uv.resize(3 * static_cast<std::size_t>(mesh.num_faces()));
-  for (Face f : mesh.faces()) {
-    const auto vs = mesh.face_vertices(f);
-    double longest = 0;
-    for (int k = 0; k < 3; ++k) {
-      map.corner_uv[3 * f.idx + k] = map.vertex_uv[vs[k].idx];
-      longest = std::max(longest, (x[vs[k].idx] - x[vs[(k + 1) % 3].idx]).norm());
-    }
-    if (!(longest >= 2e-10)) map.crowded_faces.push_back(f.idx);
-  }
+  std::vector<char> crowded(static_cast<std::size_t>(mesh.num_faces()), 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_faces()),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int idx = r.begin(); idx != r.end(); ++idx) {
+                        const auto vs = mesh.face_vertices(Face(idx));
+                        const std::size_t f = static_cast<std::size_t>(idx);
+                        double longest = 0;
+                        for (int k = 0; k < 3; ++k) {
+                          map.corner_uv[3 * f + k] = map.vertex_uv[vs[k].idx];
+                          longest = std::max(longest,
+                                             (x[vs[k].idx] - x[vs[(k + 1) % 3].idx]).norm());
+                        }
+                        crowded[f] = !(longest >= 2e-10);
+                      }
+                    });
+  for (Face f : mesh.faces())
+    if (crowded[f.idx]) map.crowded_faces.push_back(f.idx);
+  std::vector<char>().swap(crowded);
   map.distortion = chordal_distortion(mesh, positions, x);
   return done();
 }

@@ -86,7 +86,8 @@ const char* to_string(SphereMethod m);
 struct SphereMapOptions : MapOptions {
   SphereMethod method = SphereMethod::punctured_plane;
   // punctured_plane: the vertex sent to the north pole before normalisation; -1: the vertex whose
-  // star's smallest input angle is largest.
+  // star's smallest input angle and its link edges' smallest Delaunay margin (pi minus the two
+  // angles across the edge) are, the lesser of the two, largest (sphere_map.cpp, default_pole).
   int pole = -1;
   double centering_tolerance = 1e-12;  // on |centroid|
   int max_centering_iterations = 100;
@@ -99,6 +100,9 @@ struct SphereMap : ConformalMap {
   int centering_iterations = 0;
   SphereMethod method = SphereMethod::spherical_flow;  // the method that produced the image
   int pole = -1;                                       // punctured_plane: the vertex at infinity
+  // punctured_plane: the flow started from the inversion about the pole (false: from the input
+  // metric, the inversion spoiling some face; sphere_map.cpp, inverted_lengths)
+  bool inverted_start = false;
   // max_mismatch of the final metric's layout (SphereLayout on the unit sphere; punctured_plane:
   // FlatLayout scaled with the link into the unit circle): its rounding and curvature error.
   double layout_mismatch = 0;
