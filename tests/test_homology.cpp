@@ -2,7 +2,11 @@
 // that leaves a disk, shortest loops under the metric, and closed 1-forms integrated over them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
 #include <numbers>
 
 #include "fixtures.hpp"
@@ -116,6 +120,58 @@ TEST(ShortestPaths, PathToFollowsTheTree) {
   EXPECT_NEAR(len, std::sqrt(2.0), 1e-12);  // along the diagonals of the grid
   EXPECT_EQ(mesh.tail(p.front()).idx, 0);
   EXPECT_EQ(mesh.tip(p.back()).idx, 35);
+}
+
+// Against Bellman-Ford on a torus with random lengths, from two sources: the same distances, a
+// tree along which each vertex's distance is its parent's plus the edge, and an early stop that
+// settles the stop vertex at its distance with every nearer vertex already settled.
+TEST(ShortestPaths, AgreeWithBellmanFordAndStopEarly) {
+  const TriangleMesh t = test::torus(17, 11);
+  const SurfaceMesh mesh(t);
+  EdgeData<double> l(static_cast<std::size_t>(mesh.num_edges()), 0.0);
+  std::uint64_t state = 12345;
+  for (double& x : l.raw()) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    x = 0.1 + static_cast<double>(state >> 11) / 9007199254740992.0;  // in [0.1, 1.1)
+  }
+  const std::vector<Vertex> sources = {Vertex(3), Vertex(100)};
+  std::vector<double> bf(static_cast<std::size_t>(mesh.num_vertices()),
+                         std::numeric_limits<double>::infinity());
+  for (Vertex s : sources) bf[s.idx] = 0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (Edge e : mesh.edges()) {
+      const Halfedge h = SurfaceMesh::halfedge(e);
+      const int a = mesh.tail(h).idx, b = mesh.tip(h).idx;
+      for (auto [x, y] : {std::pair{a, b}, std::pair{b, a}})
+        if (bf[x] + l[e] < bf[y] - 1e-12) {
+          bf[y] = bf[x] + l[e];
+          changed = true;
+        }
+    }
+  }
+  const ShortestPaths sp = shortest_paths(mesh, l, sources);
+  for (Vertex v : mesh.vertices()) {
+    EXPECT_NEAR(sp.dist[v.idx], bf[v.idx], 1e-12) << v.idx;
+    if (sp.via[v.idx] < 0) {
+      EXPECT_EQ(sp.dist[v.idx], 0);
+      continue;
+    }
+    const Halfedge h(sp.via[v.idx]);
+    EXPECT_EQ(mesh.tip(h).idx, v.idx);
+    EXPECT_NEAR(sp.dist[v.idx], sp.dist[mesh.tail(h).idx] + l[SurfaceMesh::edge(h)], 1e-12);
+  }
+  std::vector<char> stop(static_cast<std::size_t>(mesh.num_vertices()), 0);
+  const int far = static_cast<int>(std::max_element(bf.begin(), bf.end()) - bf.begin());
+  stop[static_cast<std::size_t>(far)] = 1;
+  const ShortestPaths early = shortest_paths(mesh, l, sources, stop);
+  EXPECT_EQ(early.reached, far);
+  EXPECT_NEAR(early.dist[far], bf[far], 1e-12);
+  for (Vertex v : mesh.vertices()) {
+    if (bf[v.idx] < bf[far] - 1e-9) {
+      EXPECT_NEAR(early.dist[v.idx], bf[v.idx], 1e-12) << v.idx;
+    }
+  }
 }
 
 }  // namespace

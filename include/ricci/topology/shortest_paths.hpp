@@ -1,5 +1,5 @@
 // Shortest paths over the edges of a triangulation under a metric given by edge lengths
-// (Dijkstra with a binary heap), from several sources at once.
+// (Dijkstra with a 4-ary heap), from several sources at once.
 #pragma once
 
 #include <vector>
