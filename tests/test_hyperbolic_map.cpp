@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <complex>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -13,6 +14,8 @@
 
 #include "fixtures.hpp"
 #include "ricci/error.hpp"
+#include "ricci/flow/hessian_assembly.hpp"
+#include "ricci/flow/metric_state.hpp"
 #include "ricci/flow/polish_metric.hpp"
 #include "ricci/flow/ricci_flow.hpp"
 #include "ricci/flow/targets.hpp"
@@ -282,7 +285,7 @@ TEST(PolishMetric, FlowFactorizationPreconditionsThePolish) {
   const VertexData<double> zero(static_cast<std::size_t>(m.num_vertices()), 0.0);
   const PolishedMetric own = polish_hyperbolic_metric(tri, r.structure, r.u, zero);
   const PolishedMetric pre = polish_hyperbolic_metric(
-      tri, r.structure, r.u, zero, 8, {r.factorization.get(), &r.factorization_rows});
+      tri, r.structure, r.u, zero, 8, {r.factorization.get(), &r.factorization_rows, nullptr});
   EXPECT_EQ(own.krylov_iterations, 0);
   EXPECT_GT(pre.krylov_iterations, 0);
   EXPECT_LE(pre.krylov_iterations, 40);
@@ -294,14 +297,32 @@ TEST(PolishMetric, FlowFactorizationPreconditionsThePolish) {
   for (Edge e : tri.edges())
     worst = std::max(worst, std::abs(pre.lengths[e] - own.lengths[e]) / own.lengths[e]);
   EXPECT_LT(worst, 1e-15L);
+  // The flow's own Hessian, filled again at its final metric, is the one the polish assembles:
+  // taken instead, the polish is the same to the bit, and lets go of it.
+  ASSERT_TRUE(r.hessian);
+  std::shared_ptr<const HessianAssembler> kept = r.hessian;
+  {
+    const MetricState final_state = evaluate_metric(tri, r.structure, r.u);
+    HessianAssembler fresh(tri, r.factorization_rows, static_cast<int>(r.hessian->lower().rows()));
+    fresh.fill(tri, final_state, Geometry::hyperbolic);
+    ASSERT_EQ(fresh.lower().nonZeros(), r.hessian->lower().nonZeros());
+    for (Eigen::Index k = 0; k < fresh.lower().nonZeros(); ++k)
+      ASSERT_EQ(fresh.lower().valuePtr()[k], r.hessian->lower().valuePtr()[k]) << k;
+  }
+  const long use_before = kept.use_count();
+  const PolishedMetric reuse = polish_hyperbolic_metric(
+      tri, r.structure, r.u, zero, 8, {r.factorization.get(), &r.factorization_rows, kept});
+  EXPECT_EQ(kept.use_count(), use_before);  // the polish's copy is gone
+  EXPECT_EQ(reuse.krylov_iterations, pre.krylov_iterations);
+  EXPECT_EQ(reuse.max_error, pre.max_error);
+  for (Edge e : tri.edges()) ASSERT_EQ(reuse.lengths[e], pre.lengths[e]) << e.idx;
   // Rows that are not the polish's: ignored, the polish factorizes.
   std::vector<int> rows = r.factorization_rows;
   rows.back() = -1;
-  const PolishedMetric wrong =
-      polish_hyperbolic_metric(tri, r.structure, r.u, zero, 8, {r.factorization.get(), &rows});
+  const PolishedMetric wrong = polish_hyperbolic_metric(tri, r.structure, r.u, zero, 8,
+                                                        {r.factorization.get(), &rows, kept});
   EXPECT_EQ(wrong.krylov_iterations, 0);
   EXPECT_EQ(wrong.max_error, own.max_error);
-  // Without keep_factorization the flow keeps none.
   // Without keep_factorization the flow keeps none; without sharing it copies the mesh. The
   // metric is the same to the bit.
   fo.keep_factorization = false;
@@ -309,6 +330,7 @@ TEST(PolishMetric, FlowFactorizationPreconditionsThePolish) {
   const FlowResult plain = ricci_flow(m, edge_lengths(m, t.positions), Geometry::hyperbolic,
                                       Scheme::yamabe, flat_targets(m, false), fo);
   EXPECT_FALSE(plain.factorization);
+  EXPECT_FALSE(plain.hessian);
   EXPECT_TRUE(plain.factorization_rows.empty());
   EXPECT_EQ(plain.triangulation.num_faces(), m.num_faces());
   EXPECT_EQ(plain.u.raw(), r.u.raw());

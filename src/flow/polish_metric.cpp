@@ -11,6 +11,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <utility>
 #include <type_traits>
 
 #include "polish_quad.hpp"
@@ -124,7 +125,7 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
               const VertexData<double>& target, int max_steps,
               const std::vector<T>* start = nullptr, const std::vector<char>& free = {},
               const std::vector<char>& counted_in = {},
-              const PolishPreconditioner& preconditioner = {}) {
+              PolishPreconditioner preconditioner = {}) {
   const std::vector<char>& counted = counted_in.empty() ? free : counted_in;
   const auto nv = static_cast<std::size_t>(mesh.num_vertices());
   const Geometry geometry = free.empty() ? Geometry::hyperbolic : Geometry::euclidean;
@@ -176,6 +177,7 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   bool krylov = preconditioner.factor && preconditioner.rows &&
                 preconditioner.factor->factorized() && same_vertices(*preconditioner.rows);
   if (krylov) row = *preconditioner.rows;
+  const HessianAssembler* given = krylov ? preconditioner.hessian.get() : nullptr;
   // The Hessian first, from the double state, which is freed right after (some 60 bytes per face
   // at the polish's peak, where the flow's factor may still be alive). The Hessian itself is
   // freed after each solve, before the trial's extended lengths are made, and assembled again,
@@ -194,7 +196,7 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
                             who, state.invalid_faces.front()));
     hessian->fill(mesh, state, geometry);
   };
-  assemble();
+  if (!given) assemble();
   // One array each of lengths and residuals: a trial overwrites them, and a rejected trial (rare)
   // evaluates the accepted u again. They are freed across the solves of the steps, where the
   // Hessian and the Krylov vectors are alive beside the caller's factor (about 70 bytes per face
@@ -222,9 +224,10 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
     return residual(mesh, cs, at, target, lengths, r, scratch, nullptr, counted);
   };
   auto solve = [&](const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
+    const HessianAssembler& H = given ? *given : *hessian;
     if (krylov) {
       const CgResult cg = preconditioned_cg(
-          [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) { hessian->multiply(x, y); },
+          [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) { H.multiply(x, y); },
           [&](const Eigen::VectorXd& b) { return preconditioner.factor->solve(b); }, rhs,
           std::max(1e-7 * rhs.lpNorm<Eigen::Infinity>(), 0.25 * static_cast<double>(floor)), 40,
           du);
@@ -232,7 +235,7 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
       if (cg.converged && du.allFinite()) return true;
       krylov = false;
     }
-    if (!cholesky.factorized() && !cholesky.factorize(hessian->lower())) return false;
+    if (!cholesky.factorized() && !cholesky.factorize(H.lower())) return false;
     du = cholesky.solve(rhs);
     return true;
   };
@@ -247,10 +250,12 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
       for (std::size_t v = 0; v < nv; ++v)
         if (row[v] >= 0) rhs[row[v]] = static_cast<double>(-r[v]);
       release();
-      if (!hessian && (krylov || !cholesky.factorized())) assemble();
+      if (!hessian && !given && (krylov || !cholesky.factorized())) assemble();
       if (!solve(rhs, du)) break;
     }
     hessian.reset();
+    given = nullptr;  // a further step assembles the Hessian at the double state
+    preconditioner.hessian.reset();
     std::vector<T> trial_u = p.u;
     for (std::size_t v = 0; v < nv; ++v)
       if (row[v] >= 0) trial_u[v] += T(du[row[v]]);
@@ -272,14 +277,15 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
 PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                                         const VertexData<double>& u,
                                         const VertexData<double>& target, int max_steps,
-                                        const PolishPreconditioner& preconditioner) {
-  return polish<L, PolishedMetric>(mesh, cs, u, target, max_steps, nullptr, {}, {}, preconditioner);
+                                        PolishPreconditioner preconditioner) {
+  return polish<L, PolishedMetric>(mesh, cs, u, target, max_steps, nullptr, {}, {},
+                                   std::move(preconditioner));
 }
 
 PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                                        const VertexData<double>& u, const CurvatureTargets& targets,
                                        int held_vertex, int max_steps,
-                                       const PolishPreconditioner& preconditioner) {
+                                       PolishPreconditioner preconditioner) {
   const auto nv = static_cast<std::size_t>(mesh.num_vertices());
   if (targets.curvature.size() != nv || targets.fixed.size() != nv)
     throw InvalidInput(
@@ -302,7 +308,7 @@ PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalS
     return p;
   }
   return polish<L, PolishedMetric>(mesh, cs, u, targets.curvature, max_steps, nullptr, free,
-                                   counted, preconditioner);
+                                   counted, std::move(preconditioner));
 }
 
 PolishedMetricQuad polish_hyperbolic_metric_quad(const SurfaceMesh& mesh,

@@ -180,7 +180,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
 
   SparseCholesky cholesky;
   // The Hessian's pattern follows the triangulation: rebuilt when flips change it (version).
-  std::optional<HessianAssembler> hessian;
+  // (Held by a shared pointer: FlowResult::hessian takes it over without a copy.)
+  std::shared_ptr<HessianAssembler> hessian;
   int hessian_version = -1;
   bool refactorize = true;  // the next step factorizes its own Hessian
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;  // S2
@@ -221,7 +222,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
       return dt;
     };
     if (!hessian || hessian_version != version) {
-      hessian.emplace(tri(), row_of, unknowns);
+      hessian.reset();  // the old pattern freed before the new one is built
+      hessian = std::make_shared<HessianAssembler>(tri(), row_of, unknowns);
       // On the first pattern, the rows are renumbered in the factorization's own order
       // (SparseCholesky::analyze_permuted): CHOLMOD then factorizes the assembled Hessian in place,
       // without a permuted copy. Later patterns (after flips) keep this numbering.
@@ -233,7 +235,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
           pinv[static_cast<std::size_t>(p[k])] = static_cast<int>(k);
         for (int& row : row_of)
           if (row >= 0) row = pinv[static_cast<std::size_t>(row)];
-        hessian.emplace(tri(), row_of, unknowns);
+        hessian.reset();
+        hessian = std::make_shared<HessianAssembler>(tri(), row_of, unknowns);
       }
       hessian_version = version;
     }
@@ -471,7 +474,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
     p.max_error = std::numeric_limits<long double>::infinity();
     try {
       PolishPreconditioner pre;
-      if (cholesky.factorized()) pre = {&cholesky, &row_of};
+      if (cholesky.factorized()) pre = {&cholesky, &row_of, nullptr};
       p = polish_euclidean_metric(tri(), r.structure, r.u, targets, gauge ? free[0] : -1, 12, pre);
     } catch (const std::exception&) {
       // no valid metric in long double, or no memory for it: the double result stands
@@ -520,8 +523,14 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
         r.max_curvature_error, std::abs(targets.curvature.raw()[v] - state.curvature.raw()[v]));
   // Measured in long double where the metric was polished there (double rounds it to ~1e-9).
   if (extended_error >= 0) r.max_curvature_error = extended_error;
+  const bool keep = options.keep_factorization && geometry != Geometry::spherical &&
+                    cholesky.factorized();
+  if (keep && hessian && hessian_version == version && state.valid()) {
+    hessian->fill(tri(), state, geometry);  // at the final metric
+    r.hessian = std::move(hessian);
+  }
   hessian.reset();
-  if (options.keep_factorization && geometry != Geometry::spherical && cholesky.factorized()) {
+  if (keep) {
     r.factorization = std::make_shared<const SparseCholesky>(std::move(cholesky));
     r.factorization_rows = row_of;
   }

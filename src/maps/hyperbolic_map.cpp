@@ -148,7 +148,8 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     polished = polish_hyperbolic_metric(
         tri, run.result.structure, run.result.u,
         VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0), 8,
-        {run.result.factorization.get(), &run.result.factorization_rows});
+        {run.result.factorization.get(), &run.result.factorization_rows,
+         std::move(run.result.hessian)});
   } catch (const InvalidInput&) {
     polished.lengths = EdgeData<long double>(run.result.lengths.size(), 0.0L);
     for (std::size_t e = 0; e < run.result.lengths.size(); ++e)
@@ -156,6 +157,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     polished.max_error = static_cast<long double>(run.result.max_curvature_error);
   }
   run.result.factorization.reset();  // its memory is not needed after the polish
+  run.result.hessian.reset();
   map.polished_curvature_error = static_cast<double>(polished.max_error);
   // Canonical a_i, b_i: the normal form chosen by word length, and the one chosen by the sizes
   // of the matrices and then shortened by relation-preserving moves (topology/surface_word.hpp);

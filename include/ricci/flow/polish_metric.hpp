@@ -9,7 +9,8 @@
 //     l_ij = 2 asinh( sqrt(2 eta_ij e^(u_i + u_j)) )     (vertex scaling, eps = 0: DESIGN.md s. 2)
 //     theta_i^jk by the half-angle law tan^2(theta / 2) = sinh(s-b) sinh(s-c) / (sinh s sinh(s-a))
 //     K_i = 2 pi - sum theta (pi - sum on the boundary)
-//     u <- u + H^-1 (Kbar - K),   H = dK/du from the double state, factorized once, or, given
+//     u <- u + H^-1 (Kbar - K),   H = dK/du from the double state (assembled here, or the
+//                                  flow's own, FlowResult::hessian), factorized once, or, given
 //                                  the flow's last factorization P (FlowResult::factorization),
 //                                  solved by conjugate gradients preconditioned with P to a
 //                                  relative residual of 1e-7 (P is an earlier Newton step's
@@ -22,12 +23,15 @@
 // residual's lengths and angles are evaluated in parallel (TBB), summed in a fixed order.
 #pragma once
 
+#include <memory>
+
 #include "ricci/flow/conformal_structure.hpp"
 #include "ricci/flow/targets.hpp"
 #include "ricci/mesh/surface_mesh.hpp"
 
 namespace ricci {
 
+class HessianAssembler;
 class SparseCholesky;
 
 // A factorization to precondition the polish's solves with: FlowResult::factorization and
@@ -37,6 +41,12 @@ class SparseCholesky;
 struct PolishPreconditioner {
   const SparseCholesky* factor = nullptr;
   const std::vector<int>* rows = nullptr;
+  // FlowResult::hessian (moved in): the double Hessian at u on the same rows, taken for the first
+  // step's conjugate gradients instead of assembling it again (the pattern and a metric
+  // evaluation: 0.3 s at 1.57M faces), and let go after that solve, as an assembled one would be
+  // (where this is its last owner it is freed before the trial's long-double lengths are made).
+  // May be null.
+  std::shared_ptr<const HessianAssembler> hessian;
 };
 
 struct PolishedMetric {
@@ -55,7 +65,7 @@ PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const Conformal
                                         const VertexData<double>& u,
                                         const VertexData<double>& target_curvature,
                                         int max_steps = 8,
-                                        const PolishPreconditioner& preconditioner = {});
+                                        PolishPreconditioner preconditioner = {});
 
 // The same in E2 (vertex scaling: l_ij = sqrt(2 eta_ij e^(u_i + u_j)), the Euclidean half-angle
 // law tan^2(theta / 2) = (s-b)(s-c) / (s (s-a))), for the flow's fallback where double precision
@@ -66,6 +76,6 @@ PolishedMetric polish_hyperbolic_metric(const SurfaceMesh& mesh, const Conformal
 PolishedMetric polish_euclidean_metric(const SurfaceMesh& mesh, const ConformalStructure& cs,
                                        const VertexData<double>& u, const CurvatureTargets& targets,
                                        int held_vertex, int max_steps = 12,
-                                       const PolishPreconditioner& preconditioner = {});
+                                       PolishPreconditioner preconditioner = {});
 
 }  // namespace ricci

@@ -33,6 +33,7 @@
 
 namespace ricci {
 
+class HessianAssembler;
 class SparseCholesky;
 
 enum class FlowStatus {
@@ -125,6 +126,10 @@ struct FlowResult {
   // an earlier triangulation's (flips keep the vertices, so the rows stay). Empty otherwise.
   std::shared_ptr<const SparseCholesky> factorization;
   std::vector<int> factorization_rows;
+  // With the factorization kept, and where no flip came after the last Hessian's pattern: that
+  // Hessian filled again at the final metric, on the same rows (the exact double Hessian of the
+  // result, for the long-double polish's conjugate gradients). Null otherwise.
+  std::shared_ptr<const HessianAssembler> hessian;
 };
 
 // The result's triangulation: r.triangulation, or `input` (the mesh the flow was given) where
