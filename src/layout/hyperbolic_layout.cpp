@@ -42,7 +42,11 @@ std::vector<int> bfs(const SurfaceMesh& mesh, const EdgeData<char>& cut, int roo
 
 Complex act(const Mobius& m, Complex z) { return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1)); }
 std::complex<long double> act(const MobiusL& m, std::complex<long double> z) {
-  return (m(0, 0) * z + m(0, 1)) / (m(1, 0) * z + m(1, 1));
+  // num conj(den) / |den|^2: one real division instead of libgcc's scaled complex one (__divxc3),
+  // whose scaling long double's exponent range does not need here.
+  const std::complex<long double> num = m(0, 0) * z + m(0, 1), den = m(1, 0) * z + m(1, 1);
+  const long double x = den.real(), y = den.imag(), n = x * x + y * y;
+  return {(num.real() * x + num.imag() * y) / n, (num.imag() * x - num.real() * y) / n};
 }
 
 double hyperbolic_distance(Complex z, Complex w) {

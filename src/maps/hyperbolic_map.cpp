@@ -435,11 +435,19 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     const MobiusL Mi = inverse_det1(M);
     const std::vector<CL> klein = klein_corners(centred);  // for the test of each face, once
     std::vector<Vec2> moved(map.corner_uv.size());
-    // Faces in parallel (each on its own): the result does not depend on the thread count.
+    auto centroid_of = [&](const CL (&z)[3]) {
+      return (to_klein(z[0]) + to_klein(z[1]) + to_klein(z[2])) / 3.0L;
+    };
+    // Faces in parallel, in fixed blocks of 1024 (simple_partitioner): each block tries the move
+    // of its previous face first (neighbours in index order mostly share it: three faces in four
+    // lie outside the polygon after the centring, and a walk through the tiling finds each one's
+    // move), so the result depends on the blocks but not on the thread count.
     std::atomic<bool> failed{false};
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, nf, 1024),
         [&](const tbb::blocked_range<std::size_t>& range) {
+          MobiusL last = MobiusL::Identity();  // the last move a face of the block needed
+          bool have_last = false;
           for (std::size_t f = range.begin();
                f != range.end() && !failed.load(std::memory_order_relaxed); ++f) {
             CL z[3];
@@ -447,12 +455,23 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
               const Vec2& p = map.corner_uv[3 * f + k];
               z[k] = act(M, CL(p.x(), p.y()));
             }
+            bool placed = contains_klein(klein, centroid_of(z));  // inside already
+            if (!placed && have_last) {
+              CL w[3];
+              for (std::size_t k = 0; k < 3; ++k) w[k] = act(last, z[k]);
+              if (contains_klein(klein, centroid_of(w))) {
+                for (std::size_t k = 0; k < 3; ++k) z[k] = w[k];
+                placed = true;
+              }
+            }
             // The Klein centroid is not carried along by isometries: locate it again after the move
             // until the moved face's own centroid is inside. A face whose centroid lies on a side
             // may go back and forth across it; it stays where the third move puts it (straddling).
-            for (int round = 0; round < 3; ++round) {
-              const CL centroid = (to_klein(z[0]) + to_klein(z[1]) + to_klein(z[2])) / 3.0L;
-              if (contains_klein(klein, centroid)) break;  // inside already (most faces)
+            MobiusL move = MobiusL::Identity();
+            bool located = false;
+            for (int round = 0; !placed && round < 3; ++round) {
+              const CL centroid = centroid_of(z);
+              if (contains_klein(klein, centroid)) break;
               const std::optional<MobiusL> g = locate(
                   centred, klein, centroid / (1.0L + std::sqrt(1.0L - std::norm(centroid))), 5000);
               if (!g) {
@@ -461,12 +480,19 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
               }
               if ((*g - MobiusL::Identity()).cwiseAbs().maxCoeff() < 1e-12L) break;
               for (CL& w : z) w = act(*g, w);
+              move = *g * move;
+              located = true;
+            }
+            if (located) {
+              last = move;
+              have_last = true;
             }
             for (std::size_t k = 0; k < 3; ++k)
               moved[3 * f + k] =
                   Vec2(static_cast<double>(z[k].real()), static_cast<double>(z[k].imag()));
           }
-        });
+        },
+        tbb::simple_partitioner());
     const bool all = !failed.load();
     // A long, thin polygon reaches where the disk model cannot draw faces in double precision
     // (botijo: corners at 1 - |z| = 2e-9, 50 faces inverted): the cut-graph domain is kept

@@ -30,7 +30,7 @@ using Mobius = Eigen::Matrix2cd;
 using MobiusL = Eigen::Matrix<std::complex<long double>, 2, 2>;
 
 std::complex<double> act(const Mobius& m, std::complex<double> z);
-std::complex<long double> act(const MobiusL& m, std::complex<long double> z);
+std::complex<long double> act(const MobiusL& m, std::complex<long double> z);  // NaN at a pole
 
 // The inverse of a matrix of determinant 1, [[d, -b], [-c, a]] (exact: no division).
 template <class M>
