@@ -8,6 +8,7 @@
 #include <limits>
 #include <utility>
 #include <numbers>
+#include <queue>
 
 #include "fixtures.hpp"
 #include "ricci/error.hpp"
@@ -161,17 +162,64 @@ TEST(ShortestPaths, AgreeWithBellmanFordAndStopEarly) {
     EXPECT_EQ(mesh.tip(h).idx, v.idx);
     EXPECT_NEAR(sp.dist[v.idx], sp.dist[mesh.tail(h).idx] + l[SurfaceMesh::edge(h)], 1e-12);
   }
+  // Stopped at a vertex of median distance: it and every nearer vertex are final, and some
+  // farther ones are not yet.
+  std::vector<double> sorted = bf;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  const int mid = static_cast<int>(std::find(bf.begin(), bf.end(), median) - bf.begin());
   std::vector<char> stop(static_cast<std::size_t>(mesh.num_vertices()), 0);
-  const int far = static_cast<int>(std::max_element(bf.begin(), bf.end()) - bf.begin());
-  stop[static_cast<std::size_t>(far)] = 1;
+  stop[static_cast<std::size_t>(mid)] = 1;
   const ShortestPaths early = shortest_paths(mesh, l, sources, stop);
-  EXPECT_EQ(early.reached, far);
-  EXPECT_NEAR(early.dist[far], bf[far], 1e-12);
+  EXPECT_EQ(early.reached, mid);
+  EXPECT_NEAR(early.dist[mid], bf[mid], 1e-12);
+  int unfinished = 0;
   for (Vertex v : mesh.vertices()) {
-    if (bf[v.idx] < bf[far] - 1e-9) {
+    if (bf[v.idx] < bf[mid] - 1e-9) {
       EXPECT_NEAR(early.dist[v.idx], bf[v.idx], 1e-12) << v.idx;
+    } else if (!(std::abs(early.dist[v.idx] - bf[v.idx]) < 1e-12)) {
+      ++unfinished;
     }
   }
+  EXPECT_GT(unfinished, mesh.num_vertices() / 4);
+}
+
+// With every length 1 nearly every distance is a tie: the tree, broken by vertex index, is the
+// one a plain binary-heap Dijkstra with the same rule gives, edge for edge.
+TEST(ShortestPaths, TiesBreakByVertexIndexAsABinaryHeapWould) {
+  const TriangleMesh t = test::torus(12, 9);
+  const SurfaceMesh mesh(t);
+  const EdgeData<double> l(static_cast<std::size_t>(mesh.num_edges()), 1.0);
+  const std::vector<Vertex> sources = {Vertex(0), Vertex(57)};
+  std::vector<double> dist(static_cast<std::size_t>(mesh.num_vertices()),
+                           std::numeric_limits<double>::infinity());
+  std::vector<int> via(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  std::vector<char> settled(static_cast<std::size_t>(mesh.num_vertices()), 0);
+  using Item = std::pair<long long, int>;  // keys of 1e-11 of the mean length, as the library's
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  auto key = [](double d) { return std::llround(d / 1e-11); };
+  for (Vertex s : sources) {
+    dist[s.idx] = 0;
+    heap.emplace(0, s.idx);
+  }
+  while (!heap.empty()) {
+    const int v = heap.top().second;
+    heap.pop();
+    if (settled[v]) continue;
+    settled[v] = 1;
+    mesh.for_each_outgoing(Vertex(v), [&](Halfedge h) {
+      const int w = mesh.tip(h).idx;
+      const double nd = dist[v] + 1.0;
+      if (!settled[w] && (!std::isfinite(dist[w]) || key(nd) < key(dist[w]))) {
+        dist[w] = nd;
+        via[w] = h.idx;
+        heap.emplace(key(nd), w);
+      }
+    });
+  }
+  const ShortestPaths sp = shortest_paths(mesh, l, sources);
+  EXPECT_EQ(sp.dist, dist);
+  EXPECT_EQ(sp.via, via);
 }
 
 }  // namespace

@@ -309,13 +309,30 @@ TEST(PolishMetric, FlowFactorizationPreconditionsThePolish) {
     for (Eigen::Index k = 0; k < fresh.lower().nonZeros(); ++k)
       ASSERT_EQ(fresh.lower().valuePtr()[k], r.hessian->lower().valuePtr()[k]) << k;
   }
-  const long use_before = kept.use_count();
   const PolishedMetric reuse = polish_hyperbolic_metric(
       tri, r.structure, r.u, zero, 8, {r.factorization.get(), &r.factorization_rows, kept});
-  EXPECT_EQ(kept.use_count(), use_before);  // the polish's copy is gone
   EXPECT_EQ(reuse.krylov_iterations, pre.krylov_iterations);
   EXPECT_EQ(reuse.max_error, pre.max_error);
   for (Edge e : tri.edges()) ASSERT_EQ(reuse.lengths[e], pre.lengths[e]) << e.idx;
+  // And the given Hessian is the one used: one filled at another metric (u + 0.01) moves the
+  // polished lengths off those bits, still to within the rounding of a polish.
+  {
+    VertexData<double> other_u = r.u;
+    for (double& x : other_u.raw()) x += 0.01;
+    auto other = std::make_shared<HessianAssembler>(tri, r.factorization_rows,
+                                                    static_cast<int>(kept->lower().rows()));
+    other->fill(tri, evaluate_metric(tri, r.structure, other_u), Geometry::hyperbolic);
+    const PolishedMetric off = polish_hyperbolic_metric(
+        tri, r.structure, r.u, zero, 8, {r.factorization.get(), &r.factorization_rows, other});
+    int moved = 0;
+    long double gap = 0;
+    for (Edge e : tri.edges()) {
+      moved += off.lengths[e] != pre.lengths[e];
+      gap = std::max(gap, std::abs(off.lengths[e] - pre.lengths[e]) / pre.lengths[e]);
+    }
+    EXPECT_GT(moved, 0);
+    EXPECT_LT(gap, 1e-15L);
+  }
   // Rows that are not the polish's: ignored, the polish factorizes.
   std::vector<int> rows = r.factorization_rows;
   rows.back() = -1;

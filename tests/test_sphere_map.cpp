@@ -265,8 +265,11 @@ TriangleMesh cube_grid(int n) {
 // polyhedron's vertices onto a plane: no Newton step is needed. On a cube of planar grids, a
 // square next to a pole inside a face has its far corner on a circle through the pole: inverted,
 // the triangle there is degenerate, so the flow starts from the input metric instead. The link
-// edge across from that corner is then at a Delaunay tie, which the default pole avoids: there
-// the flow converges at once, from the inversion and without flips.
+// edge across from that corner is then at a Delaunay tie, and with such a pole the flow stalls
+// (66 of the 98 vertices). Every star there has the same smallest angle, pi/4, so the vertices
+// are renumbered to put the face centre (-1, 0, 0) first, which the star angle alone would pick;
+// the default pole, whose link edges' Delaunay margins count too, is a corner, where the flow
+// converges from the inversion without flips.
 TEST(SphereMap, InversionAboutThePoleIsTheStart) {
   for (int levels : {0, 2, 3}) {
     SCOPED_TRACE(::testing::Message() << "levels " << levels);
@@ -285,7 +288,15 @@ TEST(SphereMap, InversionAboutThePoleIsTheStart) {
     EXPECT_TRUE(map.inverted_start);
     EXPECT_GT(map.newton_iterations, 0);
   }
-  const TriangleMesh t = cube_grid(4);
+  TriangleMesh t = cube_grid(4);
+  {
+    const auto centre = static_cast<int>(
+        std::find(t.positions.begin(), t.positions.end(), Vec3(-1, 0, 0)) - t.positions.begin());
+    ASSERT_LT(centre, t.num_vertices());
+    std::swap(t.positions[0], t.positions[static_cast<std::size_t>(centre)]);
+    for (Triangle& tri : t.triangles)
+      for (int& v : tri) v = v == 0 ? centre : v == centre ? 0 : v;
+  }
   const SurfaceMesh m(t);
   ASSERT_EQ(m.num_vertices() - m.num_edges() + m.num_faces(), 2);
   auto vertex_at = [&](const Vec3& p) {
@@ -302,6 +313,9 @@ TEST(SphereMap, InversionAboutThePoleIsTheStart) {
     ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
     if (pole >= 0) {
       EXPECT_EQ(map.pole, pole);
+    } else {
+      EXPECT_NE(map.pole, 0);  // not the face centre
+      EXPECT_LE(map.newton_iterations, 6);
     }
     EXPECT_EQ(map.inverted_start, pole < 0);
     EXPECT_FALSE(map.used_flips);

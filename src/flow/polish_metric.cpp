@@ -177,7 +177,11 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   bool krylov = preconditioner.factor && preconditioner.rows &&
                 preconditioner.factor->factorized() && same_vertices(*preconditioner.rows);
   if (krylov) row = *preconditioner.rows;
-  const HessianAssembler* given = krylov ? preconditioner.hessian.get() : nullptr;
+  const HessianAssembler* given =
+      krylov && preconditioner.hessian && preconditioner.hessian->lower().rows() == n
+          ? preconditioner.hessian.get()
+          : nullptr;
+  if (!given) preconditioner.hessian.reset();  // not beside the one assembled below
   // The Hessian first, from the double state, which is freed right after (some 60 bytes per face
   // at the polish's peak, where the flow's factor may still be alive). The Hessian itself is
   // freed after each solve, before the trial's extended lengths are made, and assembled again,

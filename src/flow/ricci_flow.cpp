@@ -525,7 +525,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
   if (extended_error >= 0) r.max_curvature_error = extended_error;
   const bool keep = options.keep_factorization && geometry != Geometry::spherical &&
                     cholesky.factorized();
-  if (keep && hessian && hessian_version == version && state.valid()) {
+  if (keep && r.status == FlowStatus::converged && hessian && hessian_version == version &&
+      state.valid()) {
     hessian->fill(tri(), state, geometry);  // at the final metric
     r.hessian = std::move(hessian);
   }

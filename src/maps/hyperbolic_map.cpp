@@ -79,6 +79,7 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, std::span<const Vec3> positi
   discarded.discarded_factorizations = r.factorizations;
   discarded.discarded_krylov = r.krylov_iterations;
   r.factorization.reset();  // the failed flow's factor is not kept beside the next flow's
+  r.hessian.reset();
   fo.delaunay_flips = true;
   fo.phase = "H2, Delaunay flips";
   fo.max_iterations = options.max_iterations;
@@ -438,7 +439,8 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     auto centroid_of = [&](const CL (&z)[3]) {
       return (to_klein(z[0]) + to_klein(z[1]) + to_klein(z[2])) / 3.0L;
     };
-    // Faces in parallel, in fixed blocks of 1024 (simple_partitioner): each block tries the move
+    // Faces in parallel, in fixed blocks of at most 1024 (simple_partitioner: the same split for
+    // any thread count): each block tries the move
     // of its previous face first (neighbours in index order mostly share it: three faces in four
     // lie outside the polygon after the centring, and a walk through the tiling finds each one's
     // move), so the result depends on the blocks but not on the thread count.

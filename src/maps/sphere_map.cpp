@@ -275,7 +275,8 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   std::vector<char> star(static_cast<std::size_t>(mesh.num_faces()), 0);
   mesh.for_each_outgoing(Vertex(pole), [&](Halfedge h) { star[mesh.face(h).idx] = 1; });
   const SurfaceMesh disk = mesh.without_faces(star);
-  // Fixed u = -2 log l_pa on the link (relative to the mean, which only scales the plane).
+  // The link's u is fixed: -2 log l_pa relative to the input (less the mean, which only scales
+  // the plane), which is 0 relative to the inversion below.
   CurvatureTargets targets = flat_targets(disk, true);
   std::vector<int> link;
   std::vector<double> log_length;
@@ -286,6 +287,9 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   double mean_log = 0;
   for (double x : log_length) mean_log += x / static_cast<double>(link.size());
   lengths = EdgeData<double>();
+  std::optional<MeshLoan> loan;
+  if (lent && lent->as_constructed()) loan.emplace(*lent, disk, star);
+  std::vector<char>().swap(star);
   // The flow starts from the inversion about the pole where that is a good start, else from the
   // input (then the link's fixed u is the inversion's, -2 (log l_pa - m)).
   EdgeData<double> inverted = inverted_lengths(disk, positions, positions[pole], mean_log);
@@ -293,9 +297,6 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   map.inverted_start = invert;
   for (std::size_t k = 0; k < link.size(); ++k)
     targets.fixed_u[Vertex(link[k])] = invert ? 0.0 : -2 * (log_length[k] - mean_log);
-  std::optional<MeshLoan> loan;
-  if (lent && lent->as_constructed()) loan.emplace(*lent, disk, star);
-  std::vector<char>().swap(star);
   // On the input triangulation, a flow whose steps stay below 1/4 twice running is taken as
   // blocked (on the shared scans that need flips it crawls at 1/8 to 1/512; where the exact
   // solution exists, steps are 1/2 or 1): flips at once. Four steps running before: ricci batch

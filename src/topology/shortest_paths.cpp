@@ -91,6 +91,7 @@ ShortestPaths shortest_paths(const SurfaceMesh& mesh, const EdgeData<double>& le
       const int w = mesh.tip(h).idx;
       if (settled[w]) return;
       const double nd = d + lengths[SurfaceMesh::edge(h)];
+      if (!std::isfinite(nd)) return;  // an infinite (or NaN) length reaches nothing
       const long long k = key(nd);
       if (k < best[static_cast<std::size_t>(w)] || best[static_cast<std::size_t>(w)] == unreached) {
         sp.dist[w] = nd;

@@ -126,7 +126,8 @@ struct FlowResult {
   // an earlier triangulation's (flips keep the vertices, so the rows stay). Empty otherwise.
   std::shared_ptr<const SparseCholesky> factorization;
   std::vector<int> factorization_rows;
-  // With the factorization kept, and where no flip came after the last Hessian's pattern: that
+  // With the factorization kept, for a converged flow where no flip came after the last
+  // Hessian's pattern: that
   // Hessian filled again at the final metric, on the same rows (the exact double Hessian of the
   // result, for the long-double polish's conjugate gradients). Null otherwise.
   std::shared_ptr<const HessianAssembler> hessian;
