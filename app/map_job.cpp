@@ -387,6 +387,7 @@ MapOutcome compute_map_impl(const TriangleMesh& input, TriangleMesh* release, co
     invariants["sphere_method"] = to_string(sp.method);
     if (sp.pole >= 0) invariants["pole"] = sp.pole;
     if (sp.method == SphereMethod::punctured_plane) invariants["inverted_start"] = sp.inverted_start;
+    if (sp.requested_pole >= 0) invariants["requested_pole"] = sp.requested_pole;
     invariants["centering_iterations"] = sp.centering_iterations;
     invariants["layout_mismatch"] = sp.layout_mismatch;
     if (sp.status == FlowStatus::converged && a->domain) {

@@ -269,7 +269,8 @@ TriangleMesh cube_grid(int n) {
 // (66 of the 98 vertices). Every star there has the same smallest angle, pi/4, so the vertices
 // are renumbered to put the face centre (-1, 0, 0) first, which the star angle alone would pick;
 // the default pole, whose link edges' Delaunay margins count too, is a corner, where the flow
-// converges from the inversion without flips.
+// converges from the inversion without flips. Given the face centre as the pole, the map goes
+// on to the default pole when that flow stalls, and says so.
 TEST(SphereMap, InversionAboutThePoleIsTheStart) {
   for (int levels : {0, 2, 3}) {
     SCOPED_TRACE(::testing::Message() << "levels " << levels);
@@ -305,19 +306,27 @@ TEST(SphereMap, InversionAboutThePoleIsTheStart) {
   };
   SphereMapOptions o;
   o.tolerance = 1e-12;
-  for (const int pole : {-1, vertex_at(Vec3(-1, -0.5, -0.5))}) {
+  for (const int pole : {-1, vertex_at(Vec3(-1, -0.5, -0.5)), 0}) {
     SCOPED_TRACE(::testing::Message() << "pole " << pole);
     ASSERT_LT(pole, t.num_vertices());
     o.pole = pole;
     const SphereMap map = map_to_sphere(m, t.positions, o);
     ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
-    if (pole >= 0) {
+    if (pole == 0) {
+      // The face centre, given: its flow stalls, and the default pole takes over.
+      EXPECT_EQ(map.requested_pole, 0);
+      EXPECT_NE(map.pole, 0);
+      EXPECT_TRUE(map.inverted_start);
+    } else if (pole > 0) {
       EXPECT_EQ(map.pole, pole);
+      EXPECT_EQ(map.requested_pole, -1);
+      EXPECT_FALSE(map.inverted_start);
     } else {
       EXPECT_NE(map.pole, 0);  // not the face centre
+      EXPECT_EQ(map.requested_pole, -1);
       EXPECT_LE(map.newton_iterations, 6);
+      EXPECT_TRUE(map.inverted_start);
     }
-    EXPECT_EQ(map.inverted_start, pole < 0);
     EXPECT_FALSE(map.used_flips);
     EXPECT_EQ(map.distortion.flipped_faces, 0);
     EXPECT_LE(map.centroid.norm(), 1e-6);

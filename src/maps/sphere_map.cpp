@@ -594,6 +594,25 @@ SphereMap sphere_map(const SurfaceMesh& mesh, std::span<const Vec3> positions,
     // it goes straight to flips.
     x = punctured_plane_images(mesh, positions, std::move(lengths), options,
                                fallback && options.allow_flips, map, lent);
+    // A pole the caller chose can sit where the punctured flow cannot go (a link edge that the
+    // sphere's Delaunay triangulation would flip: default_pole). The normalised image does not
+    // depend on the pole, only the way to it does: the default pole is tried next.
+    if (x.empty() && options.pole >= 0 && options.allow_flips) {
+      EdgeData<double> again = edge_lengths(mesh, positions);
+      const int other = default_pole(mesh, again);
+      if (other >= 0 && other != options.pole) {
+        const std::string stalled = map.message;
+        SphereMapOptions retry = options;
+        retry.pole = other;
+        map.used_flips = false;  // the counts add up; the flips are the new flow's
+        x = punctured_plane_images(mesh, positions, std::move(again), retry,
+                                   fallback && options.allow_flips, map, lent);
+        map.requested_pole = options.pole;
+        if (x.empty())
+          map.message = fmt::format("{} (before that, with pole {}: {})", map.message,
+                                    options.pole, stalled);
+      }
+    }
     if (x.empty() && !first.empty())
       map.message =
           fmt::format("{} (before that, the spherical flow on the input triangulation: {})",

@@ -88,6 +88,8 @@ struct SphereMapOptions : MapOptions {
   // punctured_plane: the vertex sent to the north pole before normalisation; -1: the vertex whose
   // star's smallest input angle and its link edges' smallest Delaunay margin (pi minus the two
   // angles across the edge) are, the lesser of the two, largest (sphere_map.cpp, default_pole).
+  // Where a given pole's flow does not converge (with flips allowed), the default one is tried
+  // next (SphereMap::requested_pole).
   int pole = -1;
   double centering_tolerance = 1e-12;  // on |centroid|
   int max_centering_iterations = 100;
@@ -103,6 +105,9 @@ struct SphereMap : ConformalMap {
   // punctured_plane: the flow started from the inversion about the pole (false: from the input
   // metric, the inversion spoiling some face; sphere_map.cpp, inverted_lengths)
   bool inverted_start = false;
+  // punctured_plane: the caller's SphereMapOptions::pole where its flow did not converge and the
+  // default pole was taken instead (`pole` is then that one); -1 otherwise.
+  int requested_pole = -1;
   // max_mismatch of the final metric's layout (SphereLayout on the unit sphere; punctured_plane:
   // FlatLayout scaled with the link into the unit circle): its rounding and curvature error.
   double layout_mismatch = 0;
