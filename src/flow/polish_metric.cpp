@@ -11,8 +11,8 @@
 #include <limits>
 #include <numbers>
 #include <optional>
-#include <utility>
 #include <type_traits>
+#include <utility>
 
 #include "polish_quad.hpp"
 #include "ricci/error.hpp"
@@ -177,11 +177,11 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   bool krylov = preconditioner.factor && preconditioner.rows &&
                 preconditioner.factor->factorized() && same_vertices(*preconditioner.rows);
   if (krylov) row = *preconditioner.rows;
-  const HessianAssembler* given =
-      krylov && preconditioner.hessian && preconditioner.hessian->lower().rows() == n
-          ? preconditioner.hessian.get()
-          : nullptr;
-  if (!given) preconditioner.hessian.reset();  // not beside the one assembled below
+  // A given Hessian is used where its rows are the preconditioner's; else it is let go of here,
+  // not kept beside the one assembled below.
+  if (!krylov || (preconditioner.hessian && preconditioner.hessian->lower().rows() != n))
+    preconditioner.hessian.reset();
+  const std::shared_ptr<const HessianAssembler>& given = preconditioner.hessian;
   // The Hessian first, from the double state, which is freed right after (some 60 bytes per face
   // at the polish's peak, where the flow's factor may still be alive). The Hessian itself is
   // freed after each solve, before the trial's extended lengths are made, and assembled again,
@@ -258,8 +258,7 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
       if (!solve(rhs, du)) break;
     }
     hessian.reset();
-    given = nullptr;  // a further step assembles the Hessian at the double state
-    preconditioner.hessian.reset();
+    preconditioner.hessian.reset();  // a further step assembles the Hessian at the double state
     std::vector<T> trial_u = p.u;
     for (std::size_t v = 0; v < nv; ++v)
       if (row[v] >= 0) trial_u[v] += T(du[row[v]]);

@@ -79,7 +79,6 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, std::span<const Vec3> positi
   discarded.discarded_factorizations = r.factorizations;
   discarded.discarded_krylov = r.krylov_iterations;
   r.factorization.reset();  // the failed flow's factor is not kept beside the next flow's
-  r.hessian.reset();
   fo.delaunay_flips = true;
   fo.phase = "H2, Delaunay flips";
   fo.max_iterations = options.max_iterations;
@@ -158,7 +157,6 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     polished.max_error = static_cast<long double>(run.result.max_curvature_error);
   }
   run.result.factorization.reset();  // its memory is not needed after the polish
-  run.result.hessian.reset();
   map.polished_curvature_error = static_cast<double>(polished.max_error);
   // Canonical a_i, b_i: the normal form chosen by word length, and the one chosen by the sizes
   // of the matrices and then shortened by relation-preserving moves (topology/surface_word.hpp);
@@ -440,16 +438,14 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
       return (to_klein(z[0]) + to_klein(z[1]) + to_klein(z[2])) / 3.0L;
     };
     // Faces in parallel, in fixed blocks of at most 1024 (simple_partitioner: the same split for
-    // any thread count): each block tries the move
-    // of its previous face first (neighbours in index order mostly share it: three faces in four
-    // lie outside the polygon after the centring, and a walk through the tiling finds each one's
-    // move), so the result depends on the blocks but not on the thread count.
+    // any thread count, so the same bits). Each block tries the last move it located first:
+    // neighbours in index order mostly share it, three faces in four lie outside the polygon
+    // after the centring, and the walk through the tiling is what costs.
     std::atomic<bool> failed{false};
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, nf, 1024),
         [&](const tbb::blocked_range<std::size_t>& range) {
-          MobiusL last = MobiusL::Identity();  // the last move a face of the block needed
-          bool have_last = false;
+          std::optional<MobiusL> last;  // the last move a face of the block was located by
           for (std::size_t f = range.begin();
                f != range.end() && !failed.load(std::memory_order_relaxed); ++f) {
             CL z[3];
@@ -458,9 +454,9 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
               z[k] = act(M, CL(p.x(), p.y()));
             }
             bool placed = contains_klein(klein, centroid_of(z));  // inside already
-            if (!placed && have_last) {
+            if (!placed && last) {
               CL w[3];
-              for (std::size_t k = 0; k < 3; ++k) w[k] = act(last, z[k]);
+              for (std::size_t k = 0; k < 3; ++k) w[k] = act(*last, z[k]);
               if (contains_klein(klein, centroid_of(w))) {
                 for (std::size_t k = 0; k < 3; ++k) z[k] = w[k];
                 placed = true;
@@ -485,10 +481,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
               move = *g * move;
               located = true;
             }
-            if (located) {
-              last = move;
-              have_last = true;
-            }
+            if (located) last = move;
             for (std::size_t k = 0; k < 3; ++k)
               moved[3 * f + k] =
                   Vec2(static_cast<double>(z[k].real()), static_cast<double>(z[k].imag()));

@@ -5,9 +5,9 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <atomic>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -155,11 +155,7 @@ std::vector<Vec3> spherical_flow_images(const SurfaceMesh& mesh, const EdgeData<
 // equivalence of triangle meshes", 2008, sec. 2). It sends a round sphere through p onto a plane,
 // so the disk without p's star starts nearly flat where the surface is nearly round, and an
 // inscribed convex polyhedron starts at its solution. Scaled by e^{2m} (m: the mean of log r over
-// p's link, the fixed u of the link then being 0). Returns the inverted lengths, or empty when
-// the inversion spoils a face: a face whose circumcircle passes near p (cocircular points, as on
-// a flat grid) comes out nearly degenerate, and the flow is better started from the input. The
-// test: every face keeps at least a tenth of its shape quality 4 sqrt(3) A / (a^2 + b^2 + c^2),
-// or has 0.1 or more.
+// p's link, the fixed u of the link then being 0).
 EdgeData<double> inverted_lengths(const SurfaceMesh& disk, std::span<const Vec3> positions,
                                   const Vec3& pole, double m) {
   EdgeData<double> l(static_cast<std::size_t>(disk.num_edges()), 0.0);
@@ -174,6 +170,15 @@ EdgeData<double> inverted_lengths(const SurfaceMesh& disk, std::span<const Vec3>
                             (a - b).norm() / (a - pole).norm() * (scale / (b - pole).norm());
                       }
                     });
+  return l;
+}
+
+// Whether the inverted lengths `l` spoil a face of `disk`: a face whose circumcircle passes near
+// the pole (cocircular points, as on a flat grid) comes out nearly degenerate, and the flow is
+// better started from the input. Spoiled: not a triangle, or keeping less than a tenth of its
+// shape quality 4 sqrt(3) A / (a^2 + b^2 + c^2) and ending below 0.1.
+bool inversion_spoils(const SurfaceMesh& disk, std::span<const Vec3> positions,
+                      const EdgeData<double>& l) {
   auto quality = [](const Lengths3& t) {
     const double area = triangle_area(Geometry::euclidean, t);
     return 4 * std::sqrt(3.0) * area / (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
@@ -202,8 +207,7 @@ EdgeData<double> inverted_lengths(const SurfaceMesh& disk, std::span<const Vec3>
           }
         }
       });
-  if (spoiled) return {};
-  return l;
+  return spoiled;
 }
 
 // A mesh lent for the punctured flow: taken apart while the flow runs, and built again from its
@@ -293,7 +297,8 @@ std::vector<Vec3> punctured_plane_images(const SurfaceMesh& mesh, std::span<cons
   // The flow starts from the inversion about the pole where that is a good start, else from the
   // input (then the link's fixed u is the inversion's, -2 (log l_pa - m)).
   EdgeData<double> inverted = inverted_lengths(disk, positions, positions[pole], mean_log);
-  const bool invert = inverted.size() != 0;
+  const bool invert = !inversion_spoils(disk, positions, inverted);
+  if (!invert) inverted = EdgeData<double>();
   map.inverted_start = invert;
   for (std::size_t k = 0; k < link.size(); ++k)
     targets.fixed_u[Vertex(link[k])] = invert ? 0.0 : -2 * (log_length[k] - mean_log);
