@@ -22,6 +22,7 @@
 #include "ricci/flow/hessian_assembly.hpp"
 #include "ricci/flow/metric_state.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
+#include "ricci/linalg/conjugate_gradients.hpp"
 #include "ricci/linalg/sparse_cholesky.hpp"
 #include "ricci/mesh/io.hpp"
 #include "test_paths.hpp"
@@ -476,6 +477,74 @@ TEST(SparseCholesky, ParallelSupernodalSolveAgreesWithCholmods) {
   SparseCholesky small;
   ASSERT_TRUE(small.factorize(grid_laplacian(20, 20, 1e-3)));
   EXPECT_FALSE(small.parallel_solve());
+}
+
+// The factorization rounded to single precision (round_to_single): its solves are those of the
+// rounded factor, close to the double ones but not equal, and the same on one thread as on all;
+// as the preconditioner of conjugate gradients on a nearby matrix (a later Newton step's
+// Hessian) they converge to the same tolerance in about as many iterations as the double factor;
+// set_parallel_solve(false) leaves them as they are, the next factorization is double again,
+// and a small (sequentially solved) factor is never rounded.
+TEST(SparseCholesky, SinglePrecisionFactorPreconditions) {
+  if (std::string(SparseCholesky::backend()) != "cholmod") GTEST_SKIP() << "CHOLMOD only";
+  std::mt19937 rng(7);
+  const SparseMatrix<double> A = grid_laplacian(400, 400, 1e-3);
+  SparseCholesky chol, reference;
+  reference.set_parallel_solve(false);
+  ASSERT_TRUE(chol.factorize(A));
+  ASSERT_TRUE(reference.factorize(A));
+  ASSERT_TRUE(chol.parallel_solve());
+  const VectorXd b = random_vector(A.rows(), rng);
+  const VectorXd exact = reference.solve(b);
+  EXPECT_FALSE(chol.single());
+  const VectorXd x_double = chol.solve(b);
+  ASSERT_TRUE(chol.round_to_single());
+  EXPECT_TRUE(chol.single());
+  EXPECT_TRUE(chol.round_to_single());  // already
+  const VectorXd x_single = chol.solve(b);
+  const double error = (x_single - exact).norm() / exact.norm();
+  EXPECT_LT((x_double - exact).norm() / exact.norm(), 1e-13);
+  EXPECT_GT(error, 1e-10);  // really rounded
+  EXPECT_LT(error, 1e-6);   // measured 7.1e-8: float's 6e-8, hardly amplified
+  VectorXd one_thread;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    one_thread = chol.solve(b);
+  }
+  for (Eigen::Index i = 0; i < b.size(); ++i)
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(one_thread[i]),
+              std::bit_cast<std::uint64_t>(x_single[i]))
+        << "row " << i;
+  // Conjugate gradients on a nearby matrix, preconditioned by each factor.
+  const SparseMatrix<double> near = grid_laplacian(400, 400, 3e-3);
+  const SparseMatrix<double> near_full = near.selfadjointView<Eigen::Lower>();
+  auto multiply = [&](const VectorXd& x, VectorXd& y) { y = near_full * x; };
+  VectorXd with_single, with_double;
+  const CgResult cg_single = preconditioned_cg(
+      multiply, [&](const VectorXd& r) { return chol.solve(r); }, b, 1e-12, 100, with_single);
+  const CgResult cg_double = preconditioned_cg(
+      multiply, [&](const VectorXd& r) { return reference.solve(r); }, b, 1e-12, 100,
+      with_double);
+  ASSERT_TRUE(cg_single.converged);
+  ASSERT_TRUE(cg_double.converged);
+  EXPECT_LE(cg_single.iterations, cg_double.iterations + 1);
+  EXPECT_LT((near_full * with_single - b).lpNorm<Eigen::Infinity>(), 2e-12);
+  EXPECT_LT((with_single - with_double).norm() / with_double.norm(), 1e-9);
+  // Switching the parallel solve off keeps the single values solvable, as they were.
+  chol.set_parallel_solve(false);
+  EXPECT_TRUE(chol.single());
+  EXPECT_EQ(chol.solve(b), x_single);
+  chol.set_parallel_solve(true);
+  // The next factorization writes double values again.
+  ASSERT_TRUE(chol.factorize(A));
+  EXPECT_FALSE(chol.single());
+  EXPECT_LT((chol.solve(b) - exact).norm() / exact.norm(), 1e-13);
+  SparseCholesky small;
+  ASSERT_TRUE(small.factorize(grid_laplacian(20, 20, 1e-3)));
+  EXPECT_FALSE(small.round_to_single());
+  EXPECT_FALSE(small.single());
+  SparseCholesky none;
+  EXPECT_FALSE(none.round_to_single());
 }
 
 // On a real scan: the flow's Hessian (E2 vertex scaling at the input metric, vertex 0 held) of

@@ -187,7 +187,7 @@ TEST(NestedDissection, SameOrderOnOneThreadAndOnAll) {
 }
 
 TEST(NestedDissection, RealMeshFillBelowAmd) {
-  // The spot mesh subdivided three times (187k vertices), a closed genus-0 surface.
+  // The spot mesh subdivided three times (52.9k vertices), a closed genus-0 surface.
   const TriangleMesh spot =
       subdivide_midpoint(read_mesh((test::data_dir() / "spot_lowres.obj").string()).mesh, 3);
   const SurfaceMesh mesh(spot);
@@ -207,6 +207,7 @@ TEST(NestedDissection, RealMeshFillBelowAmd) {
   if (std::string(SparseCholesky::backend()) != "cholmod")
     GTEST_SKIP() << "needs the CHOLMOD backend";
   EXPECT_EQ(automatic.ordering_used(), Ordering::nested_dissection);
+  EXPECT_EQ(automatic.orderings_analyzed(), 2);  // below kDissectionFirstRows: both raced
   // CHOLMOD's count (after its postorder, which keeps the fill) agrees with ours.
   EXPECT_NEAR(dissected.factor_nonzeros(), nd, 1e-9 * nd);
   EXPECT_LT(dissected.factor_nonzeros(), 0.95 * amd.factor_nonzeros());
@@ -247,6 +248,61 @@ TEST(NestedDissection, IrregularScanKeepsAmd) {
   EXPECT_LT((A * automatic.solve(b) - b).norm(), 1e-12 * b.norm());
 }
 
+// Above kDissectionFirstRows the dissection is analyzed first, and AMD only where the
+// dissection's flops exceed kPlanarDissectionFlops n^1.5. The automatic analysis of the mesh's
+// Laplacian, done twice (the second as of a pattern after flips), is checked against both forced
+// ones; `planar`: the dissection passes the test (and is kept). Returns the forced analyses'
+// flops, dissection and AMD.
+std::pair<double, double> expect_large_analysis(const SurfaceMesh& mesh, bool planar) {
+  const int n = mesh.num_vertices();
+  EXPECT_GE(n, SparseCholesky::kDissectionFirstRows);
+  const SparseMatrix<double> A = laplacian(n, mesh_edges(mesh));
+  SparseCholesky dissected(Ordering::nested_dissection), amd(Ordering::amd), automatic;
+  dissected.analyze(A);
+  amd.analyze(A);
+  EXPECT_EQ(dissected.orderings_analyzed(), 1);
+  EXPECT_EQ(amd.orderings_analyzed(), 1);
+  const double bound =
+      SparseCholesky::kPlanarDissectionFlops * n * std::sqrt(static_cast<double>(n));
+  EXPECT_EQ(dissected.factorization_flops() <= bound, planar);
+  const SparseCholesky& kept = planar ? dissected : amd;
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  for (int pass = 0; pass < 2; ++pass) {
+    automatic.analyze(A);
+    // The dissection alone where it passed; both (the dissection first, or after AMD was kept
+    // once, the two raced) where it did not.
+    EXPECT_EQ(automatic.orderings_analyzed(), planar ? 1 : 2) << pass;
+    EXPECT_EQ(automatic.ordering_used(), kept.ordering_used()) << pass;
+    EXPECT_EQ(automatic.factorization_flops(), kept.factorization_flops()) << pass;
+    EXPECT_EQ(automatic.factor_nonzeros(), kept.factor_nonzeros()) << pass;
+    EXPECT_TRUE(automatic.factorize(A));
+    EXPECT_LT((A * automatic.solve(b) - b).norm(), 1e-12 * b.norm()) << pass;
+  }
+  return {dissected.factorization_flops(), amd.factorization_flops()};
+}
+
+// The spot mesh subdivided four times (212k vertices): the dissection passes, and AMD would
+// indeed need more flops.
+TEST(NestedDissection, LargeRegularMeshSkipsAmd) {
+  if (std::string(SparseCholesky::backend()) != "cholmod")
+    GTEST_SKIP() << "needs the CHOLMOD backend";
+  const SurfaceMesh mesh(
+      subdivide_midpoint(read_mesh((test::data_dir() / "spot_lowres.obj").string()).mesh, 4));
+  const auto [dissection, amd] = expect_large_analysis(mesh, true);
+  EXPECT_LT(dissection, 0.8 * amd);
+}
+
+// A CAD mesh (turbineblade, 99.5k vertices of needle triangles): the dissection fails the test,
+// AMD is tried and kept, needing less than half its flops.
+TEST(NestedDissection, LargeCadMeshTriesAmdAfterTheDissection) {
+  RICCI_REQUIRE_SHARED_MESHES(dir);
+  if (std::string(SparseCholesky::backend()) != "cholmod")
+    GTEST_SKIP() << "needs the CHOLMOD backend";
+  const SurfaceMesh mesh(read_mesh((dir / "turbineblade.ply").string()).mesh);
+  const auto [dissection, amd] = expect_large_analysis(mesh, false);
+  EXPECT_LT(amd, 0.5 * dissection);
+}
+
 TEST(NestedDissection, AutomaticKeepsTheCheaperAnalysis) {
   if (std::string(SparseCholesky::backend()) != "cholmod")
     GTEST_SKIP() << "needs the CHOLMOD backend";
@@ -277,6 +333,7 @@ TEST(NestedDissection, AutomaticKeepsTheCheaperAnalysis) {
     }
     const SparseCholesky& kept = dissection_cheaper ? dissected : amd;
     EXPECT_EQ(automatic.ordering_used(), kept.ordering_used()) << A.rows();
+    EXPECT_EQ(automatic.orderings_analyzed(), 2);  // below kDissectionFirstRows: both raced
     EXPECT_EQ(automatic.factorization_flops(), kept.factorization_flops());
     EXPECT_EQ(automatic.factor_nonzeros(), kept.factor_nonzeros());
     ASSERT_TRUE(automatic.factorize(A));

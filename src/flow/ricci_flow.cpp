@@ -375,6 +375,10 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
         }
         step = cholesky.solve(rhs);
         refactorize = false;
+        // From here the factorization only preconditions the conjugate gradients of the later
+        // steps: rounded to single precision, each of their solves reads half the memory.
+        if (options.max_krylov > 0 && options.single_precision_preconditioner)
+          cholesky.round_to_single();
         r.seconds_solve += lap();
       }
     }

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <exception>
 #include <cstdint>
 #include <cstdlib>
 #include <utility>
@@ -72,11 +74,14 @@ struct SparseCholesky::Impl {
   bool factorized = false;
   bool trimmed = false;  // the heap was trimmed since the analysis (factorize())
   Ordering used = Ordering::amd;
+  int orderings_analyzed = 0;  // by the last analysis: 1 or 2 (automatic, both tried)
+  bool amd_kept_large = false;  // the last automatic analysis from kDissectionFirstRows kept AMD
   double lnz = 0, fl = 0;  // CHOLMOD's counts for the analysis kept
   // The solves of a large supernodal factor on TBB's threads (supernodal_solve.hpp): the
   // schedule of the analyzed structure, made at the first factorization after the analysis.
   bool parallel_allowed = true;
   std::unique_ptr<linalg_detail::SupernodalSolver> parallel;
+  bool single = false;  // factor->x holds the values rounded to float (round_to_single())
   static constexpr double kParallelSolveEntries = 1 << 20;  // from 8 MB of factor values
 
   Impl() {
@@ -175,6 +180,7 @@ struct SparseCholesky::Impl {
   // Precondition: A is compressed and square.
   void analyze(const SparseMatrix<double>& A, Ordering ordering) {
     parallel.reset();
+    single = false;
     cholmod_free_factor(&factor, &common);
     trimmed = false;
     n = static_cast<std::size_t>(A.outerSize());
@@ -194,8 +200,46 @@ struct SparseCholesky::Impl {
     if (ordering == Ordering::amd || (ordering == Ordering::automatic && small)) {
       factor = analyze_amd(V);
       used = Ordering::amd;
+      orderings_analyzed = 1;
       lnz = common.lnz;
       fl = common.fl;
+      return;
+    }
+    // Automatic from kDissectionFirstRows rows on: the dissection first, with every core, and AMD
+    // only where the dissection's flops exceed kPlanarDissectionFlops n^1.5 (see the header).
+    // After such an analysis kept AMD, the next one (a pattern after flips) races them instead.
+    const bool large = A.rows() >= SparseCholesky::kDissectionFirstRows;
+    if (ordering == Ordering::automatic && large && !amd_kept_large) {
+      std::exception_ptr dissection_error;
+      try {
+        std::vector<int> perm = nested_dissection_order(A);
+        common.method[0].ordering = CHOLMOD_GIVEN;
+        factor = cholmod_analyze_p(&V, perm.data(), nullptr, 0, &common);
+      } catch (...) {  // a matrix too large for the dissection, memory: AMD may still do
+        cholmod_free_factor(&factor, &common);
+        dissection_error = std::current_exception();
+      }
+      orderings_analyzed = factor ? 1 : 0;
+      if (factor) {
+        used = Ordering::nested_dissection;
+        lnz = common.lnz;
+        fl = common.fl;
+        const double rows = static_cast<double>(A.rows());
+        if (fl <= SparseCholesky::kPlanarDissectionFlops * rows * std::sqrt(rows)) return;
+      }
+      common.method[0].ordering = CHOLMOD_AMD;
+      cholmod_factor* amd = cholmod_analyze(&V, &common);
+      if (amd) ++orderings_analyzed;
+      if (amd && (!factor || common.fl < fl)) {
+        std::swap(factor, amd);
+        used = Ordering::amd;
+        lnz = common.lnz;
+        fl = common.fl;
+      }
+      cholmod_free_factor(&amd, &common);
+      if (!factor && dissection_error) std::rethrow_exception(dissection_error);
+      if (!factor) fail("analyze");
+      amd_kept_large = used == Ordering::amd;
       return;
     }
     // Automatic: AMD's analysis runs in a task, on a cholmod_common of its own (`side`), while
@@ -239,6 +283,8 @@ struct SparseCholesky::Impl {
     // row) is not kept through the factorization.
     cholmod_free_work(&side);
     const bool have_dissection = factor != nullptr && !dissection_failed;
+    orderings_analyzed = (have_dissection ? 1 : 0) + (amd ? 1 : 0);
+    if (large) amd_kept_large = amd && (!have_dissection || amd_fl < fl);
     if (have_dissection) {
       used = Ordering::nested_dissection;
       lnz = common.lnz;
@@ -317,6 +363,7 @@ struct SparseCholesky::Impl {
     if (n >= kTrimRows && !trimmed) malloc_trim(0);
     trimmed = true;
 #endif
+    single = false;  // CHOLMOD writes every value again, in double
     cholmod_factorize(&V, factor, &common);
     // The workspace (about 24 bytes per row) is not kept through the solves that follow: the
     // next analysis or factorization allocates it again.
@@ -341,8 +388,31 @@ struct SparseCholesky::Impl {
     L.pi = static_cast<const int*>(factor->pi);
     L.px = static_cast<const int*>(factor->px);
     L.s_rows = static_cast<const int*>(factor->s);
-    L.x = static_cast<const double*>(factor->x);
+    if (single)
+      L.x_single = static_cast<const float*>(factor->x);
+    else
+      L.x = static_cast<const double*>(factor->x);
     return L;
+  }
+
+  // The values as floats in the first half of their own array, converted in blocks through a
+  // buffer (memcpy: the array is read as double and written as float without type punning);
+  // block k is written over bytes that blocks up to k have been read from.
+  bool round_to_single() {
+    if (single) return true;
+    if (!parallel) return false;
+    constexpr std::size_t kBlock = 4096;
+    char* bytes = static_cast<char*>(factor->x);
+    std::vector<double> in(kBlock);
+    std::vector<float> out(kBlock);
+    for (std::size_t at = 0; at < factor->xsize; at += kBlock) {
+      const std::size_t m = std::min(kBlock, factor->xsize - at);
+      std::memcpy(in.data(), bytes + at * sizeof(double), m * sizeof(double));
+      for (std::size_t i = 0; i < m; ++i) out[i] = static_cast<float>(in[i]);
+      std::memcpy(bytes + at * sizeof(float), out.data(), m * sizeof(float));
+    }
+    single = true;
+    return true;
   }
 
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const {
@@ -380,7 +450,7 @@ const char* SparseCholesky::backend() {
 void SparseCholesky::set_parallel_solve(bool on) {
   if (!impl_) impl_ = std::make_unique<Impl>();  // moved from
   impl_->parallel_allowed = on;
-  if (!on) impl_->parallel.reset();
+  if (!on && !impl_->single) impl_->parallel.reset();  // single values: only it can solve
 }
 bool SparseCholesky::parallel_solve() const {
   return impl_ && impl_->parallel != nullptr;
@@ -444,9 +514,12 @@ struct SparseCholesky::Impl {
   bool is_analyzed = false;
   bool factorized = false;
   Ordering used = Ordering::amd;
+  int orderings_analyzed = 1;
   double lnz = 0, fl = 0;
+  bool single = false;  // never: SimplicialLLT's values stay double
 
   bool analyzed() const { return is_analyzed; }
+  bool round_to_single() { return false; }
   std::size_t rows() const { return static_cast<std::size_t>(lower.rows()); }
   // True when A's lower triangle has the analyzed pattern; its values are then copied.
   bool takes(const SparseMatrix<double>& A) { return copy_lower_values(A, lower); }
@@ -548,8 +621,17 @@ bool SparseCholesky::analyzed() const {
 bool SparseCholesky::factorized() const {
   return impl_ && impl_->factorized;
 }
+bool SparseCholesky::round_to_single() {
+  return factorized() && impl_->round_to_single();
+}
+bool SparseCholesky::single() const {
+  return factorized() && impl_->single;
+}
 Ordering SparseCholesky::ordering_used() const {
   return analyzed() ? impl_->used : Ordering::automatic;
+}
+int SparseCholesky::orderings_analyzed() const {
+  return analyzed() ? impl_->orderings_analyzed : 0;
 }
 double SparseCholesky::factor_nonzeros() const {
   return analyzed() ? impl_->lnz : 0.0;

@@ -12,51 +12,55 @@ namespace {
 
 constexpr int kSubtrees = 16;  // the most a subtree may hold: 1/kSubtrees of L's entries
 
+// Supernode s's block, its values from `values` (L.x or L.x_single).
+template <class Value>
 struct Block {
   int k1, ncol, nrow;
   const int* rows;
-  const double* x;
+  const Value* x;
 };
 
-Block block(const SupernodalFactor& L, int s) {
+template <class Value>
+Block<Value> block(const SupernodalFactor& L, const Value* values, int s) {
   const int k1 = L.super[s];
-  return {k1, L.super[s + 1] - k1, L.pi[s + 1] - L.pi[s], L.s_rows + L.pi[s], L.x + L.px[s]};
+  return {k1, L.super[s + 1] - k1, L.pi[s + 1] - L.pi[s], L.s_rows + L.pi[s], values + L.px[s]};
 }
 
 // Forward: solves s's diagonal block and passes sum_j L[r, k1+j] y[k1+j] for each row r below it
 // to below(r, value) (t: scratch of at least nrow - ncol).
-template <class Below>
-void forward(const Block& b, double* y, double* t, Below&& below) {
+template <class Value, class Below>
+void forward(const Block<Value>& b, double* y, double* t, Below&& below) {
   const int m = b.nrow - b.ncol;
   std::fill(t, t + m, 0.0);
   for (int j = 0; j < b.ncol; ++j) {
-    const double* col = b.x + static_cast<std::size_t>(j) * static_cast<std::size_t>(b.nrow);
-    const double yj = y[b.k1 + j] / col[j];
+    const Value* col = b.x + static_cast<std::size_t>(j) * static_cast<std::size_t>(b.nrow);
+    const double yj = y[b.k1 + j] / static_cast<double>(col[j]);
     y[b.k1 + j] = yj;
-    for (int i = j + 1; i < b.ncol; ++i) y[b.k1 + i] -= col[i] * yj;
-    const double* low = col + b.ncol;
-    for (int i = 0; i < m; ++i) t[i] += low[i] * yj;
+    for (int i = j + 1; i < b.ncol; ++i) y[b.k1 + i] -= static_cast<double>(col[i]) * yj;
+    const Value* low = col + b.ncol;
+    for (int i = 0; i < m; ++i) t[i] += static_cast<double>(low[i]) * yj;
   }
   for (int i = 0; i < m; ++i) below(b.rows[b.ncol + i], t[i]);
 }
 
 // Backward: x[k1+j] from the rows below (final) and the block's later columns (w: scratch of at
 // least nrow).
-void backward(const Block& b, double* x, double* w) {
+template <class Value>
+void backward(const Block<Value>& b, double* x, double* w) {
   for (int i = b.ncol; i < b.nrow; ++i) w[i] = x[b.rows[i]];
   for (int j = b.ncol - 1; j >= 0; --j) {
-    const double* col = b.x + static_cast<std::size_t>(j) * static_cast<std::size_t>(b.nrow);
+    const Value* col = b.x + static_cast<std::size_t>(j) * static_cast<std::size_t>(b.nrow);
     // Four partial sums (the loop is a reduction the compiler does not reorder by itself).
     double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
     int i = j + 1;
     for (; i + 3 < b.nrow; i += 4) {
-      s0 += col[i] * w[i];
-      s1 += col[i + 1] * w[i + 1];
-      s2 += col[i + 2] * w[i + 2];
-      s3 += col[i + 3] * w[i + 3];
+      s0 += static_cast<double>(col[i]) * w[i];
+      s1 += static_cast<double>(col[i + 1]) * w[i + 1];
+      s2 += static_cast<double>(col[i + 2]) * w[i + 2];
+      s3 += static_cast<double>(col[i + 3]) * w[i + 3];
     }
-    for (; i < b.nrow; ++i) s0 += col[i] * w[i];
-    const double v = (x[b.k1 + j] - ((s0 + s1) + (s2 + s3))) / col[j];
+    for (; i < b.nrow; ++i) s0 += static_cast<double>(col[i]) * w[i];
+    const double v = (x[b.k1 + j] - ((s0 + s1) + (s2 + s3))) / static_cast<double>(col[j]);
     x[b.k1 + j] = v;
     w[j] = v;
   }
@@ -76,7 +80,7 @@ SupernodalSolver::SupernodalSolver(const SupernodalFactor& L) : n_(L.n) {
   std::vector<double> weight(at(ns), 0.0);
   double total = 0;
   for (int s = 0; s < ns; ++s) {
-    const Block b = block(L, s);
+    const auto b = block(L, L.x, s);
     max_rows_ = std::max(max_rows_, b.nrow);
     const double own = static_cast<double>(b.nrow) * b.ncol;
     total += own;
@@ -136,7 +140,7 @@ SupernodalSolver::SupernodalSolver(const SupernodalFactor& L) : n_(L.n) {
   top_slot_.assign(at(L.n), -1);
   double top_weight = 0;
   for (int s : top_) {
-    const Block b = block(L, s);
+    const auto b = block(L, L.x, s);
     top_weight += static_cast<double>(b.nrow) * b.ncol;
     for (int k = b.k1; k < b.k1 + b.ncol; ++k) {
       top_slot_[at(k)] = static_cast<int>(top_rows_.size());
@@ -152,6 +156,14 @@ bool SupernodalSolver::worthwhile() const {
 }
 
 void SupernodalSolver::solve(const SupernodalFactor& L, double* y) const {
+  if (L.x_single)
+    solve_with(L, L.x_single, y);
+  else
+    solve_with(L, L.x, y);
+}
+
+template <class Value>
+void SupernodalSolver::solve_with(const SupernodalFactor& L, const Value* values, double* y) const {
   const std::size_t ntop = top_rows_.size();
   const auto nt = tasks_.size();
   // Forward: the subtrees, their updates of top rows in buffers of their own.
@@ -162,7 +174,7 @@ void SupernodalSolver::solve(const SupernodalFactor& L, double* y) const {
                       for (std::size_t k = range.begin(); k != range.end(); ++k) {
                         double* buffer = buffers.data() + k * ntop;
                         for (int s : tasks_[k])
-                          forward(block(L, s), y, t.data(), [&](int r, double v) {
+                          forward(block(L, values, s), y, t.data(), [&](int r, double v) {
                             const int slot = top_slot_[static_cast<std::size_t>(r)];
                             if (slot >= 0)
                               buffer[slot] += v;
@@ -175,15 +187,15 @@ void SupernodalSolver::solve(const SupernodalFactor& L, double* y) const {
     for (std::size_t i = 0; i < ntop; ++i) y[top_rows_[i]] -= buffers[k * ntop + i];
   std::vector<double>().swap(buffers);
   std::vector<double> t(static_cast<std::size_t>(max_rows_));
-  for (int s : top_) forward(block(L, s), y, t.data(), [&](int r, double v) { y[r] -= v; });
+  for (int s : top_) forward(block(L, values, s), y, t.data(), [&](int r, double v) { y[r] -= v; });
   // Backward: the top part, then the subtrees.
-  for (auto it = top_.rbegin(); it != top_.rend(); ++it) backward(block(L, *it), y, t.data());
+  for (auto it = top_.rbegin(); it != top_.rend(); ++it) backward(block(L, values, *it), y, t.data());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nt, 1),
                     [&](const tbb::blocked_range<std::size_t>& range) {
                       std::vector<double> w(static_cast<std::size_t>(max_rows_));
                       for (std::size_t k = range.begin(); k != range.end(); ++k)
                         for (auto it = tasks_[k].rbegin(); it != tasks_[k].rend(); ++it)
-                          backward(block(L, *it), y, w.data());
+                          backward(block(L, values, *it), y, w.data());
                     });
 }
 

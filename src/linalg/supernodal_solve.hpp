@@ -45,6 +45,7 @@ struct SupernodalFactor {
   const int* px = nullptr;
   const int* s_rows = nullptr;
   const double* x = nullptr;
+  const float* x_single = nullptr;  // instead of x: the values rounded to float, at the same offsets
 };
 
 class SupernodalSolver {
@@ -54,7 +55,7 @@ class SupernodalSolver {
   explicit SupernodalSolver(const SupernodalFactor& L);
 
   // y := L^-T L^-1 y, in place (y has L.n entries). L: the structure the schedule was made for,
-  // with its values.
+  // with its values (x, or x_single where that is set: read as float, computed in double).
   void solve(const SupernodalFactor& L, double* y) const;
 
   // Whether the schedule is worth running: at least two subtrees, the top part (solved on one
@@ -62,6 +63,9 @@ class SupernodalSolver {
   bool worthwhile() const;
 
  private:
+  template <class Value>
+  void solve_with(const SupernodalFactor& L, const Value* values, double* y) const;
+
   std::vector<std::vector<int>> tasks_;  // each subtree's supernodes, ascending
   std::vector<int> top_;                 // the top part's supernodes, ascending
   std::vector<int> top_slot_;            // per row: its index among the top part's rows, or -1

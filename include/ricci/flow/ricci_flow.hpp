@@ -78,6 +78,10 @@ struct FlowOptions {
   // a fresh factorization is made when they would need more (and for the step after one that
   // needed more than half). 0: a factorization every step (exact Newton).
   int max_krylov = 24;
+  // The factorization rounded to single precision once its own (direct) step is solved, for the
+  // conjugate gradients that follow (SparseCholesky::round_to_single; large factors only): half
+  // the memory read per iteration. The iterations' residuals are computed in double as before.
+  bool single_precision_preconditioner = true;
   // Keep the last Cholesky factorization (E2, H2) in FlowResult::factorization, for a caller that
   // solves with Hessians near the final metric (the long-double polish of polish_metric.hpp uses
   // it as the conjugate gradients' preconditioner instead of analysing and factorizing anew).

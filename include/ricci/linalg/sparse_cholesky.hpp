@@ -17,6 +17,21 @@
 // kNestedDissectionMinRows rows twice, with AMD and with nested dissection on breadth-first level
 // structures (linalg/nested_dissection.hpp; AMD analyzed in a TBB task meanwhile), and
 // keeps the analysis whose numeric factorization needs fewer flops; smaller matrices take AMD.
+// From kDissectionFirstRows rows on, the dissection is analyzed first, on all the cores, and AMD
+// only if the dissection's factorization needs more than kPlanarDissectionFlops n^1.5 flops (n
+// rows; nested dissection of a planar graph needs O(n^1.5), Lipton, Rose and Tarjan 1979). Racing
+// AMD there cost more than AMD could gain: AMD takes a core from the dissection, which is itself
+// parallel, and at 0.35 to 0.9 s for 0.5M to 0.85M rows it often finishes last. Measured in `ricci
+// map` (2-core VM): the analysis of a 1M-face disk 0.46-0.52 -> 0.34-0.35 s and the whole map
+// 4.04-4.22 -> 3.70-3.72 s (its factorization faster too, without AMD's symbolic factor beside
+// it); a 1.69M-face sphere 10.2 -> 9.5 s, a 1.57M-face double torus 13.1 -> 12.7 s.
+// CHOLMOD's flop counts, as c = flops / n^1.5, dissection (AMD): subdivided meshes 27 (91) for the
+// 1M-face disk, 43 (79) for the 1.69M-face sphere; scans subdivided, horse once 37 (31), twice
+// 39 (44), stanford-bunny twice 51 (60), amo 48 (52): the dissection is at most 1.2 times AMD's
+// flops there. The CAD mesh turbineblade: 67 (14), subdivided once 83 (27), where AMD needs 3 to
+// 5 times fewer flops and is tried (and kept). There the dissection first costs about its own
+// time, 0.2 to 0.3 s on turbineblade subdivided (a sphere map of 8.5 s), and so only once: after
+// an analysis of this size kept AMD, the next one (the pattern after flips) races the two.
 // On regular meshes (subdivisions, as in bench_flow) the dissection wins from some 10^4 unknowns
 // on (1M-face disk: 36% fewer nonzeros in L and 3.2 times fewer flops); on scans and CAD meshes
 // (horse, stanford-bunny, turbineblade, also when subdivided) AMD does, and costs 0.02 to 0.3 s
@@ -35,6 +50,8 @@ enum class Ordering { automatic, amd, nested_dissection };
 class SparseCholesky {
  public:
   static constexpr long kNestedDissectionMinRows = 4096;
+  static constexpr long kDissectionFirstRows = 65536;
+  static constexpr double kPlanarDissectionFlops = 60;
 
   explicit SparseCholesky(Ordering ordering = Ordering::automatic);
   ~SparseCholesky();
@@ -76,9 +93,21 @@ class SparseCholesky {
 
   bool analyzed() const;
   bool factorized() const;
+  // Rounds the factorization's values to single precision, in place, where the solves run on TBB's
+  // threads (parallel_solve()): until the next factorization, solve() applies (L~ L~^T)^-1 for
+  // the rounded factor L~ (read as float, computed in double), and reads half the memory each
+  // time. The solves are memory bound (see parallel_solve), so each takes about half as long. For
+  // preconditioning the conjugate gradients of a flow: L~ L~^T = A + E with |E| about 6e-8
+  // |L| |L^T|, far closer to A than the earlier Newton step's Hessian the factorization is of;
+  // not a direct solver for an ill-conditioned A. Returns whether the values are single now
+  // (false without a factorization, with the Eigen backend or where the solves are not parallel).
+  // The values stay single after set_parallel_solve(false): only the parallel solve reads them.
+  bool round_to_single();
+  bool single() const;
   // After analyze(): the ordering the analysis took (Ordering::amd or nested_dissection) and the
   // number of nonzeros of the Cholesky factor it predicts (0 with the Eigen backend).
   Ordering ordering_used() const;  // Ordering::automatic before any analysis
+  int orderings_analyzed() const;  // by the last analysis: 1, or 2 when `automatic` tried both
   double factor_nonzeros() const;
   double factorization_flops() const;  // CHOLMOD's count for the numeric factorization (0: Eigen)
   static const char* backend();        // "cholmod" or "eigen-simplicial"
