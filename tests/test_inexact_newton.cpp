@@ -483,6 +483,42 @@ TEST(InexactNewton, TheMetricDoesNotDependOnTheTbbThreadCount) {
   EXPECT_EQ(one.area, all.area);
 }
 
+// The factorization rounded to single precision once its step is solved (the default) only
+// preconditions the later steps: in E2 (spot, 423k faces) and H2 (the double torus, 98k faces;
+// smaller factors are solved sequentially and never rounded, as spot's at 106k faces)
+// the flow reaches the metric of the unrounded one in as many Newton steps, with a handful of
+// conjugate-gradient iterations more at most, and the factorization it keeps is the rounded one.
+TEST(InexactNewton, SinglePrecisionPreconditionerReachesTheSameMetric) {
+  for (const Case c : {Case{"spot_lowres.obj", Geometry::euclidean},
+                       Case{"double-torus.obj", Geometry::hyperbolic}}) {
+    SCOPED_TRACE(c.file);
+    const int levels = c.geometry == Geometry::euclidean ? 3 : 2;
+    const TriangleMesh tm = subdivide_midpoint(read_mesh(test::data_dir() / c.file).mesh, levels);
+    const SurfaceMesh mesh(tm);
+    const EdgeData<double> l = edge_lengths(mesh, tm.positions);
+    const CurvatureTargets targets =
+        c.geometry == Geometry::euclidean ? uniform_targets(mesh) : flat_targets(mesh, false);
+    FlowOptions rounded_options, double_options;
+    rounded_options.keep_factorization = double_options.keep_factorization = true;
+    double_options.single_precision_preconditioner = false;
+    const FlowResult rounded =
+        ricci_flow(mesh, l, c.geometry, Scheme::yamabe, targets, rounded_options);
+    const FlowResult plain = ricci_flow(mesh, l, c.geometry, Scheme::yamabe, targets, double_options);
+    ASSERT_EQ(rounded.status, FlowStatus::converged) << rounded.message;
+    ASSERT_EQ(plain.status, FlowStatus::converged) << plain.message;
+    ASSERT_TRUE(rounded.factorization && plain.factorization);
+    EXPECT_TRUE(rounded.factorization->single());
+    EXPECT_FALSE(plain.factorization->single());
+    EXPECT_EQ(rounded.newton_iterations, plain.newton_iterations);
+    EXPECT_EQ(rounded.factorizations, plain.factorizations);
+    EXPECT_LE(rounded.krylov_iterations, plain.krylov_iterations + 4);
+    EXPECT_LT(rounded.max_curvature_error, 1e-10);
+    double du = 0;
+    for (Vertex v : mesh.vertices()) du = std::max(du, std::abs(rounded.u[v] - plain.u[v]));
+    EXPECT_LE(du, 1e-8);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(RealMeshes, InexactNewton,
                          ::testing::Values(Case{"spot_lowres.obj", Geometry::euclidean},
                                            Case{"double-torus.obj", Geometry::hyperbolic},

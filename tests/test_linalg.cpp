@@ -534,10 +534,16 @@ TEST(SparseCholesky, SinglePrecisionFactorPreconditions) {
   chol.set_parallel_solve(false);
   EXPECT_TRUE(chol.single());
   EXPECT_EQ(chol.solve(b), x_single);
-  chol.set_parallel_solve(true);
-  // The next factorization writes double values again.
+  // Refactorized while off: double values, CHOLMOD's own solve (the reference's bits).
   ASSERT_TRUE(chol.factorize(A));
   EXPECT_FALSE(chol.single());
+  EXPECT_FALSE(chol.parallel_solve());
+  EXPECT_EQ(chol.solve(b), exact);
+  chol.set_parallel_solve(true);
+  // The next factorization writes double values again, solved in parallel.
+  ASSERT_TRUE(chol.factorize(A));
+  EXPECT_FALSE(chol.single());
+  EXPECT_TRUE(chol.parallel_solve());
   EXPECT_LT((chol.solve(b) - exact).norm() / exact.norm(), 1e-13);
   SparseCholesky small;
   ASSERT_TRUE(small.factorize(grid_laplacian(20, 20, 1e-3)));

@@ -250,7 +250,7 @@ TEST(NestedDissection, IrregularScanKeepsAmd) {
 
 // Above kDissectionFirstRows the dissection is analyzed first, and AMD only where the
 // dissection's flops exceed kPlanarDissectionFlops n^1.5. The automatic analysis of the mesh's
-// Laplacian, done twice (the second as of a pattern after flips), is checked against both forced
+// Laplacian, done three times (as of patterns after flips), is checked against both forced
 // ones; `planar`: the dissection passes the test (and is kept). Returns the forced analyses'
 // flops, dissection and AMD.
 std::pair<double, double> expect_large_analysis(const SurfaceMesh& mesh, bool planar) {
@@ -267,11 +267,12 @@ std::pair<double, double> expect_large_analysis(const SurfaceMesh& mesh, bool pl
   EXPECT_EQ(dissected.factorization_flops() <= bound, planar);
   const SparseCholesky& kept = planar ? dissected : amd;
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; pass < 3; ++pass) {
     automatic.analyze(A);
-    // The dissection alone where it passed; both (the dissection first, or after AMD was kept
-    // once, the two raced) where it did not.
+    // The dissection alone where it passed; both where it did not: the dissection first, then
+    // (AMD having been kept) the two raced.
     EXPECT_EQ(automatic.orderings_analyzed(), planar ? 1 : 2) << pass;
+    EXPECT_EQ(automatic.raced(), !planar && pass > 0) << pass;
     EXPECT_EQ(automatic.ordering_used(), kept.ordering_used()) << pass;
     EXPECT_EQ(automatic.factorization_flops(), kept.factorization_flops()) << pass;
     EXPECT_EQ(automatic.factor_nonzeros(), kept.factor_nonzeros()) << pass;
@@ -334,6 +335,7 @@ TEST(NestedDissection, AutomaticKeepsTheCheaperAnalysis) {
     const SparseCholesky& kept = dissection_cheaper ? dissected : amd;
     EXPECT_EQ(automatic.ordering_used(), kept.ordering_used()) << A.rows();
     EXPECT_EQ(automatic.orderings_analyzed(), 2);  // below kDissectionFirstRows: both raced
+    EXPECT_TRUE(automatic.raced());
     EXPECT_EQ(automatic.factorization_flops(), kept.factorization_flops());
     EXPECT_EQ(automatic.factor_nonzeros(), kept.factor_nonzeros());
     ASSERT_TRUE(automatic.factorize(A));

@@ -179,6 +179,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
   for (std::size_t k = gauge ? 1 : 0; k < free.size(); ++k) row_of[free[k]] = unknowns++;
 
   SparseCholesky cholesky;
+  bool round = options.single_precision_preconditioner;  // round factorizations to single
   // The Hessian's pattern follows the triangulation: rebuilt when flips change it (version).
   // (Held by a shared pointer: FlowResult::hessian takes it over without a copy.)
   std::shared_ptr<HessianAssembler> hessian;
@@ -362,6 +363,8 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
         direct = !cg.converged;
         // Slow convergence: the factorization is stale; the next step makes a fresh one.
         refactorize = cg.iterations > options.max_krylov / 2;
+        // With a rounded factor, that may be the rounding: the next ones stay double.
+        if (refactorize && cholesky.single()) round = false;
       }
       if (direct) {
         const bool factorized = cholesky.factorize(hessian->lower());
@@ -377,8 +380,7 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
         refactorize = false;
         // From here the factorization only preconditions the conjugate gradients of the later
         // steps: rounded to single precision, each of their solves reads half the memory.
-        if (options.max_krylov > 0 && options.single_precision_preconditioner)
-          cholesky.round_to_single();
+        if (options.max_krylov > 0 && round) cholesky.round_to_single();
         r.seconds_solve += lap();
       }
     }

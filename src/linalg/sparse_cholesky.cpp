@@ -75,6 +75,7 @@ struct SparseCholesky::Impl {
   bool trimmed = false;  // the heap was trimmed since the analysis (factorize())
   Ordering used = Ordering::amd;
   int orderings_analyzed = 0;  // by the last analysis: 1 or 2 (automatic, both tried)
+  bool raced = false;           // the last analysis ran AMD beside the dissection
   bool amd_kept_large = false;  // the last automatic analysis from kDissectionFirstRows kept AMD
   double lnz = 0, fl = 0;  // CHOLMOD's counts for the analysis kept
   // The solves of a large supernodal factor on TBB's threads (supernodal_solve.hpp): the
@@ -201,6 +202,7 @@ struct SparseCholesky::Impl {
       factor = analyze_amd(V);
       used = Ordering::amd;
       orderings_analyzed = 1;
+      raced = false;
       lnz = common.lnz;
       fl = common.fl;
       return;
@@ -220,6 +222,7 @@ struct SparseCholesky::Impl {
         dissection_error = std::current_exception();
       }
       orderings_analyzed = factor ? 1 : 0;
+      raced = false;
       if (factor) {
         used = Ordering::nested_dissection;
         lnz = common.lnz;
@@ -284,7 +287,7 @@ struct SparseCholesky::Impl {
     cholmod_free_work(&side);
     const bool have_dissection = factor != nullptr && !dissection_failed;
     orderings_analyzed = (have_dissection ? 1 : 0) + (amd ? 1 : 0);
-    if (large) amd_kept_large = amd && (!have_dissection || amd_fl < fl);
+    raced = ordering == Ordering::automatic;
     if (have_dissection) {
       used = Ordering::nested_dissection;
       lnz = common.lnz;
@@ -301,6 +304,7 @@ struct SparseCholesky::Impl {
       if (ordering == Ordering::automatic) common.status = amd_status;
       fail("analyze");
     }
+    if (large && ordering == Ordering::automatic) amd_kept_large = used == Ordering::amd;
   }
 
   // The analysis of A, turned into one of B = A(p, p) in its own order (p: the analysis's
@@ -364,6 +368,7 @@ struct SparseCholesky::Impl {
     trimmed = true;
 #endif
     single = false;  // CHOLMOD writes every value again, in double
+    if (!parallel_allowed) parallel.reset();  // kept for single values only (set_parallel_solve)
     cholmod_factorize(&V, factor, &common);
     // The workspace (about 24 bytes per row) is not kept through the solves that follow: the
     // next analysis or factorization allocates it again.
@@ -405,13 +410,31 @@ struct SparseCholesky::Impl {
     char* bytes = static_cast<char*>(factor->x);
     std::vector<double> in(kBlock);
     std::vector<float> out(kBlock);
+    bool finite = true;
     for (std::size_t at = 0; at < factor->xsize; at += kBlock) {
       const std::size_t m = std::min(kBlock, factor->xsize - at);
       std::memcpy(in.data(), bytes + at * sizeof(double), m * sizeof(double));
-      for (std::size_t i = 0; i < m; ++i) out[i] = static_cast<float>(in[i]);
+      for (std::size_t i = 0; i < m; ++i) {
+        out[i] = static_cast<float>(in[i]);
+        finite = finite && std::isfinite(out[i]);
+      }
       std::memcpy(bytes + at * sizeof(float), out.data(), m * sizeof(float));
     }
     single = true;
+    // A value beyond float's range, or a pivot below it, leaves no usable factor (the doubles
+    // are gone): the factorization is dropped, and the next solve needs a new one.
+    const linalg_detail::SupernodalFactor L = supernodal();
+    for (int s = 0; s < L.nsuper && finite; ++s) {
+      const std::size_t rows = static_cast<std::size_t>(L.pi[s + 1] - L.pi[s]);
+      for (int j = 0; j < L.super[s + 1] - L.super[s] && finite; ++j)
+        finite = std::isnormal(L.x_single[static_cast<std::size_t>(L.px[s]) +
+                                          static_cast<std::size_t>(j) * (rows + 1)]);
+    }
+    if (!finite) {
+      factorized = false;
+      single = false;
+      return false;
+    }
     return true;
   }
 
@@ -515,6 +538,7 @@ struct SparseCholesky::Impl {
   bool factorized = false;
   Ordering used = Ordering::amd;
   int orderings_analyzed = 1;
+  bool raced = false;
   double lnz = 0, fl = 0;
   bool single = false;  // never: SimplicialLLT's values stay double
 
@@ -632,6 +656,9 @@ Ordering SparseCholesky::ordering_used() const {
 }
 int SparseCholesky::orderings_analyzed() const {
   return analyzed() ? impl_->orderings_analyzed : 0;
+}
+bool SparseCholesky::raced() const {
+  return analyzed() && impl_->raced;
 }
 double SparseCholesky::factor_nonzeros() const {
   return analyzed() ? impl_->lnz : 0.0;

@@ -81,6 +81,8 @@ struct FlowOptions {
   // The factorization rounded to single precision once its own (direct) step is solved, for the
   // conjugate gradients that follow (SparseCholesky::round_to_single; large factors only): half
   // the memory read per iteration. The iterations' residuals are computed in double as before.
+  // Once conjugate gradients preconditioned by a rounded factor fail, or need more than half of
+  // max_krylov, the flow rounds no more factorizations (an ill-conditioned Hessian).
   bool single_precision_preconditioner = true;
   // Keep the last Cholesky factorization (E2, H2) in FlowResult::factorization, for a caller that
   // solves with Hessians near the final metric (the long-double polish of polish_metric.hpp uses
@@ -128,6 +130,8 @@ struct FlowResult {
   // of the Hessian at some step's metric, a symmetric positive definite operator on the rows
   // `factorization_rows` (vertex -> row, -1 for fixed vertices and the gauge). Its pattern may be
   // an earlier triangulation's (flips keep the vertices, so the rows stay). Empty otherwise.
+  // With FlowOptions::single_precision_preconditioner its values may be rounded to float
+  // (SparseCholesky::single()): a preconditioner, accurate to about 1e-7 as a direct solver.
   std::shared_ptr<const SparseCholesky> factorization;
   std::vector<int> factorization_rows;
   // With the factorization kept, for a converged flow where no flip came after the last

@@ -13,30 +13,29 @@
 // A later matrix with all three equal is taken to have the analyzed pattern: two patterns of one
 // size and count that collide in 128 bits are the (about 2^-128) case this trades for memory.
 //
-// The fill-reducing ordering (CHOLMOD backend): `automatic` analyzes matrices of at least
-// kNestedDissectionMinRows rows twice, with AMD and with nested dissection on breadth-first level
-// structures (linalg/nested_dissection.hpp; AMD analyzed in a TBB task meanwhile), and
-// keeps the analysis whose numeric factorization needs fewer flops; smaller matrices take AMD.
-// From kDissectionFirstRows rows on, the dissection is analyzed first, on all the cores, and AMD
-// only if the dissection's factorization needs more than kPlanarDissectionFlops n^1.5 flops (n
-// rows; nested dissection of a planar graph needs O(n^1.5), Lipton, Rose and Tarjan 1979). Racing
-// AMD there cost more than AMD could gain: AMD takes a core from the dissection, which is itself
-// parallel, and at 0.35 to 0.9 s for 0.5M to 0.85M rows it often finishes last. Measured in `ricci
-// map` (2-core VM): the analysis of a 1M-face disk 0.46-0.52 -> 0.34-0.35 s and the whole map
-// 4.04-4.22 -> 3.70-3.72 s (its factorization faster too, without AMD's symbolic factor beside
-// it); a 1.69M-face sphere 10.2 -> 9.5 s, a 1.57M-face double torus 13.1 -> 12.7 s.
-// CHOLMOD's flop counts, as c = flops / n^1.5, dissection (AMD): subdivided meshes 27 (91) for the
-// 1M-face disk, 43 (79) for the 1.69M-face sphere; scans subdivided, horse once 37 (31), twice
-// 39 (44), stanford-bunny twice 51 (60), amo 48 (52): the dissection is at most 1.2 times AMD's
-// flops there. The CAD mesh turbineblade: 67 (14), subdivided once 83 (27), where AMD needs 3 to
-// 5 times fewer flops and is tried (and kept). There the dissection first costs about its own
-// time, 0.2 to 0.3 s on turbineblade subdivided (a sphere map of 8.5 s), and so only once: after
-// an analysis of this size kept AMD, the next one (the pattern after flips) races the two.
-// On regular meshes (subdivisions, as in bench_flow) the dissection wins from some 10^4 unknowns
-// on (1M-face disk: 36% fewer nonzeros in L and 3.2 times fewer flops); on scans and CAD meshes
-// (horse, stanford-bunny, turbineblade, also when subdivided) AMD does, and costs 0.02 to 0.3 s
-// more analysis than AMD alone (the dissection competing for the cores). `amd` and
-// `nested_dissection` force one. The Eigen backend always uses AMD.
+// The fill-reducing ordering (CHOLMOD backend). `amd` and `nested_dissection` (on breadth-first
+// level structures, linalg/nested_dissection.hpp) force one; the Eigen backend always uses AMD.
+// `automatic`:
+//  - below kNestedDissectionMinRows rows, AMD;
+//  - below kDissectionFirstRows rows, both, AMD in a TBB task beside the dissection (raced()),
+//    keeping the analysis whose numeric factorization needs fewer flops. On regular meshes
+//    (subdivisions, as in bench_flow) the dissection wins from some 10^4 unknowns on (1M-face
+//    disk: 36% fewer nonzeros in L and 3.2 times fewer flops); on scans and CAD meshes (horse,
+//    stanford-bunny, turbineblade) AMD does, for 0.02 to 0.3 s more analysis than AMD alone;
+//  - from kDissectionFirstRows rows on, the dissection first, on all the cores, and AMD only if
+//    the dissection's factorization needs more than kPlanarDissectionFlops n^1.5 flops (n rows;
+//    nested dissection of a planar graph needs O(n^1.5), Lipton, Rose and Tarjan 1979); the one
+//    with fewer flops is kept. Racing AMD there cost more than it could gain: AMD takes a core
+//    from the dissection, itself parallel, and at 0.35 to 0.9 s for 0.5M to 0.85M rows it often
+//    finished last. In `ricci map` (2-core VM) the analysis of a 1M-face disk went 0.46-0.52 ->
+//    0.34-0.35 s, of a 1.69M-face sphere 0.96 -> 0.61 s, of a 1.57M-face double torus 0.85 ->
+//    0.57 s. CHOLMOD's flop counts as c = flops / n^1.5, dissection (AMD): the subdivided 1M-face
+//    disk 27 (91) and 1.69M-face sphere 43 (79); scans subdivided, horse once 37 (31), twice 39
+//    (44), stanford-bunny twice 51 (60), amo 48 (52), where the dissection is kept at no more
+//    than 1.2 times AMD's flops; the CAD mesh turbineblade 67 (14), subdivided once 83 (27), where
+//    AMD needs 3 to 5 times fewer flops and is tried and kept. There the dissection first costs
+//    its own time, 0.2 to 0.3 s on turbineblade subdivided (a sphere map of 8 s), so after an
+//    analysis of this size kept AMD, the next one (the pattern after flips) races the two.
 #pragma once
 
 #include <Eigen/SparseCore>
@@ -84,7 +83,9 @@ class SparseCholesky {
   // independent subtrees of its elimination tree side by side (src/linalg/supernodal_solve.hpp):
   // the same result for any number of threads, equal to CHOLMOD's sequential solve up to
   // rounding (its sums are formed in other orders). On by default; off, CHOLMOD's own solve (for
-  // comparison). Switching it off takes effect at once, on from the next factorization.
+  // comparison). Switching it off takes effect at once (except for a factor rounded to single
+// precision, which only the parallel solve reads: then at the next factorization), on from the
+// next factorization.
   // parallel_solve(): the current
   // factorization's solves run so (false with the Eigen backend, a small or simplicial factor, or
   // an elimination tree without two subtrees worth running apart).
@@ -102,12 +103,15 @@ class SparseCholesky {
   // not a direct solver for an ill-conditioned A. Returns whether the values are single now
   // (false without a factorization, with the Eigen backend or where the solves are not parallel).
   // The values stay single after set_parallel_solve(false): only the parallel solve reads them.
+  // A value beyond float's range, or a pivot below its normal range, leaves no usable factor: the
+  // factorization is then dropped (factorized() false, returns false) until the next one.
   bool round_to_single();
   bool single() const;
   // After analyze(): the ordering the analysis took (Ordering::amd or nested_dissection) and the
   // number of nonzeros of the Cholesky factor it predicts (0 with the Eigen backend).
   Ordering ordering_used() const;  // Ordering::automatic before any analysis
   int orderings_analyzed() const;  // by the last analysis: 1, or 2 when `automatic` tried both
+  bool raced() const;  // the last analysis ran AMD beside the dissection (`automatic`, see above)
   double factor_nonzeros() const;
   double factorization_flops() const;  // CHOLMOD's count for the numeric factorization (0: Eigen)
   static const char* backend();        // "cholmod" or "eigen-simplicial"
