@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -178,19 +181,26 @@ void finish(ConformalMap& map, const SurfaceMesh& mesh, std::span<const Vec3> po
   for (Vertex v : mesh.vertices())
     if (!mesh.is_isolated(v)) box.extend(map.vertex_uv[v.idx]);
   const double size = box.isEmpty() ? 0.0 : box.diagonal().norm();
-  map.crowded_faces.clear();
-  for (Face f : mesh.faces()) {
-    const auto vs = mesh.face_vertices(f);
-    double longest = 0;
-    for (int k = 0; k < 3; ++k)
-      longest = std::max(longest, (map.vertex_uv[vs[k].idx] - map.vertex_uv[vs[(k + 1) % 3].idx]).norm());
-    if (!(longest >= 1e-10 * size)) map.crowded_faces.push_back(f.idx);
-  }
+  // The corners and the crowded faces per face, in parallel (each face on its own; the crowded
+  // ones gathered in face order after).
   map.corner_uv.resize(3 * static_cast<std::size_t>(mesh.num_faces()));
-  for (Face f : mesh.faces()) {
-    const auto vs = mesh.face_vertices(f);
-    for (int k = 0; k < 3; ++k) map.corner_uv[3 * f.idx + k] = map.vertex_uv[vs[k].idx];
-  }
+  std::vector<char> crowded(static_cast<std::size_t>(mesh.num_faces()), 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_faces(), 8192),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int f = r.begin(); f != r.end(); ++f) {
+                        const auto vs = mesh.face_vertices(Face(f));
+                        double longest = 0;
+                        for (int k = 0; k < 3; ++k) {
+                          const Vec2& a = map.vertex_uv[vs[k].idx];
+                          map.corner_uv[3 * static_cast<std::size_t>(f) + k] = a;
+                          longest = std::max(longest, (a - map.vertex_uv[vs[(k + 1) % 3].idx]).norm());
+                        }
+                        crowded[static_cast<std::size_t>(f)] = !(longest >= 1e-10 * size);
+                      }
+                    });
+  map.crowded_faces.clear();
+  for (std::size_t f = 0; f < crowded.size(); ++f)
+    if (crowded[f]) map.crowded_faces.push_back(static_cast<int>(f));
   map.distortion = input_distortion(mesh, positions, map.corner_uv);
 }
 
