@@ -551,6 +551,22 @@ TEST(SparseCholesky, SinglePrecisionFactorPreconditions) {
   EXPECT_FALSE(small.single());
   SparseCholesky none;
   EXPECT_FALSE(none.round_to_single());
+  // Values beyond float's range (a matrix scaled by 1e80: L about 1e40) or pivots below its
+  // normal range (scaled by 1e-80: about 1e-40) leave no usable rounded factor: it is dropped,
+  // and solving without a new factorization is an error, not infinities.
+  for (double scale : {1e80, 1e-80}) {
+    SCOPED_TRACE(scale);
+    const SparseMatrix<double> S = scale * A;
+    SparseCholesky scaled;
+    ASSERT_TRUE(scaled.factorize(S));
+    ASSERT_TRUE(scaled.parallel_solve());
+    EXPECT_FALSE(scaled.round_to_single());
+    EXPECT_FALSE(scaled.factorized());
+    EXPECT_FALSE(scaled.single());
+    EXPECT_THROW(scaled.solve(b), SolverError);
+    ASSERT_TRUE(scaled.factorize(S));  // usable again, in double
+    EXPECT_LT((scaled.solve(b) * scale - exact).norm() / exact.norm(), 1e-13);
+  }
 }
 
 // On a real scan: the flow's Hessian (E2 vertex scaling at the input metric, vertex 0 held) of

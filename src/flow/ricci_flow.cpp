@@ -352,6 +352,14 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
       // exact step would; a fresh factorization when they would not get there in max_krylov
       // iterations.
       bool direct = refactorize || options.max_krylov <= 0 || !cholesky.factorized();
+      // The factorization now only preconditions: rounded to single precision (once, here,
+      // where conjugate gradients first use it), each of their solves reads half the memory.
+      // Small factors are not rounded (their solves are sequential). Should the rounding leave
+      // no usable factor (values out of float's range), this step factorizes afresh.
+      if (!direct && round) {
+        cholesky.round_to_single();
+        direct = !cholesky.factorized();
+      }
       if (!direct) {
         const double tol = std::max(std::min(0.1, err) * err, 1e-3 * options.tolerance);
         const CgResult cg = preconditioned_cg(
@@ -378,9 +386,6 @@ FlowResult newton_flow(const SurfaceMesh& mesh, StructureInit init, Geometry geo
         }
         step = cholesky.solve(rhs);
         refactorize = false;
-        // From here the factorization only preconditions the conjugate gradients of the later
-        // steps: rounded to single precision, each of their solves reads half the memory.
-        if (options.max_krylov > 0 && round) cholesky.round_to_single();
         r.seconds_solve += lap();
       }
     }

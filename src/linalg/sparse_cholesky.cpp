@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -21,6 +22,7 @@
 
 #if RICCI_WITH_CHOLMOD
 #include <cholmod.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <memory>
@@ -178,6 +180,26 @@ struct SparseCholesky::Impl {
     return f;
   }
 
+  // The analysis of the nested dissection's order (on `common`); null if CHOLMOD fails. Throws
+  // what the dissection throws (a matrix too large for it, memory).
+  cholmod_factor* analyze_dissection(const SparseMatrix<double>& A, cholmod_sparse& V) {
+    std::vector<int> perm = nested_dissection_order(A);
+    common.method[0].ordering = CHOLMOD_GIVEN;
+    return cholmod_analyze_p(&V, perm.data(), nullptr, 0, &common);
+  }
+
+  // Of `factor` (with the counts lnz, fl and `used` already set for it, if any) and `amd` (with
+  // its counts), keeps the one needing fewer flops, or the one there is; frees the other.
+  void keep_cheaper(cholmod_factor*& amd, double amd_lnz, double amd_fl) {
+    if (amd && (!factor || amd_fl < fl)) {
+      std::swap(factor, amd);
+      used = Ordering::amd;
+      lnz = amd_lnz;
+      fl = amd_fl;
+    }
+    cholmod_free_factor(&amd, &common);
+  }
+
   // Precondition: A is compressed and square.
   void analyze(const SparseMatrix<double>& A, Ordering ordering) {
     parallel.reset();
@@ -214,11 +236,8 @@ struct SparseCholesky::Impl {
     if (ordering == Ordering::automatic && large && !amd_kept_large) {
       std::exception_ptr dissection_error;
       try {
-        std::vector<int> perm = nested_dissection_order(A);
-        common.method[0].ordering = CHOLMOD_GIVEN;
-        factor = cholmod_analyze_p(&V, perm.data(), nullptr, 0, &common);
+        factor = analyze_dissection(A, V);
       } catch (...) {  // a matrix too large for the dissection, memory: AMD may still do
-        cholmod_free_factor(&factor, &common);
         dissection_error = std::current_exception();
       }
       orderings_analyzed = factor ? 1 : 0;
@@ -233,13 +252,7 @@ struct SparseCholesky::Impl {
       common.method[0].ordering = CHOLMOD_AMD;
       cholmod_factor* amd = cholmod_analyze(&V, &common);
       if (amd) ++orderings_analyzed;
-      if (amd && (!factor || common.fl < fl)) {
-        std::swap(factor, amd);
-        used = Ordering::amd;
-        lnz = common.lnz;
-        fl = common.fl;
-      }
-      cholmod_free_factor(&amd, &common);
+      keep_cheaper(amd, common.lnz, common.fl);
       if (!factor && dissection_error) std::rethrow_exception(dissection_error);
       if (!factor) fail("analyze");
       amd_kept_large = used == Ordering::amd;
@@ -254,7 +267,6 @@ struct SparseCholesky::Impl {
     cholmod_factor* amd = nullptr;
     double amd_lnz = 0, amd_fl = 0;
     int amd_status = CHOLMOD_OK;
-    bool dissection_failed = false;
     {
       tbb::task_group tasks;
       if (ordering == Ordering::automatic)
@@ -267,39 +279,28 @@ struct SparseCholesky::Impl {
           amd_status = side.status;
         });
       try {
-        std::vector<int> perm =
-            tbb::this_task_arena::isolate([&A] { return nested_dissection_order(A); });
-        common.method[0].ordering = CHOLMOD_GIVEN;
-        factor = cholmod_analyze_p(&V, perm.data(), nullptr, 0, &common);
+        factor = tbb::this_task_arena::isolate([&] { return analyze_dissection(A, V); });
       } catch (...) {
         // Automatic: AMD may still do (a matrix too large for the dissection, memory).
         tasks.wait();
         if (ordering != Ordering::automatic || !amd) {
           cholmod_free_factor(&amd, &common);
           throw;
-        }
-        dissection_failed = true;
+        }  // and factor stays null
       }
       tasks.wait();
     }
     // AMD's common is needed again only by the next analysis: its workspace (about 12 bytes per
     // row) is not kept through the factorization.
     cholmod_free_work(&side);
-    const bool have_dissection = factor != nullptr && !dissection_failed;
-    orderings_analyzed = (have_dissection ? 1 : 0) + (amd ? 1 : 0);
+    orderings_analyzed = (factor ? 1 : 0) + (amd ? 1 : 0);
     raced = ordering == Ordering::automatic;
-    if (have_dissection) {
+    if (factor) {
       used = Ordering::nested_dissection;
       lnz = common.lnz;
       fl = common.fl;
     }
-    if (amd && (!have_dissection || amd_fl < fl)) {
-      std::swap(factor, amd);
-      used = Ordering::amd;
-      lnz = amd_lnz;
-      fl = amd_fl;
-    }
-    cholmod_free_factor(&amd, &common);
+    keep_cheaper(amd, amd_lnz, amd_fl);
     if (!factor) {
       if (ordering == Ordering::automatic) common.status = amd_status;
       fail("analyze");
@@ -400,37 +401,59 @@ struct SparseCholesky::Impl {
     return L;
   }
 
-  // The values as floats in the first half of their own array, converted in blocks through a
-  // buffer (memcpy: the array is read as double and written as float without type punning);
-  // block k is written over bytes that blocks up to k have been read from.
+  // The values as floats in the first half of their own array. Float k takes bytes 4k..4k+3,
+  // which double k/2 held: after the first m values are converted, the next m (read from bytes
+  // 8m..16m) are written to bytes 4m..8m, whose doubles are converted already, so each round
+  // doubles the part converted and runs in parallel, its reads and writes apart. The first
+  // block goes through a buffer (it overlaps itself). memcpy: read as double, written as float,
+  // without type punning.
   bool round_to_single() {
     if (single) return true;
     if (!parallel) return false;
-    constexpr std::size_t kBlock = 4096;
     char* bytes = static_cast<char*>(factor->x);
-    std::vector<double> in(kBlock);
-    std::vector<float> out(kBlock);
-    bool finite = true;
-    for (std::size_t at = 0; at < factor->xsize; at += kBlock) {
-      const std::size_t m = std::min(kBlock, factor->xsize - at);
-      std::memcpy(in.data(), bytes + at * sizeof(double), m * sizeof(double));
-      for (std::size_t i = 0; i < m; ++i) {
-        out[i] = static_cast<float>(in[i]);
-        finite = finite && std::isfinite(out[i]);
+    const std::size_t n_values = factor->xsize;
+    std::atomic<bool> finite{true};
+    auto convert = [bytes, &finite](std::size_t begin, std::size_t end) {
+      bool ok = true;
+      for (std::size_t i = begin; i < end; ++i) {
+        double d;
+        std::memcpy(&d, bytes + i * sizeof(double), sizeof d);
+        const float f = static_cast<float>(d);
+        ok = ok && std::isfinite(f);
+        std::memcpy(bytes + i * sizeof(float), &f, sizeof f);
       }
-      std::memcpy(bytes + at * sizeof(float), out.data(), m * sizeof(float));
+      if (!ok) finite = false;
+    };
+    constexpr std::size_t kFirst = 4096;
+    const std::size_t first = std::min(kFirst, n_values);
+    {
+      std::vector<double> in(first);
+      std::memcpy(in.data(), bytes, first * sizeof(double));
+      std::vector<float> out(first);
+      for (std::size_t i = 0; i < first; ++i) {
+        out[i] = static_cast<float>(in[i]);
+        if (!std::isfinite(out[i])) finite = false;
+      }
+      std::memcpy(bytes, out.data(), first * sizeof(float));
+    }
+    for (std::size_t done = first; done < n_values;) {
+      const std::size_t end = std::min(2 * done, n_values);
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(done, end, 1 << 16),
+                        [&](const tbb::blocked_range<std::size_t>& r) { convert(r.begin(), r.end()); });
+      done = end;
     }
     single = true;
-    // A value beyond float's range, or a pivot below it, leaves no usable factor (the doubles
-    // are gone): the factorization is dropped, and the next solve needs a new one.
+    // A value beyond float's range, or a pivot below its normal range, leaves no usable factor
+    // (the doubles are gone): the factorization is dropped, and the next solve needs a new one.
+    bool usable = finite;
     const linalg_detail::SupernodalFactor L = supernodal();
-    for (int s = 0; s < L.nsuper && finite; ++s) {
+    for (int s = 0; s < L.nsuper && usable; ++s) {
       const std::size_t rows = static_cast<std::size_t>(L.pi[s + 1] - L.pi[s]);
-      for (int j = 0; j < L.super[s + 1] - L.super[s] && finite; ++j)
-        finite = std::isnormal(L.x_single[static_cast<std::size_t>(L.px[s]) +
+      for (int j = 0; j < L.super[s + 1] - L.super[s] && usable; ++j)
+        usable = std::isnormal(L.x_single[static_cast<std::size_t>(L.px[s]) +
                                           static_cast<std::size_t>(j) * (rows + 1)]);
     }
-    if (!finite) {
+    if (!usable) {
       factorized = false;
       single = false;
       return false;

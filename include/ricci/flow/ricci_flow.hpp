@@ -78,9 +78,9 @@ struct FlowOptions {
   // a fresh factorization is made when they would need more (and for the step after one that
   // needed more than half). 0: a factorization every step (exact Newton).
   int max_krylov = 24;
-  // The factorization rounded to single precision once its own (direct) step is solved, for the
-  // conjugate gradients that follow (SparseCholesky::round_to_single; large factors only): half
-  // the memory read per iteration. The iterations' residuals are computed in double as before.
+  // The factorization rounded to single precision where conjugate gradients first use it as
+  // their preconditioner, after its own (direct) step (SparseCholesky::round_to_single; large
+  // factors only): half the memory read per iteration. The iterations' residuals are computed in double as before.
   // Once conjugate gradients preconditioned by a rounded factor fail, or need more than half of
   // max_krylov, the flow rounds no more factorizations (an ill-conditioned Hessian).
   bool single_precision_preconditioner = true;
