@@ -136,20 +136,40 @@ TEST(ShortestPaths, AgreeWithBellmanFordAndStopEarly) {
     x = 0.1 + static_cast<double>(state >> 11) / 9007199254740992.0;  // in [0.1, 1.1)
   }
   const std::vector<Vertex> sources = {Vertex(3), Vertex(100)};
-  std::vector<double> bf(static_cast<std::size_t>(mesh.num_vertices()),
-                         std::numeric_limits<double>::infinity());
-  for (Vertex s : sources) bf[s.idx] = 0;
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (Edge e : mesh.edges()) {
-      const Halfedge h = SurfaceMesh::halfedge(e);
-      const int a = mesh.tail(h).idx, b = mesh.tip(h).idx;
-      for (auto [x, y] : {std::pair{a, b}, std::pair{b, a}})
-        if (bf[x] + l[e] < bf[y] - 1e-12) {
-          bf[y] = bf[x] + l[e];
-          changed = true;
-        }
+  // Bellman-Ford over the edges of finite length (shortest_paths skips the others).
+  auto bellman_ford = [&](const EdgeData<double>& lengths) {
+    std::vector<double> d(static_cast<std::size_t>(mesh.num_vertices()),
+                          std::numeric_limits<double>::infinity());
+    for (Vertex s : sources) d[s.idx] = 0;
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (Edge e : mesh.edges()) {
+        if (!std::isfinite(lengths[e])) continue;
+        const Halfedge h = SurfaceMesh::halfedge(e);
+        const int a = mesh.tail(h).idx, b = mesh.tip(h).idx;
+        for (auto [x, y] : {std::pair{a, b}, std::pair{b, a}})
+          if (d[x] + lengths[e] < d[y] - 1e-12) {
+            d[y] = d[x] + lengths[e];
+            changed = true;
+          }
+      }
     }
+    return d;
+  };
+  const std::vector<double> bf = bellman_ford(l);
+  // An infinite and a NaN length are skipped, and do not spoil the rounding of the others (the
+  // tie quantum is the finite lengths' mean): the distances are Bellman-Ford's without them.
+  {
+    EdgeData<double> broken = l;
+    broken.raw()[7] = std::numeric_limits<double>::infinity();
+    broken.raw()[40] = std::numeric_limits<double>::quiet_NaN();
+    double finite_sum = 0;
+    for (std::size_t e = 0; e < l.size(); ++e)
+      if (e != 7 && e != 40) finite_sum += l.raw()[e];
+    EXPECT_DOUBLE_EQ(tie_quantum(broken), 1e-11 * finite_sum / static_cast<double>(l.size() - 2));
+    const std::vector<double> want = bellman_ford(broken);
+    const ShortestPaths got = shortest_paths(mesh, broken, sources);
+    for (Vertex v : mesh.vertices()) EXPECT_NEAR(got.dist[v.idx], want[v.idx], 1e-12) << v.idx;
   }
   const ShortestPaths sp = shortest_paths(mesh, l, sources);
   for (Vertex v : mesh.vertices()) {

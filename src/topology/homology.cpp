@@ -44,9 +44,7 @@ HomologyBasis homology_basis(const SurfaceMesh& mesh, const EdgeData<double>& le
   // Longest first; lengths equal to 1e-11 of the mean edge length count as ties, broken by edge
   // index, so the basis does not depend on rounding (rigid motions, scalings). The quantized keys
   // are computed once and sorted with their indices (in parallel; the order is total).
-  double mean = 0;
-  for (double l : lengths.raw()) mean += l;
-  const double quantum = 1e-11 * (mean > 0 ? mean / static_cast<double>(lengths.size()) : 1.0);
+  const double quantum = tie_quantum(lengths);
   std::vector<std::pair<long long, int>> keyed;
   for (Edge e : mesh.edges())
     if (!in_tree[e.idx]) keyed.emplace_back(std::llround(sigma(e) / quantum), e.idx);

@@ -55,6 +55,17 @@ class QuadHeap {
 
 }  // namespace
 
+double tie_quantum(const EdgeData<double>& lengths) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (double l : lengths.raw())
+    if (std::isfinite(l) && l > 0) {
+      sum += l;
+      ++n;
+    }
+  return n ? 1e-11 * (sum / static_cast<double>(n)) : 1e-11;
+}
+
 ShortestPaths shortest_paths(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                              const std::vector<Vertex>& sources, const std::vector<char>& stop) {
   const auto nv = static_cast<std::size_t>(mesh.num_vertices());
@@ -64,10 +75,7 @@ ShortestPaths shortest_paths(const SurfaceMesh& mesh, const EdgeData<double>& le
   // Distances are compared after rounding to 1e-11 of the mean edge length, with ties broken by
   // vertex index, so that the tree does not depend on rounding: a rigid motion or a scaling of
   // the input gives the same paths. Each vertex keeps its distance's rounded key.
-  double mean = 0;
-  for (double l : lengths.raw()) mean += l;
-  mean = lengths.size() ? mean / static_cast<double>(lengths.size()) : 1.0;
-  const double quantum = mean > 0 ? 1e-11 * mean : 1e-11;
+  const double quantum = tie_quantum(lengths);
   auto key = [&](double d) { return std::llround(d / quantum); };
   constexpr long long unreached = std::numeric_limits<long long>::max();
   std::vector<long long> best(nv, unreached);  // key of dist, unreached while infinite

@@ -20,6 +20,12 @@ ShortestPaths shortest_paths(const SurfaceMesh& mesh, const EdgeData<double>& le
                              const std::vector<Vertex>& sources,
                              const std::vector<char>& stop = {});
 
+// The quantum to which distances (and sums of lengths) are rounded before they are compared, so
+// that ties do not depend on rounding and a rigid motion or a scaling gives the same paths:
+// 1e-11 of the mean of the finite positive lengths (1e-11 if there is none). Non-finite lengths,
+// which shortest_paths skips, do not enter it.
+double tie_quantum(const EdgeData<double>& lengths);
+
 // The halfedges from a source to v along `via`, in order (empty for a source).
 std::vector<Halfedge> path_to(const SurfaceMesh& mesh, const ShortestPaths& sp, Vertex v);
 
