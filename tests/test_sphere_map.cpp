@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
+#include <utility>
 #include <string>
 
 #include "fixtures.hpp"
@@ -306,17 +307,23 @@ TEST(SphereMap, InversionAboutThePoleIsTheStart) {
   };
   SphereMapOptions o;
   o.tolerance = 1e-12;
-  for (const int pole : {-1, vertex_at(Vec3(-1, -0.5, -0.5)), 0}) {
-    SCOPED_TRACE(::testing::Message() << "pole " << pole);
+  SphereMap by_default;  // the -1 run, first
+  // The face centre twice: with flips allowed, then without (the hand-over needs none).
+  for (const auto& [pole, flips] : {std::pair{-1, true}, std::pair{vertex_at(Vec3(-1, -0.5, -0.5)), true},
+                                   std::pair{0, true}, std::pair{0, false}}) {
+    o.allow_flips = flips;
+    SCOPED_TRACE(::testing::Message() << "pole " << pole << (flips ? "" : ", no flips"));
     ASSERT_LT(pole, t.num_vertices());
     o.pole = pole;
     const SphereMap map = map_to_sphere(m, t.positions, o);
     ASSERT_EQ(map.status, FlowStatus::converged) << map.message;
     if (pole == 0) {
-      // The face centre, given: its flow stalls, and the default pole takes over.
+      // The face centre, given: its flow stalls, and the default pole takes over, giving the
+      // default run's image to the bit (the same flow from the same pole).
       EXPECT_EQ(map.requested_pole, 0);
-      EXPECT_NE(map.pole, 0);
+      EXPECT_EQ(map.pole, by_default.pole);
       EXPECT_TRUE(map.inverted_start);
+      EXPECT_EQ(map.vertex_sphere, by_default.vertex_sphere);
     } else if (pole > 0) {
       EXPECT_EQ(map.pole, pole);
       EXPECT_EQ(map.requested_pole, -1);
@@ -326,6 +333,7 @@ TEST(SphereMap, InversionAboutThePoleIsTheStart) {
       EXPECT_EQ(map.requested_pole, -1);
       EXPECT_LE(map.newton_iterations, 6);
       EXPECT_TRUE(map.inverted_start);
+      by_default = map;
     }
     EXPECT_FALSE(map.used_flips);
     EXPECT_EQ(map.distortion.flipped_faces, 0);

@@ -601,8 +601,10 @@ SphereMap sphere_map(const SurfaceMesh& mesh, std::span<const Vec3> positions,
                                fallback && options.allow_flips, map, lent);
     // A pole the caller chose can sit where the punctured flow cannot go (a link edge that the
     // sphere's Delaunay triangulation would flip: default_pole). The normalised image does not
-    // depend on the pole, only the way to it does: the default pole is tried next.
-    if (x.empty() && options.pole >= 0 && options.allow_flips) {
+    // depend on the pole, only the way to it does: the default pole is tried next (with flips
+    // or without, as allowed: the stall is the pole's, and on the cube of planar grids the
+    // default pole needs none).
+    if (x.empty() && options.pole >= 0) {
       EdgeData<double> again = edge_lengths(mesh, positions);
       const int other = default_pole(mesh, again);
       if (other >= 0 && other != options.pole) {

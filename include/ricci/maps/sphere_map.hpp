@@ -88,8 +88,8 @@ struct SphereMapOptions : MapOptions {
   // punctured_plane: the vertex sent to the north pole before normalisation; -1: the vertex whose
   // star's smallest input angle and its link edges' smallest Delaunay margin (pi minus the two
   // angles across the edge) are, the lesser of the two, largest (sphere_map.cpp, default_pole).
-  // Where a given pole's flow does not converge (with flips allowed), the default one is tried
-  // next (SphereMap::requested_pole).
+  // Where a given pole's flow does not converge, the default one is tried next, with flips as
+  // allowed (SphereMap::requested_pole).
   int pole = -1;
   double centering_tolerance = 1e-12;  // on |centroid|
   int max_centering_iterations = 100;
