@@ -243,14 +243,15 @@ TEST(PolishMetric, HyperbolicResidualFallsBelowDoublePrecision) {
   EXPECT_LT(worst, 1e-14L);  // the cosine law is less accurate than the half-angle law
   for (Edge e : tri.edges()) EXPECT_NEAR(static_cast<double>(p.lengths[e]), r.lengths[e], 1e-10);
   // The lengths returned are those of the returned u, to the bit (the polish frees them across
-  // its solves and makes them again after a rejected trial), by the same formula in long double.
+  // its solves and makes them again after a rejected trial), by the same formula in long double:
+  // l = 2 asinh(sqrt(2 eta) e^(u_i / 2) e^(u_j / 2)).
   ASSERT_EQ(p.u.size(), static_cast<std::size_t>(tri.num_vertices()));
   int mismatched = 0;
   for (Edge e : tri.edges()) {
     const Halfedge h = SurfaceMesh::halfedge(e);
-    const long double lambda = std::sqrt(2.0L * static_cast<long double>(r.structure.eta[e]) *
-                                         std::exp(p.u[static_cast<std::size_t>(tri.tail(h).idx)] +
-                                                  p.u[static_cast<std::size_t>(tri.tip(h).idx)]));
+    const long double lambda = std::sqrt(2.0L * static_cast<long double>(r.structure.eta[e])) *
+                               std::exp(p.u[static_cast<std::size_t>(tri.tail(h).idx)] / 2) *
+                               std::exp(p.u[static_cast<std::size_t>(tri.tip(h).idx)] / 2);
     mismatched += p.lengths[e] != 2.0L * std::asinh(lambda);
   }
   EXPECT_EQ(mismatched, 0);
@@ -260,6 +261,75 @@ TEST(PolishMetric, HyperbolicResidualFallsBelowDoublePrecision) {
   EXPECT_EQ(one.steps, 1);
   EXPECT_EQ(one.u, p.u);
   EXPECT_EQ(one.lengths.raw(), p.lengths.raw());
+}
+
+// The polish's residual (flow/polish_metric.cpp: half angles from the addition theorems, summed
+// as the argument of a product) against closed forms, in long double, on wheels of right
+// isosceles triangles (the right angle at the centre). In H2 with legs of sinh(a / 2) = lambda,
+// cosh a = 1 + 2 lambda^2, the hypotenuse has sinh^2(c / 2) = 2 lambda^2 (1 + lambda^2)
+// (Pythagoras: cosh c = cosh^2 a) and the other angles atan(1 / cosh a): lambda = 1/4 (every
+// lambda at most 1/2: the addition theorems) and 3/4 (beyond: sinh of the half-lengths' sums),
+// eta = lambda^2 / 2 exact in double. With four triangles the centre's angle sum is 2 pi and the
+// largest residual is the rim's, pi - 2 atan(1 / cosh a). In E2 a centre of valence 300 (angle
+// sum 150 pi: the product of its 300 factors turns through 37 whole turns, and its modulus,
+// 2^150, is scaled back) has the residual 2 pi - 150 pi.
+TEST(PolishMetric, ResidualMatchesClosedFormsOnWheels) {
+  auto wheel = [](int n) {
+    std::vector<Triangle> t;
+    for (int i = 0; i < n; ++i) t.push_back({0, 1 + i, 1 + (i + 1) % n});
+    return SurfaceMesh(n + 1, t);
+  };
+  auto structure = [](const SurfaceMesh& m, Geometry g, double leg_eta, double rim_eta) {
+    ConformalStructure cs;
+    cs.geometry = g;
+    cs.scheme = Scheme::yamabe;
+    cs.eps = VertexData<int>(static_cast<std::size_t>(m.num_vertices()), 0);
+    cs.eta = EdgeData<double>(static_cast<std::size_t>(m.num_edges()), 0.0);
+    for (Edge e : m.edges()) {
+      const Halfedge h = SurfaceMesh::halfedge(e);
+      cs.eta[e] = (m.tail(h).idx == 0 || m.tip(h).idx == 0) ? leg_eta : rim_eta;
+    }
+    return cs;
+  };
+  const long double eps = std::numeric_limits<long double>::epsilon();
+  const long double kPi = std::numbers::pi_v<long double>;
+  const SurfaceMesh four = wheel(4);
+  const VertexData<double> zero(5, 0.0);
+  for (const long double lambda : {0.25L, 0.75L}) {
+    const long double l2 = lambda * lambda;
+    const ConformalStructure cs =
+        structure(four, Geometry::hyperbolic, static_cast<double>(l2 / 2),
+                  static_cast<double>(l2 * (1 + l2)));
+    ASSERT_EQ(static_cast<long double>(cs.eta[Edge(0)]) * 2, l2);  // exact
+    const PolishedMetric p = polish_hyperbolic_metric(four, cs, zero, zero, 0);
+    const long double expected = kPi - 2 * std::atan(1 / (1 + 2 * l2));
+    EXPECT_NEAR(static_cast<double>(p.initial_error), static_cast<double>(expected), 1e-15);
+    EXPECT_LT(std::abs(p.initial_error - expected), 32 * eps * 2 * kPi) << "lambda " << static_cast<double>(lambda);
+    for (Edge e : four.edges()) {  // the lengths: 2 asinh(lambda)
+      const long double leg = 2 * std::asinh(lambda), rim = 2 * std::asinh(std::sqrt(2 * l2 * (1 + l2)));
+      const Halfedge h = SurfaceMesh::halfedge(e);
+      const long double want = (four.tail(h).idx == 0 || four.tip(h).idx == 0) ? leg : rim;
+      EXPECT_LT(std::abs(p.lengths[e] - want), 8 * eps * want) << e.idx;
+    }
+  }
+  const SurfaceMesh big = wheel(300);
+  const ConformalStructure flat = structure(big, Geometry::euclidean, 0.5, 1.0);  // legs 1, rims sqrt 2
+  CurvatureTargets targets;
+  targets.curvature = VertexData<double>(301, 0.0);
+  targets.fixed = VertexData<char>(301, 0);
+  targets.fixed_u = VertexData<double>(301, 0.0);
+  const PolishedMetric q =
+      polish_euclidean_metric(big, flat, VertexData<double>(301, 0.0), targets, -1, 0);
+  EXPECT_LT(std::abs(q.initial_error - 148 * kPi), 1e-14L);
+  // And on a wheel of 6 (three quarter turns), the centre's 2 kPi - 3 kPi, above the rim's kPi/2.
+  const SurfaceMesh six = wheel(6);
+  CurvatureTargets t6 = targets;
+  t6.curvature = VertexData<double>(7, 0.0);
+  t6.fixed = VertexData<char>(7, 0);
+  t6.fixed_u = VertexData<double>(7, 0.0);
+  const PolishedMetric q6 = polish_euclidean_metric(
+      six, structure(six, Geometry::euclidean, 0.5, 1.0), VertexData<double>(7, 0.0), t6, -1, 0);
+  EXPECT_LT(std::abs(q6.initial_error - kPi), 32 * eps * 2 * kPi);  // the centre: 2 kPi - 3 kPi
 }
 
 // The polish preconditioned by the flow's last factorization (FlowOptions::keep_factorization)

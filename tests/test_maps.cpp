@@ -2,15 +2,20 @@
 // boundaries, zero flipped faces on real disks, invariance under rigid motion and scale.
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <complex>
 #include <numbers>
+#include <optional>
+#include <string>
 
 #include "fixtures.hpp"
 #include "ricci/error.hpp"
 #include "ricci/geometry/edge_lengths.hpp"
 #include "ricci/layout/flat_layout.hpp"
+#include "ricci/layout/hyperbolic_layout.hpp"
 #include "ricci/maps/disk_map.hpp"
 #include "ricci/mesh/io.hpp"
 #include "test_paths.hpp"
@@ -61,6 +66,76 @@ TEST(Layout, FlatDiskIsReproducedUpToRigidMotion) {
       const double d_in = (g.positions[a] - g.positions[b]).norm();
       EXPECT_NEAR((lay.vertex[Vertex(a)] - lay.vertex[Vertex(b)]).norm(), d_in, 1e-13);
     }
+}
+
+// The development (layout/develop.hpp) computes each face's local corner in parallel and places
+// the faces in traversal order: on one thread and on all, the same bits; every face placed with
+// its own side lengths (flat: |p - q| = l; in the Poincare disk, the hyperbolic distance); and of
+// several faces that are no triangles, the error names the first in traversal order (here the
+// root face, the last by index), not the least index.
+TEST(Layout, DevelopmentIsTheSameOnAnyThreadCountAndKeepsEveryLength) {
+  const TriangleMesh g = polar_disk(40, 6);
+  const SurfaceMesh m(g);
+  ASSERT_GT(m.num_faces(), 4 * 2048);  // several blocks of the parallel pass
+  const EdgeData<double> flat = edge_lengths(m, g.positions);
+  EdgeData<double> hyp = flat;
+  for (double& l : hyp.raw()) l *= 0.5;
+  FlatLayout f1;
+  HyperbolicLayout h1;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    f1 = layout_flat(m, flat);
+    h1 = layout_hyperbolic(m, hyp, EdgeData<char>(), Halfedge());
+  }
+  const FlatLayout f = layout_flat(m, flat);
+  const HyperbolicLayout h = layout_hyperbolic(m, hyp, EdgeData<char>(), Halfedge());
+  for (Corner c : m.corners()) {
+    ASSERT_EQ(f.corner[c], f1.corner[c]) << c.idx;
+    ASSERT_EQ(h.corner[c], h1.corner[c]) << c.idx;
+  }
+  EXPECT_EQ(f.max_mismatch, f1.max_mismatch);
+  EXPECT_EQ(h.max_mismatch, h1.max_mismatch);
+  EXPECT_LT(f.max_mismatch, 1e-13);  // (the flat lengths are no closed hyperbolic metric)
+  double flat_error = 0, hyperbolic_error = 0;
+  for (Halfedge e : m.halfedges()) {
+    if (m.is_boundary(e)) continue;
+    const Vec2 p = f.corner[m.corner(e)], q = f.corner[m.corner(m.next(e))];
+    flat_error = std::max(flat_error, std::abs((p - q).norm() - flat[SurfaceMesh::edge(e)]) /
+                                          flat[SurfaceMesh::edge(e)]);
+    const Vec2 a = h.corner[m.corner(e)], b = h.corner[m.corner(m.next(e))];
+    const double d = hyperbolic_distance({a.x(), a.y()}, {b.x(), b.y()});
+    hyperbolic_error =
+        std::max(hyperbolic_error, std::abs(d - hyp[SurfaceMesh::edge(e)]) / hyp[SurfaceMesh::edge(e)]);
+  }
+  EXPECT_LT(flat_error, 1e-11);
+  EXPECT_LT(hyperbolic_error, 1e-11);
+  // Two bad places: a spoke of the centre (faces of low index) and the boundary side of the last
+  // face with one, which is the root.
+  int root = -1;
+  Halfedge rim;
+  for (int fi = m.num_faces() - 1; fi >= 0 && root < 0; --fi) {
+    Halfedge x = m.halfedge(Face(fi));
+    for (int k = 0; k < 3; ++k, x = m.next(x))
+      if (m.is_boundary(SurfaceMesh::twin(x))) {
+        root = fi;
+        rim = x;
+      }
+  }
+  ASSERT_GT(root, m.num_faces() / 2);
+  EdgeData<double> bad = hyp;
+  bad[SurfaceMesh::edge(rim)] = 100;
+  bad[SurfaceMesh::edge(m.halfedge(Face(0)))] = 100;
+  const std::string expected = "face " + std::to_string(root) + " is no hyperbolic triangle";
+  for (int threads : {1, 0}) {
+    std::optional<tbb::global_control> limit;
+    if (threads == 1) limit.emplace(tbb::global_control::max_allowed_parallelism, 1);
+    try {
+      layout_hyperbolic(m, bad, EdgeData<char>(), m.halfedge(Face(root)));
+      ADD_FAILURE() << "no error";
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(RectangleMap, PlanarRectangleHasItsAspectRatioAsModulus) {

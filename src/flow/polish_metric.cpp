@@ -37,77 +37,126 @@ T pi_of() {
     return std::numbers::pi_v<T>;
 }
 
-// Lengths and curvature residual K - Kbar at u (in T); +inf if a face is no triangle (the first
-// such face in `bad_face`). `counted`: the vertices whose residual is measured (empty: every
-// referenced vertex). Lengths and angles are computed in parallel (TBB), the angles of a block of
-// faces into `scratch`, and then subtracted from the vertices in face order: the result does not
-// depend on the number of threads.
+// The curvature residual K - Kbar at u (in T); +inf if a face is no triangle (the first such
+// face in `bad_face`). `counted`: the vertices whose residual is measured (empty: every
+// referenced vertex). `edge` receives lambda_ij = sqrt(2 eta_ij) e^(u_i / 2) e^(u_j / 2), the
+// length in E2 and sinh(l_ij / 2) in H2 (lengths_from turns it into lengths).
+//
+// No transcendental function per face where the edges are short (H2: every lambda of the face
+// at most 1/2). With S = sinh and C = cosh = sqrt(1 + S^2) of the half-lengths x/2, y/2, z/2,
+// the addition theorems give the sinh of s = (x + y + z) / 2 and of s - x, s - y, s - z:
+//     sinh(s) = sinh(y/2 + z/2) C_x + cosh(y/2 + z/2) S_x,
+//     sinh(s - x) = sinh(y/2 + z/2) C_x - cosh(y/2 + z/2) S_x,
+//     sinh(y/2 + z/2) = S_y C_z + C_y S_z,  cosh(y/2 + z/2) = C_y C_z + S_y S_z
+// (and so on cyclically). Their rounding is a few eps times sinh(s), against eps times s for
+// sinh of the differences of rounded lengths: at most 1.4 times that for s <= 3 asinh(1/2);
+// longer edges take the half-lengths asinh(lambda) and sinh of their differences. The half angle
+// at the corner opposite x, between y and z, is atan(t) with
+//     t^2 = tan^2(theta / 2) = F(s-y) F(s-z) / (F(s) F(s-x))   (F = sinh in H2, identity in E2).
+// One arctangent per vertex, not one per corner: the corners' half angles are summed as the
+// argument of the product of the numbers 1 + i t, each scaled into [1, sqrt 2] in modulus,
+// multiplied in the vertex's counter-clockwise order. Each factor turns the product by less
+// than pi/2, so the quadrants it passes count the whole turns, and
+//     sum of half angles = 2 pi (quarter turns div 4) + arg(product) in [0, 2 pi).
+// Each product rounds its argument by about eps: as accurate as summing the angles.
+// The vertices are evaluated in parallel (TBB), each on its own: the result does not depend on
+// the number of threads.
 template <class T>
 T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vector<T>& u,
-           const VertexData<double>& target, EdgeData<T>& lengths, std::vector<T>& r,
-           std::vector<T>& scratch, int* bad_face = nullptr,
-           const std::vector<char>& counted = {}) {
-  using std::abs, std::asinh, std::atan, std::exp, std::sinh, std::sqrt;
+           const VertexData<double>& target, EdgeData<T>& edge, std::vector<T>& r,
+           int* bad_face = nullptr, const std::vector<char>& counted = {}) {
+  using std::abs, std::asinh, std::atan2, std::exp, std::sinh, std::sqrt;
   const bool flat = cs.geometry == Geometry::euclidean;
+  const int nv = mesh.num_vertices();
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 4096), [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v != range.end(); ++v)
+      r[static_cast<std::size_t>(v)] = exp(u[static_cast<std::size_t>(v)] / T(2));
+  });
   tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
                     [&](const tbb::blocked_range<int>& range) {
                       for (int i = range.begin(); i != range.end(); ++i) {
                         const Edge e(i);
                         const Halfedge h = SurfaceMesh::halfedge(e);
-                        const T lambda = sqrt(T(2) * T(cs.eta[e]) *
-                                              exp(u[static_cast<std::size_t>(mesh.tail(h).idx)] +
-                                                  u[static_cast<std::size_t>(mesh.tip(h).idx)]));
-                        lengths[e] = flat ? lambda : T(2) * asinh(lambda);
+                        edge[e] = sqrt(T(2) * T(cs.eta[e])) *
+                                  r[static_cast<std::size_t>(mesh.tail(h).idx)] *
+                                  r[static_cast<std::size_t>(mesh.tip(h).idx)];
                       }
                     });
   const T pi = pi_of<T>();
-  for (Vertex v : mesh.vertices())
-    r[static_cast<std::size_t>(v.idx)] = (mesh.is_boundary(v) ? pi : T(2) * pi) - T(target[v]);
-  // Faces in blocks: the angles of a block in parallel, then subtracted in face order (the
-  // scratch holds one block, not 3 angles for every face: 48 bytes per face in long double).
-  constexpr int block = 1 << 16;
-  const int nf = mesh.num_faces();
-  scratch.resize(3 * static_cast<std::size_t>(std::min(nf, block)));
+  const T half(0.5), scale_down(0x1p-64), big(0x1p64);
   std::atomic<int> first_bad{std::numeric_limits<int>::max()};
-  for (int f0 = 0; f0 < nf; f0 += block) {
-    const int f1 = std::min(nf, f0 + block);
-    tbb::parallel_for(
-        tbb::blocked_range<int>(f0, f1, 2048), [&](const tbb::blocked_range<int>& range) {
-          for (int i = range.begin(); i != range.end(); ++i) {
-            const Face f(i);
-            const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
-            const T a = lengths[SurfaceMesh::edge(h0)], b = lengths[SurfaceMesh::edge(h1)],
-                    c = lengths[SurfaceMesh::edge(h2)], s = (a + b + c) / T(2);
-            if (!(s - a > T(0)) || !(s - b > T(0)) || !(s - c > T(0))) {
-              int seen = first_bad.load(std::memory_order_relaxed);
-              while (i < seen &&
-                     !first_bad.compare_exchange_weak(seen, i, std::memory_order_relaxed)) {
-              }
-              continue;
-            }
-            // The half-angle law in F = identity (E2) or sinh (H2), each F once: the angle
-            // opposite x, between y and z, is 2 atan sqrt(F(s-y) F(s-z) / (F(s) F(s-x))).
-            const T fs = flat ? s : sinh(s), fa = flat ? s - a : sinh(s - a),
-                    fb = flat ? s - b : sinh(s - b), fc = flat ? s - c : sinh(s - c);
-            // tail(h0) is opposite h1 (b), tail(h1) opposite h2 (c), tail(h2) opposite h0 (a).
-            T* out = &scratch[3 * static_cast<std::size_t>(i - f0)];
-            out[0] = T(2) * atan(sqrt(fa * fc / (fs * fb)));
-            out[1] = T(2) * atan(sqrt(fa * fb / (fs * fc)));
-            out[2] = T(2) * atan(sqrt(fb * fc / (fs * fa)));
-          }
-        });
-    if (first_bad.load() != std::numeric_limits<int>::max()) {  // the first bad face is here
-      if (bad_face) *bad_face = first_bad.load();
-      return T(std::numeric_limits<double>::infinity());
+  auto mark_bad = [&](int f) {
+    int seen = first_bad.load(std::memory_order_relaxed);
+    while (f < seen && !first_bad.compare_exchange_weak(seen, f, std::memory_order_relaxed)) {
     }
-    for (int i = f0; i < f1; ++i) {
-      const Face f(i);
-      const Halfedge h0 = mesh.halfedge(f), h1 = mesh.next(h0), h2 = mesh.next(h1);
-      const T* in = &scratch[3 * static_cast<std::size_t>(i - f0)];
-      r[static_cast<std::size_t>(mesh.tail(h0).idx)] -= in[0];
-      r[static_cast<std::size_t>(mesh.tail(h1).idx)] -= in[1];
-      r[static_cast<std::size_t>(mesh.tail(h2).idx)] -= in[2];
+  };
+  // t = tan(theta / 2) at the tail of interior halfedge h; false for a face that is no triangle.
+  auto half_angle_tangent = [&](Halfedge h, T& t) {
+    const T x = edge[SurfaceMesh::edge(mesh.next(h))];  // opposite the corner
+    const T y = edge[SurfaceMesh::edge(h)], z = edge[SurfaceMesh::edge(mesh.prev(h))];
+    T fs, fx, fy, fz;
+    if (flat) {
+      const T s = (x + y + z) / T(2);
+      fs = s, fx = s - x, fy = s - y, fz = s - z;
+    } else if (x <= half && y <= half && z <= half) {
+      const T cx = sqrt(T(1) + x * x), cy = sqrt(T(1) + y * y), cz = sqrt(T(1) + z * z);
+      const T s_yz = y * cz + cy * z, c_yz = cy * cz + y * z;
+      const T s_xz = x * cz + cx * z, c_xz = cx * cz + x * z;
+      const T s_xy = x * cy + cx * y, c_xy = cx * cy + x * y;
+      fs = s_yz * cx + c_yz * x;
+      fx = s_yz * cx - c_yz * x;
+      fy = s_xz * cy - c_xz * y;
+      fz = s_xy * cz - c_xy * z;
+    } else {
+      const T a = asinh(x), b = asinh(y), c = asinh(z);  // half-lengths
+      fs = sinh(a + b + c), fx = sinh(b + c - a), fy = sinh(a + c - b), fz = sinh(a + b - c);
     }
+    if (!(fx > T(0)) || !(fy > T(0)) || !(fz > T(0))) return false;
+    t = sqrt(fy * fz / (fs * fx));
+    return true;
+  };
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 2048), [&](const tbb::blocked_range<int>& range) {
+    for (int i = range.begin(); i != range.end(); ++i) {
+      const Vertex v(i);
+      T re(1), im(0);
+      int quarter_turns = 0, quadrant = 0;
+      bool ok = true;
+      mesh.for_each_outgoing(v, [&](Halfedge h) {
+        if (!ok || mesh.is_boundary(h)) return;
+        T t;
+        if (!half_angle_tangent(h, t)) {
+          mark_bad(mesh.face(h).idx);
+          ok = false;
+          return;
+        }
+        // (re + i im) (1 + i t), scaled by 1 / max(1, t).
+        T fr, fi;
+        if (t <= T(1)) {
+          fr = T(1), fi = t;
+        } else {
+          fr = T(1) / t, fi = T(1);
+        }
+        const T nr = re * fr - im * fi, ni = re * fi + im * fr;
+        re = nr, im = ni;
+        if (abs(re) > big || abs(im) > big) re *= scale_down, im *= scale_down;  // exact
+        const int q = re > T(0) && im >= T(0)   ? 0
+                      : re <= T(0) && im > T(0) ? 1
+                      : re < T(0) && im <= T(0) ? 2
+                                                : 3;
+        quarter_turns += (q - quadrant + 4) % 4;
+        quadrant = q;
+      });
+      if (!ok) continue;
+      T arg = atan2(im, re);
+      if (arg < T(0)) arg += T(2) * pi;
+      const T half_sum = T(2) * pi * T(quarter_turns / 4) + arg;
+      r[static_cast<std::size_t>(i)] =
+          (mesh.is_boundary(v) ? pi : T(2) * pi) - T(target[v]) - T(2) * half_sum;
+    }
+  });
+  if (first_bad.load() != std::numeric_limits<int>::max()) {
+    if (bad_face) *bad_face = first_bad.load();
+    return T(std::numeric_limits<double>::infinity());
   }
   T worst = T(0);
   for (Vertex v : mesh.vertices())
@@ -116,6 +165,18 @@ T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vec
       if (worst < x) worst = x;
     }
   return worst;
+}
+
+// The lengths from residual's lambda: 2 asinh(lambda) in H2 (in parallel), lambda itself in E2.
+template <class T>
+void lengths_from(const ConformalStructure& cs, EdgeData<T>& edge) {
+  if (cs.geometry == Geometry::euclidean) return;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edge.size(), 4096),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      using std::asinh;
+                      for (std::size_t e = range.begin(); e != range.end(); ++e)
+                        edge.raw()[e] = T(2) * asinh(edge.raw()[e]);
+                    });
 }
 
 // `free`: the vertices whose u moves (and whose residual counts); empty: every referenced one.
@@ -207,10 +268,9 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   // in long double); a factorization of the polish's own, where no preconditioner is given, is
   // made before the first step, with them alive.
   EdgeData<T> lengths(static_cast<std::size_t>(mesh.num_edges()), T(0));
-  std::vector<T> r(nv), scratch;
+  std::vector<T> r(nv);
   int bad_face = -1;
-  p.initial_error = p.max_error =
-      residual(mesh, cs, p.u, target, lengths, r, scratch, &bad_face, counted);
+  p.initial_error = p.max_error = residual(mesh, cs, p.u, target, lengths, r, &bad_face, counted);
   if (!std::isfinite(static_cast<double>(p.max_error)))
     throw InvalidInput(
         fmt::format("{}: u is no valid metric in {}: face {} breaks the triangle inequality", who,
@@ -219,13 +279,12 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
   auto release = [&] {
     std::vector<T>().swap(lengths.raw());
     std::vector<T>().swap(r);
-    std::vector<T>().swap(scratch);
     current = false;
   };
   auto evaluate = [&](const std::vector<T>& at) {
     lengths.raw().assign(static_cast<std::size_t>(mesh.num_edges()), T(0));
     r.assign(nv, T(0));
-    return residual(mesh, cs, at, target, lengths, r, scratch, nullptr, counted);
+    return residual(mesh, cs, at, target, lengths, r, nullptr, counted);
   };
   auto solve = [&](const Eigen::VectorXd& rhs, Eigen::VectorXd& du) {
     const HessianAssembler& H = given ? *given : *hessian;
@@ -244,6 +303,7 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
     return true;
   };
   if (!krylov && !cholesky.factorize(hessian->lower())) {
+    lengths_from(cs, lengths);
     p.lengths = std::move(lengths);
     return p;
   }
@@ -271,6 +331,7 @@ Result polish(const SurfaceMesh& mesh, const ConformalStructure& cs, const Verte
     ++p.steps;
   }
   if (!current) evaluate(p.u);
+  lengths_from(cs, lengths);
   p.lengths = std::move(lengths);
   return p;
 }

@@ -45,24 +45,36 @@ DirichletDomain dirichlet_domain(const SurfaceMesh& mesh, const EdgeData<double>
   };
   DirichletDomain out;
   out.cut = EdgeData<char>(static_cast<std::size_t>(mesh.num_edges()), 1);
-  std::vector<char> in_disk(static_cast<std::size_t>(mesh.num_faces()), 0);
-  using Item = std::tuple<double, int, int>;  // key, face, edge it was reached by (-1: first)
+  // A face's key does not change: it is queued once, when it first touches the disk, and is
+  // crossed into by the least edge index among its sides on the disk when it joins.
+  enum : char { outside, queued, in_disk };
+  std::vector<char> state(static_cast<std::size_t>(mesh.num_faces()), outside);
+  using Item = std::pair<double, int>;  // key, face
   std::priority_queue<Item, std::vector<Item>, std::greater<>> front;
   const Halfedge start = mesh.halfedge(centre);
-  front.emplace(key(mesh.face(start)), mesh.face(start).idx, -1);
+  front.emplace(key(mesh.face(start)), mesh.face(start).idx);
+  state[static_cast<std::size_t>(mesh.face(start).idx)] = queued;
   while (!front.empty()) {
-    const auto [k, fi, via] = front.top();
+    const int fi = front.top().second;
     front.pop();
-    if (in_disk[static_cast<std::size_t>(fi)]) continue;
-    in_disk[static_cast<std::size_t>(fi)] = 1;
-    if (via >= 0) out.cut[Edge(via)] = 0;
     const Halfedge h0 = mesh.halfedge(Face(fi));
-    for (Halfedge h : {h0, mesh.next(h0), mesh.next(mesh.next(h0))}) {
+    const Halfedge sides[3] = {h0, mesh.next(h0), mesh.next(mesh.next(h0))};
+    int via = -1;
+    for (Halfedge h : sides) {
+      const Halfedge t = SurfaceMesh::twin(h);
+      if (!mesh.is_boundary(t) && state[static_cast<std::size_t>(mesh.face(t).idx)] == in_disk &&
+          (via < 0 || SurfaceMesh::edge(h).idx < via))
+        via = SurfaceMesh::edge(h).idx;
+    }
+    if (via >= 0) out.cut[Edge(via)] = 0;  // the first face has none
+    state[static_cast<std::size_t>(fi)] = in_disk;
+    for (Halfedge h : sides) {
       const Halfedge t = SurfaceMesh::twin(h);
       if (mesh.is_boundary(t)) continue;
       const Face g = mesh.face(t);
-      if (!in_disk[static_cast<std::size_t>(g.idx)])
-        front.emplace(key(g), g.idx, SurfaceMesh::edge(h).idx);
+      if (state[static_cast<std::size_t>(g.idx)] != outside) continue;
+      state[static_cast<std::size_t>(g.idx)] = queued;
+      front.emplace(key(g), g.idx);
     }
   }
   out.layout = layout_hyperbolic(mesh, lengths, out.cut, start);

@@ -15,8 +15,6 @@ namespace {
 
 using Complex = std::complex<double>;
 
-Complex to_complex(const Vec2& p) { return {p.x(), p.y()}; }
-
 // Breadth-first distances over the faces, across uncut edges, and the parent of each face.
 std::vector<int> bfs(const SurfaceMesh& mesh, const EdgeData<char>& cut, int root,
                      std::vector<int>& parent) {
@@ -95,19 +93,38 @@ HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<doubl
 
   auto length = [&](Halfedge h) { return lengths[SurfaceMesh::edge(h)]; };
   auto start = [&](Halfedge h) { return std::pair{Vec2(0, 0), Vec2(std::tanh(length(h) / 2), 0)}; };
-  // The third corner of the face of h from a = tail(h), b = tip(h), on the left of a -> b.
-  auto apex = [&](Halfedge h, const Vec2& a, const Vec2& b) {
+  // The third corner of the face of h in h's frame (tail(h) at 0, tip(h) on the positive real
+  // axis), and then from a = tail(h), b = tip(h), on the left of a -> b: frame(a, b)(w), that is
+  // T_a(u w) with T_a(z) = (z + a) / (1 + conj(a) z) and u = w' / |w'| the direction of
+  // w' = T_a^-1(b) = (b - a) / (1 - conj(a) b) (frame()'s rotation, without its angle).
+  auto local = [&](Halfedge h) {
     const Halfedge hn = mesh.next(h), hp = mesh.next(hn);
     const Lengths3 l = {length(h), length(hn), length(hp)};  // opposite apex, a, b
     if (!is_valid_triangle(Geometry::hyperbolic, l))
       throw InvalidInput(fmt::format("layout_hyperbolic: face {} is no hyperbolic triangle",
                                      mesh.face(h).idx));
     const double t1 = triangle_angle(Geometry::hyperbolic, l, 1);  // at a
-    const Complex c = act(frame(to_complex(a), to_complex(b)),
-                          std::polar(std::tanh(length(hp) / 2), t1));
+    const Complex c = std::polar(std::tanh(length(hp) / 2), t1);
     return Vec2(c.real(), c.imag());
   };
-  layout_detail::develop(mesh, cut, start, apex, out,
+  // In real arithmetic: u is the direction of (b - a) conj(1 - conj(a) b) (the denominator of w'
+  // is a positive real), and T_a(z) = (z + a) conj(r) / |r|^2 with r = 1 + conj(a) z.
+  auto place = [](Halfedge, const Vec2& a, const Vec2& b, const Vec2& w) {
+    const double qx = 1 - (a.x() * b.x() + a.y() * b.y()), qy = a.y() * b.x() - a.x() * b.y();
+    const double ex = b.x() - a.x(), ey = b.y() - a.y();
+    double ux = ex * qx + ey * qy, uy = ey * qx - ex * qy;  // (b - a) conj(q)
+    const double n = std::sqrt(ux * ux + uy * uy);
+    if (n > 0) {
+      ux /= n, uy /= n;
+    } else {
+      ux = 1, uy = 0;
+    }
+    const double zx = ux * w.x() - uy * w.y(), zy = ux * w.y() + uy * w.x();  // u w
+    const double rx = 1 + a.x() * zx + a.y() * zy, ry = a.x() * zy - a.y() * zx;  // 1 + conj(a) z
+    const double px = zx + a.x(), py = zy + a.y(), rr = rx * rx + ry * ry;
+    return Vec2((px * rx + py * ry) / rr, (py * rx - px * ry) / rr);
+  };
+  layout_detail::develop(mesh, cut, start, local, place, out,
                          root.valid() ? root : mesh.halfedge(Face(mid)));
   return out;
 }

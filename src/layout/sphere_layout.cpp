@@ -21,8 +21,9 @@ SphereLayout layout_spherical(const SurfaceMesh& mesh, const EdgeData<double>& l
     return std::pair<Vec3, Vec3>(Vec3(0, 0, 1), Vec3(std::sin(length(h)), 0, std::cos(length(h))));
   };
   // The third corner of the face of h, given positions a (tail of h) and b (tip of h), on the
-  // left of a -> b seen from outside.
-  auto apex = [&](Halfedge h, const Vec3& a, const Vec3& b) {
+  // left of a -> b seen from outside: cos(arc) a + sin(arc) (cos(t) tangent + sin(t) left), the
+  // arc from a to the apex and t the angle at a. local() has the three coefficients.
+  auto local = [&](Halfedge h) {
     const Halfedge hn = mesh.next(h), hp = mesh.next(hn);
     const Lengths3 l = {length(h), length(hn), length(hp)};  // opposite apex, a, b
     if (!is_valid_triangle(Geometry::spherical, l))
@@ -31,15 +32,16 @@ SphereLayout layout_spherical(const SurfaceMesh& mesh, const EdgeData<double>& l
           "perimeter >= 2 pi)",
           mesh.face(h).idx));
     const double t1 = triangle_angle(Geometry::spherical, l, 1);  // at a
-    const Vec3 tangent = a.cross(b).normalized().cross(a);        // at a, towards b
+    const double arc = length(hp);                                // from a to the apex
+    return Vec3(std::cos(arc), std::sin(arc) * std::cos(t1), std::sin(arc) * std::sin(t1));
+  };
+  auto place = [](Halfedge, const Vec3& a, const Vec3& b, const Vec3& w) {
+    const Vec3 tangent = a.cross(b).normalized().cross(a);  // at a, towards b
     const Vec3 left = a.cross(tangent);
-    const double arc = length(hp);  // from a to the apex
-    const Vec3 c =
-        std::cos(arc) * a + std::sin(arc) * (std::cos(t1) * tangent + std::sin(t1) * left);
-    return Vec3(c.normalized());
+    return Vec3((w.x() * a + w.y() * tangent + w.z() * left).normalized());
   };
   SphereLayout out;
-  layout_detail::develop(mesh, EdgeData<char>(), start, apex, out);
+  layout_detail::develop(mesh, EdgeData<char>(), start, local, place, out);
   return out;
 }
 

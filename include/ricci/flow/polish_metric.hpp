@@ -20,7 +20,10 @@
 // with a rate of about the Jacobian's relative error, 1e-13). Steps continue while the largest
 // residual decreases, at most max_steps, and in long double only until it is below 8 eps 2 pi
 // (the rounding of an angle sum: one step from a converged double metric gets there). The
-// residual's lengths and angles are evaluated in parallel (TBB), summed in a fixed order.
+// residual is evaluated in parallel (TBB), vertex by vertex, in a fixed order: its half angles
+// from the addition theorems of sinh and cosh (no transcendental function per face where the
+// edges are short), summed as the argument of a product (one arctangent per vertex; see
+// polish_metric.cpp).
 #pragma once
 
 #include <memory>
