@@ -4,8 +4,11 @@
 #include "fixtures.hpp"
 #include "ricci/error.hpp"
 #include "ricci/geometry/triangle.hpp"
+#include "ricci/quality/distortion.hpp"
 
 #include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <array>
@@ -242,6 +245,67 @@ TEST(Triangle, DerivativeCosineLawMatchesFiniteDifferences) {
       }
     }
   }
+}
+
+// measure_distortion on per-face maps with closed forms, over several of its blocks of 4096
+// faces: faces scaled by 1 or 2 in turn (conformal: K = 1, no angle error; log area ratios 0 and
+// 2 ln 2 on equal areas: spread ln 2), then every third face stretched by 2 along x instead
+// (K = 2). On one thread and on all the same bits; against the plain two-pass sums to rounding.
+TEST(Distortion, ClosedFormsOnPerFaceMapsAndTheSameOnAnyThreadCount) {
+  const TriangleMesh g = test::grid(80, 80, 1.0, 1.0);  // 12800 faces of one area
+  const std::size_t nf = g.triangles.size();
+  ASSERT_GT(nf, 3u * 4096);
+  std::vector<Vec2> uv(3 * nf);
+  auto fill = [&](bool stretch) {
+    for (std::size_t f = 0; f < nf; ++f)
+      for (std::size_t k = 0; k < 3; ++k) {
+        const Vec3& p = g.positions[static_cast<std::size_t>(g.triangles[f][k])];
+        const double s = f % 2 ? 2.0 : 1.0;
+        uv[3 * f + k] = stretch && f % 3 == 0 ? Vec2(2 * p.x(), p.y()) : Vec2(s * p.x(), s * p.y());
+      }
+  };
+  fill(false);
+  const Distortion d = measure_distortion(g, uv);
+  EXPECT_NEAR(d.qc_mean, 1, 1e-13);
+  EXPECT_NEAR(d.qc_max, 1, 1e-13);
+  EXPECT_LT(d.angle_max, 1e-13);
+  EXPECT_NEAR(d.log_area_std, std::log(2.0), 1e-13);
+  EXPECT_EQ(d.flipped_faces, 0);
+  EXPECT_EQ(d.degenerate_faces, 0);
+  fill(true);
+  const Distortion s = measure_distortion(g, uv);
+  Distortion one;
+  {
+    tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+    one = measure_distortion(g, uv);
+  }
+  EXPECT_EQ(s.qc_mean, one.qc_mean);
+  EXPECT_EQ(s.angle_mean, one.angle_mean);
+  EXPECT_EQ(s.log_area_std, one.log_area_std);
+  EXPECT_EQ(s.face_qc, one.face_qc);
+  EXPECT_NEAR(s.qc_max, 2, 1e-13);
+  int stretched = 0;
+  for (std::size_t f = 0; f < nf; ++f) {
+    EXPECT_NEAR(s.face_qc[f], f % 3 == 0 ? 2.0 : 1.0, 1e-12) << f;
+    stretched += f % 3 == 0;
+  }
+  EXPECT_NEAR(s.qc_mean, (2.0 * stretched + (static_cast<double>(nf) - stretched)) / static_cast<double>(nf), 1e-13);
+  // The plain sums: log ratios ln 2 (stretched), 0 or 2 ln 2, weighted alike.
+  std::vector<double> x(nf);
+  for (std::size_t f = 0; f < nf; ++f)
+    x[f] = f % 3 == 0 ? std::log(2.0) : f % 2 ? 2 * std::log(2.0) : 0.0;
+  double mean = 0, var = 0;
+  for (double v : x) mean += v / static_cast<double>(nf);
+  for (double v : x) var += (v - mean) * (v - mean) / static_cast<double>(nf);
+  EXPECT_NEAR(s.log_area_std, std::sqrt(var), 1e-13);
+  EXPECT_GT(s.angle_mean, 0.01);
+  // One face flipped (its image mirrored) and one image collapsed to a point.
+  uv[3] = Vec2(-uv[3].x(), uv[3].y()), uv[4] = Vec2(-uv[4].x(), uv[4].y()), uv[5] = Vec2(-uv[5].x(), uv[5].y());
+  uv[6] = uv[7] = uv[8] = Vec2(0.5, 0.5);
+  const Distortion bad = measure_distortion(g, uv);
+  EXPECT_EQ(bad.flipped_faces, 1);
+  EXPECT_EQ(bad.degenerate_faces, 1);
+  EXPECT_TRUE(std::isinf(bad.face_qc[2]));
 }
 
 }  // namespace
