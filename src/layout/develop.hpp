@@ -5,11 +5,15 @@
 // how the first triangle is placed and how a triangle's third vertex follows from a developed
 // edge.
 //
-// In three passes: the traversal itself (which halfedge each face is entered by, in breadth-first
-// order); then, in parallel (TBB), each face's third corner in the frame of its entering halfedge,
-// where the trigonometry is; then, in traversal order, that corner carried to where the entering
-// edge was developed (a few products and quotients per face). The local corner waits in the
-// corner's own slot of out.corner until its face is placed: no memory beyond the traversal's.
+// Where a face's third corner costs trigonometry (the Poincare disk, the sphere:
+// Schedule::parallel_local), in three passes: the traversal itself (which halfedge each face is
+// entered by, in breadth-first order); then, in parallel (TBB), each face's third corner in the
+// frame of its entering halfedge; then, in traversal order, that corner carried to where the
+// entering edge was developed (a few products and quotients per face). The local corner waits in the corner's own slot of out.corner
+// until its face is placed: no memory beyond the traversal's. Where it is a square root and a few
+// products (the plane: Schedule::fused), one pass does all: the memory traffic of the three
+// passes costs more than the arithmetic they share out (a 4M-face disk: 0.79 s fused, 1.03 s in
+// three passes).
 #pragma once
 
 #include <tbb/blocked_range.h>
@@ -29,6 +33,8 @@
 
 namespace ricci::layout_detail {
 
+enum class Schedule { fused, parallel_local };
+
 // Fills out.corner (position of corner 3f + k), out.vertex (of each vertex's corner reached
 // first; zero without faces), out.max_mismatch (largest |p - q| of two corners of one vertex
 // joined across a crossed edge) and out.components of a layout struct.
@@ -39,8 +45,9 @@ namespace ricci::layout_detail {
 //     triangle): the exception of the face first in traversal order is rethrown;
 //   place(h, a, b, w) -> Point: that corner, w = local(h), with tail(h) at a and tip(h) at b.
 // Edges marked in `cut` (empty: none) are not crossed. When `first` is valid, its face is the
-// root of the first component and start() receives it. O(F) calls.
-template <class Layout, class Start, class Local, class Place>
+// root of the first component and start() receives it. O(F) calls. Both schedules give the same
+// bits (local, then place, for each face) and report the same first bad face.
+template <Schedule schedule, class Layout, class Start, class Local, class Place>
 void develop(const SurfaceMesh& mesh, const EdgeData<char>& cut, Start&& start, Local&& local,
              Place&& place, Layout& out, Halfedge first = Halfedge()) {
   using Point = std::decay_t<decltype(out.vertex.raw()[0])>;
@@ -55,6 +62,54 @@ void develop(const SurfaceMesh& mesh, const EdgeData<char>& cut, Start&& start, 
   auto crossable = [&](Halfedge h) {
     return !mesh.is_boundary(SurfaceMesh::twin(h)) && !(has_cut && cut[SurfaceMesh::edge(h)]);
   };
+  // Each corner's position, and each vertex's at its corner placed first.
+  std::vector<char> placed_vertex(static_cast<std::size_t>(mesh.num_vertices()), 0);
+  auto record = [&](Halfedge h, const Point& p) {
+    out.corner[mesh.corner(h)] = p;
+    const Vertex v = mesh.tail(h);
+    if (!placed_vertex[static_cast<std::size_t>(v.idx)]) {
+      placed_vertex[static_cast<std::size_t>(v.idx)] = 1;
+      out.vertex[v] = p;
+    }
+  };
+  if constexpr (schedule == Schedule::fused) {
+    std::vector<char> placed_face(static_cast<std::size_t>(nf), 0);
+    auto develop_face = [&](Halfedge t, const Point& a, const Point& b) {
+      record(t, a);
+      record(mesh.next(t), b);
+      record(mesh.next(mesh.next(t)), place(t, a, b, local(t)));
+      placed_face[static_cast<std::size_t>(mesh.face(t).idx)] = 1;
+    };
+    std::vector<int> queue;
+    for (int r = first.valid() ? -1 : 0; r < nf; ++r) {
+      const int root = r < 0 ? mesh.face(first).idx : r;
+      if (placed_face[static_cast<std::size_t>(root)]) continue;
+      ++out.components;
+      const Halfedge h0 = r < 0 ? first : mesh.halfedge(Face(root));
+      const auto [a, b] = start(h0);
+      develop_face(h0, a, b);
+      queue.assign(1, root);
+      for (std::size_t q = 0; q < queue.size(); ++q) {
+        Halfedge h = mesh.halfedge(Face(queue[q]));
+        for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
+          if (!crossable(h)) continue;
+          const Halfedge t = SurfaceMesh::twin(h);
+          const Face g = mesh.face(t);
+          // h runs a -> b in this face; its twin runs b -> a in g, on the other side.
+          const Point pa = out.corner[mesh.corner(h)];
+          const Point pb = out.corner[mesh.corner(mesh.next(h))];
+          if (placed_face[static_cast<std::size_t>(g.idx)]) {
+            out.max_mismatch = std::max({out.max_mismatch, (out.corner[mesh.corner(t)] - pb).norm(),
+                                         (out.corner[mesh.corner(mesh.next(t))] - pa).norm()});
+            continue;
+          }
+          develop_face(t, pb, pa);
+          queue.push_back(g.idx);
+        }
+      }
+    }
+    return;
+  }
   // 1. The traversal: the entering halfedge of every face, in breadth-first order per component,
   // and where each component begins.
   std::vector<int> order;
@@ -106,15 +161,6 @@ void develop(const SurfaceMesh& mesh, const EdgeData<char>& cut, Start&& start, 
     if (failure) std::rethrow_exception(failure);
   }
   // 3. In traversal order, each face from its developed entering edge.
-  std::vector<char> placed_vertex(static_cast<std::size_t>(mesh.num_vertices()), 0);
-  auto record = [&](Halfedge h, const Point& p) {
-    out.corner[mesh.corner(h)] = p;
-    const Vertex v = mesh.tail(h);
-    if (!placed_vertex[static_cast<std::size_t>(v.idx)]) {
-      placed_vertex[static_cast<std::size_t>(v.idx)] = 1;
-      out.vertex[v] = p;
-    }
-  };
   std::size_t next_component = 0;
   for (std::size_t i = 0; i < order.size(); ++i) {
     const Halfedge t(order[i]);

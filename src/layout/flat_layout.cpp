@@ -33,7 +33,7 @@ FlatLayout layout_flat(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
     return Vec2(a.x() + d.x() * w.x() - d.y() * w.y(), a.y() + d.x() * w.y() + d.y() * w.x());
   };
   FlatLayout out;
-  layout_detail::develop(mesh, cut, start, local, place, out);
+  layout_detail::develop<layout_detail::Schedule::fused>(mesh, cut, start, local, place, out);
   return out;
 }
 

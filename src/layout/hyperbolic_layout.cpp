@@ -124,8 +124,8 @@ HyperbolicLayout layout_hyperbolic(const SurfaceMesh& mesh, const EdgeData<doubl
     const double px = zx + a.x(), py = zy + a.y(), rr = rx * rx + ry * ry;
     return Vec2((px * rx + py * ry) / rr, (py * rx - px * ry) / rr);
   };
-  layout_detail::develop(mesh, cut, start, local, place, out,
-                         root.valid() ? root : mesh.halfedge(Face(mid)));
+  layout_detail::develop<layout_detail::Schedule::parallel_local>(
+      mesh, cut, start, local, place, out, root.valid() ? root : mesh.halfedge(Face(mid)));
   return out;
 }
 

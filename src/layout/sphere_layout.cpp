@@ -41,7 +41,8 @@ SphereLayout layout_spherical(const SurfaceMesh& mesh, const EdgeData<double>& l
     return Vec3((w.x() * a + w.y() * tangent + w.z() * left).normalized());
   };
   SphereLayout out;
-  layout_detail::develop(mesh, EdgeData<char>(), start, local, place, out);
+  layout_detail::develop<layout_detail::Schedule::parallel_local>(mesh, EdgeData<char>(), start,
+                                                                local, place, out);
   return out;
 }
 
