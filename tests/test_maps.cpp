@@ -72,7 +72,7 @@ TEST(Layout, FlatDiskIsReproducedUpToRigidMotion) {
 // the faces in traversal order: on one thread and on all, the same bits; every face placed with
 // its own side lengths (flat: |p - q| = l; in the Poincare disk, the hyperbolic distance); and of
 // several faces that are no triangles, the error names the first in traversal order (here the
-// root face, the last by index), not the least index.
+// root face, the last face with a boundary side), not the least index.
 TEST(Layout, DevelopmentIsTheSameOnAnyThreadCountAndKeepsEveryLength) {
   const TriangleMesh g = polar_disk(40, 6);
   const SurfaceMesh m(g);

@@ -68,10 +68,11 @@ T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vec
   using std::abs, std::asinh, std::atan2, std::exp, std::sinh, std::sqrt;
   const bool flat = cs.geometry == Geometry::euclidean;
   const int nv = mesh.num_vertices();
-  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 4096), [&](const tbb::blocked_range<int>& range) {
-    for (int v = range.begin(); v != range.end(); ++v)
-      r[static_cast<std::size_t>(v)] = exp(u[static_cast<std::size_t>(v)] / T(2));
-  });
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 4096),
+                    [&](const tbb::blocked_range<int>& range) {
+                      for (int v = range.begin(); v != range.end(); ++v)
+                        r[static_cast<std::size_t>(v)] = exp(u[static_cast<std::size_t>(v)] / T(2));
+                    });
   tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
                     [&](const tbb::blocked_range<int>& range) {
                       for (int i = range.begin(); i != range.end(); ++i) {
@@ -115,45 +116,47 @@ T residual(const SurfaceMesh& mesh, const ConformalStructure& cs, const std::vec
     t = sqrt(fy * fz / (fs * fx));
     return true;
   };
-  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 2048), [&](const tbb::blocked_range<int>& range) {
-    for (int i = range.begin(); i != range.end(); ++i) {
-      const Vertex v(i);
-      T re(1), im(0);
-      int quarter_turns = 0, quadrant = 0;
-      bool ok = true;
-      mesh.for_each_outgoing(v, [&](Halfedge h) {
-        if (!ok || mesh.is_boundary(h)) return;
-        T t;
-        if (!half_angle_tangent(h, t)) {
-          mark_bad(mesh.face(h).idx);
-          ok = false;
-          return;
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, nv, 2048), [&](const tbb::blocked_range<int>& range) {
+        for (int i = range.begin(); i != range.end(); ++i) {
+          const Vertex v(i);
+          T re(1), im(0);
+          int quarter_turns = 0, quadrant = 0;
+          bool ok = true;
+          mesh.for_each_outgoing(v, [&](Halfedge h) {
+            if (mesh.is_boundary(h)) return;
+            T t;
+            if (!half_angle_tangent(h, t)) {  // every corner is tried: each bad face gets marked
+              mark_bad(mesh.face(h).idx);
+              ok = false;
+              return;
+            }
+            if (!ok) return;
+            // (re + i im) (1 + i t), scaled by 1 / max(1, t).
+            T fr, fi;
+            if (t <= T(1)) {
+              fr = T(1), fi = t;
+            } else {
+              fr = T(1) / t, fi = T(1);
+            }
+            const T nr = re * fr - im * fi, ni = re * fi + im * fr;
+            re = nr, im = ni;
+            if (abs(re) > big || abs(im) > big) re *= scale_down, im *= scale_down;  // exact
+            const int q = re > T(0) && im >= T(0)   ? 0
+                          : re <= T(0) && im > T(0) ? 1
+                          : re < T(0) && im <= T(0) ? 2
+                                                    : 3;
+            quarter_turns += (q - quadrant + 4) % 4;
+            quadrant = q;
+          });
+          if (!ok) continue;
+          T arg = atan2(im, re);
+          if (arg < T(0)) arg += T(2) * pi;
+          const T half_sum = T(2) * pi * T(quarter_turns / 4) + arg;
+          r[static_cast<std::size_t>(i)] =
+              (mesh.is_boundary(v) ? pi : T(2) * pi) - T(target[v]) - T(2) * half_sum;
         }
-        // (re + i im) (1 + i t), scaled by 1 / max(1, t).
-        T fr, fi;
-        if (t <= T(1)) {
-          fr = T(1), fi = t;
-        } else {
-          fr = T(1) / t, fi = T(1);
-        }
-        const T nr = re * fr - im * fi, ni = re * fi + im * fr;
-        re = nr, im = ni;
-        if (abs(re) > big || abs(im) > big) re *= scale_down, im *= scale_down;  // exact
-        const int q = re > T(0) && im >= T(0)   ? 0
-                      : re <= T(0) && im > T(0) ? 1
-                      : re < T(0) && im <= T(0) ? 2
-                                                : 3;
-        quarter_turns += (q - quadrant + 4) % 4;
-        quadrant = q;
       });
-      if (!ok) continue;
-      T arg = atan2(im, re);
-      if (arg < T(0)) arg += T(2) * pi;
-      const T half_sum = T(2) * pi * T(quarter_turns / 4) + arg;
-      r[static_cast<std::size_t>(i)] =
-          (mesh.is_boundary(v) ? pi : T(2) * pi) - T(target[v]) - T(2) * half_sum;
-    }
-  });
   if (first_bad.load() != std::numeric_limits<int>::max()) {
     if (bad_face) *bad_face = first_bad.load();
     return T(std::numeric_limits<double>::infinity());

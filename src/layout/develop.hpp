@@ -9,11 +9,11 @@
 // Schedule::parallel_local), in three passes: the traversal itself (which halfedge each face is
 // entered by, in breadth-first order); then, in parallel (TBB), each face's third corner in the
 // frame of its entering halfedge; then, in traversal order, that corner carried to where the
-// entering edge was developed (a few products and quotients per face). The local corner waits in the corner's own slot of out.corner
-// until its face is placed: no memory beyond the traversal's. Where it is a square root and a few
-// products (the plane: Schedule::fused), one pass does all: the memory traffic of the three
-// passes costs more than the arithmetic they share out (a 4M-face disk: 0.79 s fused, 1.03 s in
-// three passes).
+// entering edge was developed (a few products and quotients per face). The local corner waits in
+// the corner's own slot of out.corner until its face is placed: no memory beyond the traversal's.
+// Where it is a square root and a few products (the plane: Schedule::fused), one pass does all:
+// the memory traffic of the three passes costs more than the arithmetic they share out (a
+// 4M-face disk: 0.79 s fused, 1.03 s in three passes).
 #pragma once
 
 #include <tbb/blocked_range.h>
