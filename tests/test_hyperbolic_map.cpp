@@ -3,7 +3,10 @@
 // closed genus >= 2 mesh of ../shared/meshes.
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
+
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <memory>
@@ -57,6 +60,27 @@ TEST(HyperbolicMap, DoubleTorusUniformizes) {
   EXPECT_NEAR(map.polygon_angle_sum, 2 * pi, 1e-9);
   for (const Vec2& p : map.polygon) EXPECT_LT(p.norm(), 1.0);
   for (const Vec2& p : map.corner_uv) EXPECT_LT(p.norm(), 1.0);  // inside the Poincare disk
+}
+
+// The map's parallel parts (the polish beside the root search's sweeps, the development, the
+// placement into the polygon, the distortion) give the same bits on one thread as on all.
+TEST(HyperbolicMap, TheSameOnOneThreadAsOnAll) {
+  const TriangleMesh t = subdivide_midpoint(read_mesh(test::data_dir() / "double-torus.obj").mesh);
+  const SurfaceMesh m(t);
+  HyperbolicMap one;
+  {
+    tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+    one = map_to_hyperbolic(m, t.positions);
+  }
+  const HyperbolicMap all = map_to_hyperbolic(m, t.positions);
+  ASSERT_EQ(one.status, FlowStatus::converged);
+  const std::array<double, 4> scalars_one = {one.relation_error, one.systole,
+                                             one.polished_curvature_error, one.distortion.qc_mean};
+  const std::array<double, 4> scalars_all = {all.relation_error, all.systole,
+                                             all.polished_curvature_error, all.distortion.qc_mean};
+  EXPECT_EQ(scalars_one, scalars_all);
+  EXPECT_TRUE(one.generators == all.generators);
+  EXPECT_TRUE(one.corner_uv == all.corner_uv);
 }
 
 std::complex<double> act_on(const Mobius& m, const Vec2& p) {

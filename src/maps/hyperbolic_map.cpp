@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <atomic>
@@ -107,56 +108,63 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
     return map;
   }
   map.hyperbolic_area = run.result.area;
-  map.flow_lengths = run.result.lengths.raw();
   const SurfaceMesh& tri = result_triangulation(run.result, mesh);
-  // Root the loops at a central vertex: along a longest shortest path (two sweeps), at 1/2 of
-  // its length, else at 13 fractions in all, keeping the root below (the matrices' sizes, and so
-  // the rounding the relation amplifies, depend on where the loops are based: botijo's canonical
-  // relation holds to 3.2e-7 at the best of the first 5 and to 4.0e-11 at 0.73).
+  // The root search's two shortest-path sweeps (serial) run beside the polish (parallel itself):
+  // neither reads what the other writes (1.57M faces: the sweeps 0.36 s, the polish 0.89 s).
   std::vector<int> roots;
-  {
-    // The farthest vertex reached (unreferenced vertices are never reached).
-    auto farthest = [](const ShortestPaths& sp) {
-      int best = -1;
-      for (std::size_t v = 0; v < sp.dist.size(); ++v)
-        if (std::isfinite(sp.dist[v]) &&
-            (best < 0 || sp.dist[v] > sp.dist[static_cast<std::size_t>(best)]))
-          best = static_cast<int>(v);
-      return best;
-    };
-    int start_vertex = 0;
-    while (tri.is_isolated(Vertex(start_vertex))) ++start_vertex;
-    const ShortestPaths s1 = shortest_paths(tri, run.result.lengths, {Vertex(start_vertex)});
-    const int far1 = farthest(s1);
-    const ShortestPaths s2 = shortest_paths(tri, run.result.lengths, {Vertex(far1)});
-    const int far2 = farthest(s2);
-    const std::vector<Halfedge> diameter = path_to(tri, s2, Vertex(far2));
-    for (double fraction :
-         {0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.27, 0.42, 0.58, 0.73, 0.05, 0.95}) {
-      int r = far1;
-      for (Halfedge h : diameter)
-        if (s2.dist[tri.tip(h).idx] <= s2.dist[far2] * fraction) r = tri.tip(h).idx;
-      if (std::find(roots.begin(), roots.end(), r) == roots.end()) roots.push_back(r);
-    }
-  }
-  // The holonomies integrate the metric along long loops: the metric is polished in long
-  // double first (max |K| from about 1e-13 to 1e-16; botijo's relation 6.6e-9 -> 4e-12).
-  // A face valid in double but not in long double (a metric at the edge of the triangle
-  // inequality) keeps the double lengths.
   PolishedMetric polished;
-  try {
-    polished = polish_hyperbolic_metric(
-        tri, run.result.structure, run.result.u,
-        VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0), 8,
-        {run.result.factorization.get(), &run.result.factorization_rows,
-         std::move(run.result.hessian)});
-  } catch (const InvalidInput&) {
-    polished.lengths = EdgeData<long double>(run.result.lengths.size(), 0.0L);
-    for (std::size_t e = 0; e < run.result.lengths.size(); ++e)
-      polished.lengths.raw()[e] = run.result.lengths.raw()[e];
-    polished.max_error = static_cast<long double>(run.result.max_curvature_error);
-  }
+  auto find_roots = [&] {
+    // Root the loops at a central vertex: along a longest shortest path (two sweeps), at 1/2 of
+    // its length, else at 13 fractions in all, keeping the root below (the matrices' sizes, and so
+    // the rounding the relation amplifies, depend on where the loops are based: botijo's canonical
+    // relation holds to 3.2e-7 at the best of the first 5 and to 4.0e-11 at 0.73).
+    {
+      // The farthest vertex reached (unreferenced vertices are never reached).
+      auto farthest = [](const ShortestPaths& sp) {
+        int best = -1;
+        for (std::size_t v = 0; v < sp.dist.size(); ++v)
+          if (std::isfinite(sp.dist[v]) &&
+              (best < 0 || sp.dist[v] > sp.dist[static_cast<std::size_t>(best)]))
+            best = static_cast<int>(v);
+        return best;
+      };
+      int start_vertex = 0;
+      while (tri.is_isolated(Vertex(start_vertex))) ++start_vertex;
+      const ShortestPaths s1 = shortest_paths(tri, run.result.lengths, {Vertex(start_vertex)});
+      const int far1 = farthest(s1);
+      const ShortestPaths s2 = shortest_paths(tri, run.result.lengths, {Vertex(far1)});
+      const int far2 = farthest(s2);
+      const std::vector<Halfedge> diameter = path_to(tri, s2, Vertex(far2));
+      for (double fraction :
+           {0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.27, 0.42, 0.58, 0.73, 0.05, 0.95}) {
+        int r = far1;
+        for (Halfedge h : diameter)
+          if (s2.dist[tri.tip(h).idx] <= s2.dist[far2] * fraction) r = tri.tip(h).idx;
+        if (std::find(roots.begin(), roots.end(), r) == roots.end()) roots.push_back(r);
+      }
+    }
+  };
+  auto polish = [&] {
+    // The holonomies integrate the metric along long loops: the metric is polished in long
+    // double first (max |K| from about 1e-13 to 1e-16; botijo's relation 6.6e-9 -> 4e-12).
+    // A face valid in double but not in long double (a metric at the edge of the triangle
+    // inequality) keeps the double lengths.
+    try {
+      polished = polish_hyperbolic_metric(
+          tri, run.result.structure, run.result.u,
+          VertexData<double>(static_cast<std::size_t>(tri.num_vertices()), 0.0), 8,
+          {run.result.factorization.get(), &run.result.factorization_rows,
+           std::move(run.result.hessian)});
+    } catch (const InvalidInput&) {
+      polished.lengths = EdgeData<long double>(run.result.lengths.size(), 0.0L);
+      for (std::size_t e = 0; e < run.result.lengths.size(); ++e)
+        polished.lengths.raw()[e] = run.result.lengths.raw()[e];
+      polished.max_error = static_cast<long double>(run.result.max_curvature_error);
+    }
+  };
+  tbb::parallel_invoke(find_roots, polish);
   run.result.factorization.reset();  // its memory is not needed after the polish
+  map.flow_lengths = run.result.lengths.raw();  // copied here, not beside the polish's peak
   map.polished_curvature_error = static_cast<double>(polished.max_error);
   // Canonical a_i, b_i: the normal form chosen by word length, and the one chosen by the sizes
   // of the matrices and then shortened by relation-preserving moves (topology/surface_word.hpp);
