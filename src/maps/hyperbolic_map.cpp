@@ -52,10 +52,9 @@ Mobius to_double(const MobiusL& m) {
 }
 
 // Each attempt makes the input's lengths and consumes them (ricci_flow's rvalue overload), so
-// that none stays beside the factorization.
-FlowResult hyperbolic_flow(const SurfaceMesh& mesh, std::span<const Vec3> positions,
-                           const MapOptions& options, bool& used_flips,
-                           maps_detail::FlowRun& discarded) {
+// that none stays beside the factorization. The first gives up after 4 steps running below 1/64.
+maps_detail::FlowRun hyperbolic_flow(const SurfaceMesh& mesh, std::span<const Vec3> positions,
+                                     const MapOptions& options) {
   const CurvatureTargets targets = flat_targets(mesh, false);  // Kbar = 0 at every vertex
   FlowOptions fo;
   // The holonomies integrate the metric along long paths: polish the curvature well below the
@@ -63,30 +62,14 @@ FlowResult hyperbolic_flow(const SurfaceMesh& mesh, std::span<const Vec3> positi
   fo.tolerance = std::min(options.tolerance, 1e-12);
   fo.max_iterations = options.max_iterations;
   fo.progress = options.progress;
-  fo.delaunay_flips = false;
-  fo.phase = "H2, exact, no flips";
   fo.keep_factorization = true;         // the long-double polish preconditions with it
   fo.share_input_triangulation = true;  // no copy of the mesh beside the factor
-  if (options.allow_flips) {
-    fo.max_iterations = std::min(fo.max_iterations, 30);
-    fo.stall_steps = 4;
-  }
-  used_flips = false;
-  FlowResult r = ricci_flow(mesh, edge_lengths(mesh, positions), Geometry::hyperbolic,
-                            Scheme::yamabe, targets, fo);
-  if (r.status == FlowStatus::converged || !options.allow_flips) return r;
-  discarded.discarded_iterations = r.newton_iterations;
-  discarded.discarded_seconds = r.seconds;
-  discarded.discarded_factorizations = r.factorizations;
-  discarded.discarded_krylov = r.krylov_iterations;
-  r.factorization.reset();  // the failed flow's factor is not kept beside the next flow's
-  fo.delaunay_flips = true;
-  fo.phase = "H2, Delaunay flips";
-  fo.max_iterations = options.max_iterations;
-  fo.stall_steps = 0;
-  used_flips = true;
-  return ricci_flow(mesh, edge_lengths(mesh, positions), Geometry::hyperbolic, Scheme::yamabe,
-                    targets, fo);
+  return maps_detail::flow_with_flip_fallback(
+      [&](const FlowOptions& o) {
+        return ricci_flow(mesh, edge_lengths(mesh, positions), Geometry::hyperbolic,
+                          Scheme::yamabe, targets, o);
+      },
+      fo, options, false, 4, fo.stall_step_length, "H2, ");
 }
 
 }  // namespace
@@ -100,8 +83,7 @@ HyperbolicMap closed_hyperbolic(const SurfaceMesh& mesh, std::span<const Vec3> p
   map.target = "hyperbolic";
   map.genus = genus;
   map.outer_iterations = 1;
-  maps_detail::FlowRun run;
-  run.result = hyperbolic_flow(mesh, positions, options, run.used_flips, run);
+  maps_detail::FlowRun run = hyperbolic_flow(mesh, positions, options);
   maps_detail::take_flow(map, run);
   if (map.status != FlowStatus::converged) {
     map.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

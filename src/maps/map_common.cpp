@@ -87,26 +87,19 @@ class Anderson {
 
 }  // namespace
 
-namespace {
-
-// flat_flow's attempts; `flow(fo)` runs one with these options.
-template <class Flow>
-FlowRun flat_flow_with(Flow&& flow, const MapOptions& options, bool use_flips,
-                       const std::vector<double>& initial_u, double stall_step_length) {
-  FlowOptions fo;
-  fo.tolerance = options.tolerance;
-  fo.max_iterations = options.max_iterations;
-  fo.progress = options.progress;
-  fo.initial_u = initial_u;
+FlowRun flow_with_flip_fallback(const std::function<FlowResult(const FlowOptions&)>& flow,
+                                FlowOptions fo, const MapOptions& options, bool use_flips,
+                                int stall_steps, double stall_step_length,
+                                const std::string& phase) {
   FlowRun run;
   if (!use_flips) {
     // A flow that can reach its target on this triangulation does so in a few steps; one that
     // stalls at the triangle inequality is better restarted with flips than pushed on.
     fo.delaunay_flips = false;
-    fo.phase = "exact, no flips";
+    fo.phase = phase + "exact, no flips";
     if (options.allow_flips) {
       fo.max_iterations = std::min(fo.max_iterations, 30);
-      fo.stall_steps = 2;
+      fo.stall_steps = stall_steps;
       fo.stall_step_length = stall_step_length;
     }
     run.result = flow(fo);
@@ -115,15 +108,27 @@ FlowRun flat_flow_with(Flow&& flow, const MapOptions& options, bool use_flips,
     run.discarded_seconds = run.result.seconds;
     run.discarded_factorizations = run.result.factorizations;
     run.discarded_krylov = run.result.krylov_iterations;
-    fo.initial_u.clear();  // the failed run's u may be far off
+    run.result = FlowResult();  // its factor and arrays are not kept beside the next flow's
+    fo.initial_u.clear();       // the failed run's u may be far off
   }
   fo.delaunay_flips = true;
-  fo.phase = "Delaunay flips";
+  fo.phase = phase + "Delaunay flips";
   fo.max_iterations = options.max_iterations;
   fo.stall_steps = 0;  // with flips there is no fallback left: let it crawl
   run.used_flips = true;
   run.result = flow(fo);
   return run;
+}
+
+namespace {
+
+FlowOptions flat_options(const MapOptions& options, const std::vector<double>& initial_u) {
+  FlowOptions fo;
+  fo.tolerance = options.tolerance;
+  fo.max_iterations = options.max_iterations;
+  fo.progress = options.progress;
+  fo.initial_u = initial_u;
+  return fo;
 }
 
 }  // namespace
@@ -140,21 +145,21 @@ std::function<EdgeData<double>()> lengths_once(EdgeData<double>& first, const Su
 FlowRun flat_flow(const SurfaceMesh& mesh, const EdgeData<double>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
                   const std::vector<double>& initial_u, double stall_step_length) {
-  return flat_flow_with(
+  return flow_with_flip_fallback(
       [&](const FlowOptions& fo) {
         return ricci_flow(mesh, lengths, Geometry::euclidean, Scheme::yamabe, targets, fo);
       },
-      options, use_flips, initial_u, stall_step_length);
+      flat_options(options, initial_u), options, use_flips, 2, stall_step_length);
 }
 
 FlowRun flat_flow(const SurfaceMesh& mesh, const std::function<EdgeData<double>()>& lengths,
                   const CurvatureTargets& targets, const MapOptions& options, bool use_flips,
                   const std::vector<double>& initial_u, double stall_step_length) {
-  return flat_flow_with(
+  return flow_with_flip_fallback(
       [&](const FlowOptions& fo) {
         return ricci_flow(mesh, lengths(), Geometry::euclidean, Scheme::yamabe, targets, fo);
       },
-      options, use_flips, initial_u, stall_step_length);
+      flat_options(options, initial_u), options, use_flips, 2, stall_step_length);
 }
 
 // Vertex images from the layout of the flow's final triangulation, and the input faces drawn

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "ricci/maps/annulus_map.hpp"
@@ -18,6 +19,18 @@ struct FlowRun {
   double discarded_seconds = 0;  // and its seconds, factorizations and Krylov iterations
   int discarded_factorizations = 0, discarded_krylov = 0;
 };
+
+// A map's flow in two attempts: `flow(fo)` on the input triangulation (no flips; at most 30
+// steps, giving up after `stall_steps` consecutive steps accepted below `stall_step_length`,
+// where flips are allowed), then, if that fails and flips are allowed (or at once when
+// use_flips), with Ptolemy flips. `base` holds the rest of the options (tolerance, iterations,
+// progress, start, what to keep); `phase` prefixes the progress phases ("exact, no flips",
+// "Delaunay flips"). The failed attempt's result is let go before the second runs; its counts
+// are in the FlowRun.
+FlowRun flow_with_flip_fallback(const std::function<FlowResult(const FlowOptions&)>& flow,
+                                FlowOptions base, const MapOptions& options, bool use_flips,
+                                int stall_steps, double stall_step_length,
+                                const std::string& phase = "");
 
 // Vertex scaling in E2 to `targets`, on the input triangulation first (at most 30 steps when a
 // fallback exists), then with Ptolemy flips if that fails and flips are allowed (or at once when
