@@ -404,9 +404,9 @@ struct SparseCholesky::Impl {
   // The values as floats in the first half of their own array. Float k takes bytes 4k..4k+3,
   // which double k/2 held: after the first m values are converted, the next m (read from bytes
   // 8m..16m) are written to bytes 4m..8m, whose doubles are converted already, so each round
-  // doubles the part converted and runs in parallel, its reads and writes apart. The first
-  // block goes through a buffer (it overlaps itself). memcpy: read as double, written as float,
-  // without type punning.
+  // doubles the part converted and runs in parallel, its reads and writes apart. The first block
+  // is converted in order, in place: float k is written over bytes below 8k, whose doubles are
+  // read already. memcpy: read as double, written as float, without type punning.
   bool round_to_single() {
     if (single) return true;
     if (!parallel) return false;
@@ -426,20 +426,12 @@ struct SparseCholesky::Impl {
     };
     constexpr std::size_t kFirst = 4096;
     const std::size_t first = std::min(kFirst, n_values);
-    {
-      std::vector<double> in(first);
-      std::memcpy(in.data(), bytes, first * sizeof(double));
-      std::vector<float> out(first);
-      for (std::size_t i = 0; i < first; ++i) {
-        out[i] = static_cast<float>(in[i]);
-        if (!std::isfinite(out[i])) finite = false;
-      }
-      std::memcpy(bytes, out.data(), first * sizeof(float));
-    }
+    convert(0, first);
     for (std::size_t done = first; done < n_values;) {
       const std::size_t end = std::min(2 * done, n_values);
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(done, end, 1 << 16),
-                        [&](const tbb::blocked_range<std::size_t>& r) { convert(r.begin(), r.end()); });
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(done, end, 1 << 16),
+          [&](const tbb::blocked_range<std::size_t>& r) { convert(r.begin(), r.end()); });
       done = end;
     }
     single = true;

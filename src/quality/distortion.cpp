@@ -68,7 +68,7 @@ Distortion measure_distortion(std::span<const Vec3> positions, std::span<const T
       [&](const tbb::blocked_range<std::size_t>& blocks) {
         for (std::size_t bi = blocks.begin(); bi != blocks.end(); ++bi) {
           Sums b;
-          double log_ratio[block], area[block];
+          std::vector<double> log_ratio(block), area(block);  // on the heap: any caller's stack
           int kept = 0;
           const int first = static_cast<int>(bi) * block, last = std::min(nf, first + block);
           for (int f = first; f != last; ++f) {

@@ -80,7 +80,8 @@ struct FlowOptions {
   int max_krylov = 24;
   // The factorization rounded to single precision where conjugate gradients first use it as
   // their preconditioner, after its own (direct) step (SparseCholesky::round_to_single; large
-  // factors only): half the memory read per iteration. The iterations' residuals are computed in double as before.
+  // factors only): half the memory read per iteration. The iterations' residuals are computed in
+  // double as before.
   // Once conjugate gradients preconditioned by a rounded factor fail, or need more than half of
   // max_krylov, the flow rounds no more factorizations (an ill-conditioned Hessian).
   bool single_precision_preconditioner = true;

@@ -84,8 +84,8 @@ class SparseCholesky {
   // the same result for any number of threads, equal to CHOLMOD's sequential solve up to
   // rounding (its sums are formed in other orders). On by default; off, CHOLMOD's own solve (for
   // comparison). Switching it off takes effect at once (except for a factor rounded to single
-// precision, which only the parallel solve reads: then at the next factorization), on from the
-// next factorization.
+  // precision, which only the parallel solve reads: then at the next factorization), on from the
+  // next factorization.
   // parallel_solve(): the current
   // factorization's solves run so (false with the Eigen backend, a small or simplicial factor, or
   // an elimination tree without two subtrees worth running apart).
